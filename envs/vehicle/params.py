@@ -36,6 +36,7 @@ def _vec(n: int):
 _SHAPES = {
     "axle_loads": 3,
     "axle_x": 3,
+    "steer_servo": 2,
     "frame_inertia": 3,
     "frame_cg": 2,
     "cab_inertia": 3,
@@ -93,6 +94,7 @@ class TruckParams:
     contact_length: tuple = field(metadata=unit("-"))
     max_steer: float = field(metadata=unit("rad"))
     steer_rate: float = field(metadata=unit("rad/s"))
+    steer_servo: tuple = field(metadata=unit("Hz, -"))
     payload_box: tuple = field(metadata=unit("m"))
     payload_height: float = field(metadata=unit("m"))
 
@@ -126,6 +128,12 @@ class TruckParams:
             )
         if not 0 < self.max_steer < 1.2:
             raise ValueError(f"TruckParams.max_steer must be in (0, 1.2) rad, got {self.max_steer}")
+        f_servo, zeta = self.steer_servo
+        if not (0.5 <= f_servo <= 200.0 and 0.1 <= zeta <= 5.0):
+            raise ValueError(
+                "TruckParams.steer_servo must be (frequency in [0.5, 200] Hz, damping ratio in "
+                f"[0.1, 5]), got {self.steer_servo}"
+            )
 
     @classmethod
     def from_asset(cls, name: str = "vehicle/truck.toml", **overrides) -> TruckParams:

@@ -27,7 +27,6 @@ joint forces. Every PyBullet call names its ``physicsClientId``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from importlib.resources import files
 
 import numpy as np
@@ -35,6 +34,7 @@ import pybullet as pb
 
 from truckgym.envs.tires import TIRE_MODELS, WheelParams, WheelSet, make_tire_model
 from truckgym.envs.validation import finite_array, scalar_in_range
+from truckgym.envs.vehicle import _step
 from truckgym.envs.vehicle._contact import (
     envelope_average,
     envelope_points,
@@ -42,6 +42,7 @@ from truckgym.envs.vehicle._contact import (
     tire_wrench,
     wheel_contact,
 )
+from truckgym.envs.vehicle.ground import PlaneGround
 from truckgym.envs.vehicle.params import G, TruckParams
 from truckgym.envs.vehicle.urdf import SHIPPED, WHEELS
 
@@ -58,31 +59,63 @@ CARRIER_LINKS = ("knuckle_fl", "knuckle_fr", "bogie", "bogie", "bogie", "bogie")
 REQUIRED_LINKS = ("chassis", "cab", "front_axle", "bogie", *WHEEL_LINKS, *CARRIER_LINKS[:2])
 DRIVEN = np.array([False, False, True, True, True, True])  # 6x4: the tandem drives
 _CAB_HEAVE, _CAB_PITCH, _CAB_ROLL, _F_HEAVE, _F_ROLL, _R_HEAVE, _R_ROLL, _R_PITCH = range(8)
+_ORIGIN = (0.0, 0.0, 0.0)
+#: layout of :meth:`Truck.state`: chassis (13), the three wheel carriers (knuckle_fl,
+#: knuckle_fr, bogie: 13 each), cab (13), q (10), qd (10) of the suspension joints (8) and the
+#: steering joints (2)
+S_CARRIERS = 13
+S_CAB = S_CARRIERS + 3 * 13
+S_Q = S_CAB + 13
+_N_SUSP = len(SUSPENSION_JOINTS)
+S_QD = S_Q + _N_SUSP + len(STEER_JOINTS)  # q: suspension joints, then steering joints
+_S_SIZE = S_QD + _N_SUSP + len(STEER_JOINTS)
 _ENVELOPE_POINTS = 5  # road samples averaged under each patch (see Truck._enveloped_road)
-#: Default physics rate [Hz], chosen by the time-step study in docs/vehicle.md: halving the
-#: step from 1/300 s changes braking distance, the seat's a_v on a class-B road and the peak LTR
-#: in the S-curve by less than 2 %; from 1/240 s the ride metric still moves by 3 %.
-DEFAULT_PHYSICS_HZ = 300
+#: Default physics rate [Hz], chosen by the time-step study in docs/vehicle.md: the coarsest
+#: step for which halving it changes braking distance, the seat's a_v on a class-B road and the
+#: peak quasi-static LTR in the S-curve by less than 2 % (0.1 %, 1.1 %, 1.3 %).
+DEFAULT_PHYSICS_HZ = 240
 
 
-@dataclass(frozen=True)
+def _row(k: int, doc: str) -> property:
+    return property(lambda self: self.record[k], doc=doc)
+
+
 class TruckStep:
-    """What one physics step produced (arrays over the six wheels, order of ``WHEELS``)."""
+    """What one physics step produced: a read-only record (``_step.N_RECORD``, 6) over the six
+    wheels (order of ``WHEELS``), one row per quantity, read through the properties below.
 
-    time: float  # [s]
-    fx: np.ndarray  # [N] longitudinal tire force, wheel frame
-    fy: np.ndarray  # [N] lateral tire force
-    fz: np.ndarray  # [N] normal load
-    mz: np.ndarray  # [N m] aligning torque
-    omega: np.ndarray  # [rad/s] wheel spin
-    slip_ratio: np.ndarray  # [-]
-    slip_angle: np.ndarray  # [rad]
-    friction_torque: np.ndarray  # [N m] brake + rolling resistance torque applied
-    contact: np.ndarray  # (6, 3) [m] contact points, world
-    theta: np.ndarray  # [-] adhesion under each wheel
-    vx: np.ndarray  # [m/s] hub velocity along the wheel heading (road plane)
-    vy: np.ndarray  # [m/s] hub velocity to the left (road plane)
-    drive_torque: np.ndarray  # [N m] applied to each wheel (driveline, signed)
+    One record array per step and views into it: a step costs no per-field copies.
+    """
+
+    __slots__ = ("drive_torque", "record", "time")
+
+    def __init__(self, time: float, record: np.ndarray, drive_torque: np.ndarray):
+        self.time = time  # [s]
+        record.flags.writeable = False
+        self.record = record
+        self.drive_torque = drive_torque  # [N m] applied to each wheel (driveline, signed)
+
+    fx = _row(_step.R_FX, "[N] longitudinal tire force, wheel frame")
+    fy = _row(_step.R_FY, "[N] lateral tire force")
+    fz = _row(_step.R_FZ, "[N] normal load")
+    mz = _row(_step.R_MZ, "[N m] aligning torque")
+    omega = _row(_step.R_OMEGA, "[rad/s] wheel spin")
+    slip_ratio = _row(_step.R_SLIP, "[-] (omega r - v_x) / max(|v_x|, 0.1 m/s)")
+    slip_angle = _row(_step.R_ALPHA, "[rad] atan2(v_y, |v_x|)")
+    friction_torque = _row(_step.R_FRICTION, "[N m] brake + rolling resistance torque applied")
+    theta = _row(_step.R_THETA, "[-] adhesion under each wheel")
+    vx = _row(_step.R_VX, "[m/s] hub velocity along the wheel heading (road plane)")
+    vy = _row(_step.R_VY, "[m/s] hub velocity to the left (road plane)")
+
+    @property
+    def contact(self) -> np.ndarray:
+        """(6, 3) [m] contact points, world."""
+        return self.record[_step.R_CX:_step.R_CZ + 1].T
+
+    @property
+    def locked(self) -> np.ndarray:
+        """Wheels held still by their brakes this step."""
+        return self.record[_step.R_HELD] > 0.5
 
 
 def rotation_matrix(q) -> np.ndarray:
@@ -191,6 +224,10 @@ class Truck:
         self._env_y = np.zeros(6 * _ENVELOPE_POINTS)
         self._force = np.zeros((6, 3))
         self._torque = np.zeros((6, 3))
+        self._fused = self._fused_arguments()
+        self._carrier_links = list(dict.fromkeys(self._carrier_idx))  # knuckles, bogie
+        self._state_links = [*self._carrier_links, self._links["cab"]]
+        self._state = None  # the multibody's state after the last step (``state()``)
 
     # ------------------------------------------------------------------ set-up
     def _index_links(self, path: str) -> None:
@@ -211,6 +248,7 @@ class Truck:
         self._carrier_idx = [links[n] for n in CARRIER_LINKS]
         self._susp_idx = [joints[n] for n in SUSPENSION_JOINTS]
         self._steer_idx = [joints[n] for n in STEER_JOINTS]
+        self._joint_idx = self._susp_idx + self._steer_idx  # joints we apply forces to
         self._spin_idx = [joints[n] for n in SPIN_JOINTS]
 
     def _mass(self, link: int) -> float:
@@ -221,7 +259,9 @@ class Truck:
             return np.array(
                 pb.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)[0]
             )
-        return np.array(pb.getLinkState(self.body, link, physicsClientId=self.cid)[0])
+        state = pb.getLinkState(self.body, link, computeForwardKinematics=1,
+                                physicsClientId=self.cid)  # fmt: skip
+        return np.array(state[0])
 
     def _subtree(self, root: int) -> list[int]:
         children = {}
@@ -310,7 +350,10 @@ class Truck:
         mass = np.array(pb.calculateMassMatrix(self.body, [0.0] * n_joints,
                                                physicsClientId=self.cid))  # fmt: skip
         dof = [6 + k for k in self._susp_idx]  # floating base first, then one DOF per joint
-        m_inv = np.linalg.inv(mass)[np.ix_(dof, dof)]
+        m_inv_all = np.linalg.inv(mass)
+        m_inv = m_inv_all[np.ix_(dof, dof)]
+        # [1/(kg m^2)] the knuckles' response to their own steering torque (steer_servo)
+        self._w_steer = np.array([m_inv_all[6 + k, 6 + k] for k in self._steer_idx])
         self._w_damp = self._jd @ m_inv @ self._jd.T  # [1/kg] dampers' inverse mass matrix
         self._eye_d = np.eye(len(self._cd))
         self.design_wheel_load = np.array(
@@ -328,6 +371,75 @@ class Truck:
                 contactStiffness=self.k_tire, contactDamping=self.c_tire,
                 physicsClientId=self.cid,
             )  # fmt: skip
+
+    def _fused_arguments(self) -> dict | None:
+        """The constant arguments of the one-call step (``_step.tire_step``), or None where it
+        does not apply: another tire model, the numpy backend, or a ground without a compiled
+        contact query (any object with ``contact(x, y)`` still works through the general path).
+        """
+        from truckgym.envs.roads import Road
+
+        ws = self.wheels
+        if ws is None or ws.backend != "numba" or self.tire_model != "lugre":
+            return None
+        if isinstance(self.ground, Road):
+            from truckgym.envs.roads._fast import tables
+
+            ground = (_step.GROUND_ROAD, *tables(self.ground))
+        elif isinstance(self.ground, PlaneGround):
+            empty2, empty1 = np.zeros((0, 9)), np.zeros(0)
+            ground = (
+                _step.GROUND_PLANE, empty2, empty1, np.zeros(0, np.int64), empty1,
+                np.zeros((0, 5)), np.zeros((0, 4)), np.zeros((0, 5)), empty1, np.zeros((0, 5)),
+                np.array([self.ground.grade, self.ground.theta]),
+            )  # fmt: skip
+        else:
+            return None
+        p = self.p
+        par = np.zeros(_step.N_PARAMS)
+        par[_step.P_DT], par[_step.P_R0] = self.dt, self.r0
+        par[_step.P_KT], par[_step.P_CT] = self.k_tire, self.c_tire
+        par[_step.P_FZN] = self.fz_nominal
+        par[_step.P_QA1], par[_step.P_QA2] = p.contact_length
+        par[_step.P_RR] = self.wheel.rolling_resistance
+        par[_step.P_PITCH_DAMP] = p.bogie_pitch_damping
+        par[_step.P_PITCH_TRAVEL] = p.bogie_pitch_travel
+        par[_step.P_HALF_SPREAD] = p.tandem_half_spread
+        par[_step.P_W_STEER_L], par[_step.P_W_STEER_R] = self._w_steer
+        par[_step.P_SERVO_OMEGA] = 2.0 * math.pi * p.steer_servo[0]
+        par[_step.P_SERVO_ZETA] = p.steer_servo[1]
+        suspension = (
+            self._js, self._ks, self._pre, self._travel, self._jd, self._cd, self._deg_c,
+            self._deg_e, self._w_damp, np.ascontiguousarray(self._bump_table[0]),
+            np.ascontiguousarray(self._bump_table[1]), _R_PITCH,
+        )  # fmt: skip
+        links = list(dict.fromkeys(self._carrier_idx))  # knuckle_fl, knuckle_fr, bogie
+        carrier = np.array([links.index(k) for k in self._carrier_idx], dtype=np.int64)
+        offset = self._wheel_offsets(links, carrier)
+        wrench, gen = np.zeros((len(links), 9)), np.zeros(len(self._joint_idx))
+        constants = (
+            *ground, self._envelope_offsets, par, ws.n_iter, *ws._fast, *suspension, carrier,
+            offset, self._env_x, self._env_y, self._geom, wrench, gen,
+        )  # fmt: skip
+        return {"constants": constants, "carrier_links": links, "wrench": wrench, "gen": gen}
+
+    def _wheel_offsets(self, links: list[int], carrier: np.ndarray) -> np.ndarray:
+        """Each wheel centre in its carrier's centre-of-mass frame [m] (6, 3).
+
+        A wheel turns only about its spin axis, the carrier's y axis through its centre, so
+        the centre moves with the carrier: reading three carriers instead of six wheels from
+        PyBullet gives the same hub positions, velocities and spin axes for half the data.
+        """
+        cid = self.cid
+        wheels = pb.getLinkStates(self.body, self._wheel_idx, computeForwardKinematics=1,
+                                  physicsClientId=cid)  # fmt: skip
+        carriers = pb.getLinkStates(self.body, links, computeForwardKinematics=1,
+                                    physicsClientId=cid)  # fmt: skip
+        offset = np.zeros((6, 3))
+        for i, c in enumerate(carrier):
+            rot = rotation_matrix(carriers[c][1])
+            offset[i] = rot.T @ (np.array(wheels[i][0]) - np.array(carriers[c][0]))
+        return offset
 
     # ------------------------------------------------------------------ pose
     def reset(self, position, yaw: float, speed: float = 0.0, pitch: float = 0.0) -> None:
@@ -352,6 +464,7 @@ class Truck:
             pb.resetJointState(self.body, j, 0.0, 0.0, physicsClientId=cid)
         self._steer = 0.0
         self._spin_angle[:] = 0.0
+        self._state = None
         self.time = 0.0
         r_e = self.r0 - self.design_wheel_load / self.k_tire / 3.0
         if self.wheels is not None:
@@ -398,6 +511,35 @@ class Truck:
         gen[_R_PITCH] += -p.bogie_pitch_damping * omega - np.sign(theta) * stop
         return gen
 
+    def _kingpin_moments(self, flat: np.ndarray) -> tuple[float, float]:
+        """The front tires' moments [N m] about their kingpins (knuckle z axes through the
+        wheel centres), from the wrenches of the last ``_apply_tires``."""
+        out = []
+        for i in range(2):
+            c = flat[S_CARRIERS + 13 * i:S_CARRIERS + 13 * (i + 1)]
+            axis = rotation_matrix(c[3:7])[:, 2]
+            arm = self._geom[0:3, i] - self._wheel_centre[i]
+            moment = np.cross(arm, self._force[i]) + self._torque[i]
+            out.append(float(moment @ axis))
+        return out[0], out[1]
+
+    def _steer_torques(self, q, qd, left: float, right: float) -> tuple[float, float]:
+        """The steering actuator's torques [N m] on the two knuckles (``_step.steer_servo``)."""
+        omega_s, zeta = 2.0 * math.pi * self.p.steer_servo[0], self.p.steer_servo[1]
+        n = _N_SUSP
+        return (
+            _step.steer_servo(q[n], qd[n], left, self._w_steer[0], omega_s, zeta, self.dt),
+            _step.steer_servo(q[n + 1], qd[n + 1], right, self._w_steer[1], omega_s, zeta,
+                              self.dt),
+        )  # fmt: skip
+
+    @staticmethod
+    def _check_torques(drive: np.ndarray, brake: np.ndarray) -> None:
+        if not (math.isfinite(drive.sum()) and math.isfinite(brake.sum())):
+            raise ValueError("drive_torque and brake_torque must be finite")
+        if brake.min() < 0:
+            raise ValueError(f"brake_torque must be >= 0 (a friction capacity), got {brake}")
+
     def _steering(self, steer_cmd: float) -> tuple[float, float]:
         p = self.p
         cmd = min(max(float(steer_cmd), -p.max_steer), p.max_steer)
@@ -412,50 +554,115 @@ class Truck:
         return math.atan(1.0 / (cot - half)), math.atan(1.0 / (cot + half))
 
     def step(
-        self, drive_torque, brake_torque, steer: float = 0.0, extra_inertia=None, body_force=None
+        self, drive_torque, brake_torque, steer: float = 0.0, extra_inertia=None,
+        chassis_force=None,
     ) -> TruckStep:
         """Advance one physics step with wheel torques [N m] (arrays of 6: signed drive,
         brake friction capacity >= 0), the bicycle steering command [rad], extra spin
         inertia per wheel [kg m^2] (the driveline's reflected inertia) and an external force
-        on the chassis CG [N, world] (aerodynamic drag)."""
+        on the chassis CG [N, chassis axes: x forward, y left, z up] (aerodynamic drag)."""
         cid, body = self.cid, self.body
         drive = _as6(drive_torque)
         brake = _as6(brake_torque)
-        if not (math.isfinite(drive.sum()) and math.isfinite(brake.sum())):
-            raise ValueError("drive_torque and brake_torque must be finite")
-        if brake.min() < 0:
-            raise ValueError(f"brake_torque must be >= 0 (a friction capacity), got {brake}")
 
-        js = pb.getJointStates(body, self._susp_idx, physicsClientId=cid)
-        q = np.array([s[0] for s in js])
-        qd = np.array([s[1] for s in js])
-        gen = self._suspension(q, qd)
-        pb.setJointMotorControlArray(
-            body, self._susp_idx, pb.TORQUE_CONTROL, forces=gen.tolist(), physicsClientId=cid
-        )
         left, right = self._steering(steer)
-        pb.setJointMotorControlArray(
-            body, self._steer_idx, pb.POSITION_CONTROL, targetPositions=[left, right],
-            forces=[2e5, 2e5], positionGains=[0.8, 0.8], physicsClientId=cid,
-        )  # fmt: skip
-
-        if body_force is not None:
-            com = pb.getBasePositionAndOrientation(body, physicsClientId=cid)[0]
-            pb.applyExternalForce(body, -1, list(body_force), com, pb.WORLD_FRAME,
+        out = None
+        if self._fused is not None:
+            out = self._fused_step(drive, brake, extra_inertia, left, right)
+        if out is None:  # the general path: step by step, any ground and tire model
+            self._check_torques(drive, brake)
+            flat = self.state()
+            q, qd = flat[S_Q:S_QD], flat[S_QD:]
+            if self.wheels is None:
+                out = self._step_bullet_tires(drive, brake)
+                kingpin = (0.0, 0.0)  # Bullet's contact forces are not known before its step
+            else:
+                out = self._apply_tires(drive, brake, extra_inertia)
+                kingpin = self._kingpin_moments(flat)
+            servo = self._steer_torques(q, qd, left, right)
+            gen = [*self._suspension(q[:_N_SUSP], qd[:_N_SUSP]).tolist(),
+                   servo[0] - kingpin[0], servo[1] - kingpin[1]]  # fmt: skip
+            pb.setJointMotorControlArray(
+                body, self._joint_idx, pb.TORQUE_CONTROL, forces=gen, physicsClientId=cid
+            )
+        if chassis_force is not None:  # the base's link frame is its inertial frame (at the CG)
+            pb.applyExternalForce(body, -1, chassis_force, _ORIGIN, pb.LINK_FRAME,
                                   physicsClientId=cid)  # fmt: skip
-        if self.wheels is None:
-            out = self._step_bullet_tires(drive, brake)
-        else:
-            out = self._apply_tires(drive, brake, extra_inertia)
         pb.stepSimulation(physicsClientId=cid)
+        self._state = self._read_state()
         self.time += self.dt
         return out
 
+    def state(self) -> np.ndarray:
+        """The multibody's state after the last step, read once per step (see ``S_*``): chassis
+        CG position [m], quaternion, velocity [m/s], angular velocity [rad/s]; the same 13 for
+        each wheel carrier and the cab (centre of mass, world); the suspension joints' positions
+        and rates. Read-only: the next step replaces it."""
+        if self._state is None:
+            self._state = self._read_state()
+        return self._state
+
+    def _read_state(self) -> np.ndarray:
+        cid, body = self.cid, self.body
+        com, quat = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
+        vel, ang = pb.getBaseVelocity(body, physicsClientId=cid)
+        # computeForwardKinematics: without it PyBullet returns the link poses cached *before*
+        # the last step's position update (one step old, v dt = 5.6 cm at 60 km/h and 300 Hz)
+        links = pb.getLinkStates(body, self._state_links, computeLinkVelocity=1,
+                                 computeForwardKinematics=1, physicsClientId=cid)  # fmt: skip
+        js = pb.getJointStates(body, self._joint_idx, physicsClientId=cid)
+        c0, c1, c2, cab = links
+        flat = np.fromiter(
+            [*com, *quat, *vel, *ang,
+             *c0[0], *c0[1], *c0[6], *c0[7], *c1[0], *c1[1], *c1[6], *c1[7],
+             *c2[0], *c2[1], *c2[6], *c2[7], *cab[0], *cab[1], *cab[6], *cab[7],
+             *[j[0] for j in js], *[j[1] for j in js]],
+            dtype=np.float64, count=_S_SIZE,
+        )  # fmt: skip
+        flat.flags.writeable = False
+        return flat
+
+    def _fused_step(self, drive, brake, extra_inertia, left, right) -> TruckStep | None:
+        """Suspension and tires in one compiled call (``_step.tire_step``); None (nothing
+        integrated) when the road query needs the general path (a wheel off the corridor)."""
+        cid, body, f = self.cid, self.body, self._fused
+        flat = self.state()
+        link = flat[S_CARRIERS:S_CAB].reshape(3, 13)
+        q = flat[S_Q:S_QD]
+        qd = flat[S_QD:]
+        if extra_inertia is None:
+            inertia = self._inertia
+        else:
+            inertia = self.wheel.spin_inertia + np.asarray(extra_inertia, dtype=float)
+        ws = self.wheels
+        rec = np.empty((_step.N_RECORD, 6))
+        status = _step.tire_step(
+            link, q, qd, left, right, drive, brake, inertia, ws.omega, ws.model.z,
+            self._spin_angle, rec,
+            *f["constants"],
+        )  # fmt: skip
+        if status != 0:
+            if status == _step.STATUS_BAD_TORQUE:
+                self._check_torques(drive, brake)
+            return None
+        wrench, gen = f["wrench"], f["gen"]
+        pb.setJointMotorControlArray(
+            body, self._joint_idx, pb.TORQUE_CONTROL, forces=gen.tolist(), physicsClientId=cid
+        )
+        world = pb.WORLD_FRAME
+        rows = wrench.tolist()
+        for link_index, w in zip(f["carrier_links"], rows, strict=True):
+            pb.applyExternalForce(body, link_index, w[0:3], w[3:6], world, physicsClientId=cid)
+            pb.applyExternalTorque(body, link_index, w[6:9], world, physicsClientId=cid)
+        return TruckStep(self.time + self.dt, rec, drive)
+
     def _apply_tires(self, drive, brake, extra_inertia) -> TruckStep:
         cid, body = self.cid, self.body
-        states = pb.getLinkStates(body, self._wheel_idx, computeLinkVelocity=1, physicsClientId=cid)
+        states = pb.getLinkStates(body, self._wheel_idx, computeLinkVelocity=1,
+                                  computeForwardKinematics=1, physicsClientId=cid)  # fmt: skip
         flat = np.array([(*st[0], *st[1], *st[6]) for st in states])  # one conversion, (6, 10)
         centre = np.ascontiguousarray(flat[:, 0:3])  # [m] wheel centres
+        self._wheel_centre = centre
         quat = np.ascontiguousarray(flat[:, 3:7])
         vel = np.ascontiguousarray(flat[:, 7:10])  # [m/s] hub velocities
         zg, normal, theta = self._enveloped_road(centre, quat)
@@ -477,7 +684,7 @@ class Truck:
             out = ws.step_compiled(
                 self.dt, geom[12], geom[13], fz, geom[10], drive, brake, theta, geom[11], inertia
             )
-            fx, fy, mz, friction = out[0], out[1], out[2], out[3]
+            fx, fy, mz, friction, held = out[0], out[1], out[2], out[3], out[4]
             omega = ws.omega.copy()
             slip = (omega * geom[11] - geom[12]) / np.maximum(np.abs(geom[12]), 0.1)
             slip_angle = np.arctan2(geom[13], np.abs(geom[12]))
@@ -488,6 +695,7 @@ class Truck:
             )  # fmt: skip
             fx, fy, mz, friction = res.fx, res.fy, res.mz, res.friction_torque
             omega, slip, slip_angle = res.omega, res.slip_ratio, res.slip_angle
+            held = res.locked
         force, torque = self._force, self._torque
         tire_wrench(geom, fx, fy, mz, force, torque)
         contact = geom[0:3].T.copy()
@@ -497,10 +705,14 @@ class Truck:
             pb.applyExternalForce(body, link, forces[k], points[k], world, physicsClientId=cid)
             pb.applyExternalTorque(body, link, torques[k], world, physicsClientId=cid)
         self._spin_angle = (self._spin_angle + omega * self.dt) % (2 * np.pi)
-        return TruckStep(
-            self.time + self.dt, fx, fy, fz, mz, omega, slip, slip_angle, friction, contact,
-            theta, geom[12].copy(), geom[13].copy(), drive,
-        )  # fmt: skip
+        rec = np.empty((_step.N_RECORD, 6))
+        rec[_step.R_FX], rec[_step.R_FY], rec[_step.R_FZ], rec[_step.R_MZ] = fx, fy, fz, mz
+        rec[_step.R_OMEGA], rec[_step.R_SLIP], rec[_step.R_ALPHA] = omega, slip, slip_angle
+        rec[_step.R_FRICTION], rec[_step.R_THETA] = friction, theta
+        rec[_step.R_VX], rec[_step.R_VY] = geom[12], geom[13]
+        rec[_step.R_CX:_step.R_CZ + 1] = geom[0:3]
+        rec[_step.R_HELD] = held
+        return TruckStep(self.time + self.dt, rec, drive)
 
     def _enveloped_road(self, centre: np.ndarray, quat: np.ndarray):
         """Road height, normal and adhesion under each wheel, averaged over the patch length.
@@ -530,7 +742,8 @@ class Truck:
             body, self._spin_idx, pb.VELOCITY_CONTROL, targetVelocities=[0.0] * 6,
             forces=cap.tolist(), physicsClientId=cid,
         )  # fmt: skip
-        states = pb.getLinkStates(body, self._wheel_idx, physicsClientId=cid)
+        states = pb.getLinkStates(body, self._wheel_idx, computeForwardKinematics=1,
+                                  physicsClientId=cid)  # fmt: skip
         for k in range(6):
             if drive[k] != 0.0:
                 quat = states[k][1]
@@ -542,51 +755,36 @@ class Truck:
                     pb.WORLD_FRAME,
                     physicsClientId=cid,
                 )
-        zeros = np.zeros(6)
-        fz = np.zeros(6)
+        rec = np.zeros((_step.N_RECORD, 6))  # Bullet's contact: only loads and spin are known
         for pt in pb.getContactPoints(bodyA=body, physicsClientId=cid):
             if pt[3] in self._wheel_idx:
-                fz[self._wheel_idx.index(pt[3])] += pt[9]
-        return TruckStep(
-            self.time + self.dt,
-            zeros,
-            zeros,
-            fz,
-            zeros,
-            omega,
-            zeros,
-            zeros,
-            cap,
-            np.zeros((6, 3)),
-            np.ones(6),
-            zeros,
-            zeros,
-            drive,
-        )
+                rec[_step.R_FZ, self._wheel_idx.index(pt[3])] += pt[9]
+        rec[_step.R_OMEGA], rec[_step.R_FRICTION], rec[_step.R_THETA] = omega, cap, 1.0
+        return TruckStep(self.time + self.dt, rec, drive)
 
     # ------------------------------------------------------------------ observation
     def base_state(self):
         """Chassis reference position [m], orientation (quaternion), velocity [m/s],
         angular velocity [rad/s] (world frame) and the chassis rotation matrix."""
-        cid = self.cid
-        com, quat = pb.getBasePositionAndOrientation(self.body, physicsClientId=cid)
-        vel, ang = pb.getBaseVelocity(self.body, physicsClientId=cid)
+        flat = self.state()
+        quat = flat[3:7].copy()
         rot = rotation_matrix(quat)
-        ref = np.array(com) - rot @ self._com_offset
-        return ref, np.array(quat), np.array(vel), np.array(ang), rot
+        ref = flat[0:3] - rot @ self._com_offset
+        return ref, quat, flat[7:10].copy(), flat[10:13].copy(), rot
 
     def sync_visual_wheels(self) -> None:
-        """Rotate the display wheels to the integrated spin (call before rendering)."""
+        """Rotate the display wheels to the integrated spin (call before rendering).
+
+        Only the angle: the display wheels stay without spin velocity in PyBullet, so that
+        rendering adds no gyroscopic moments and a rendered run is the run without rendering
+        (the wheels are axisymmetric: their angle changes nothing else)."""
         if self.wheels is None:
             return
         for k, joint in enumerate(self._spin_idx):
             pb.resetJointState(
-                self.body,
-                joint,
-                float(self._spin_angle[k]),
-                float(self.wheels.omega[k]),
-                physicsClientId=self.cid,
+                self.body, joint, float(self._spin_angle[k]), 0.0, physicsClientId=self.cid
             )
+        self._state = None  # the wheel links' orientations changed
 
     def remove(self) -> None:
         pb.removeBody(self.body, physicsClientId=self.cid)

@@ -7,19 +7,38 @@ seat acceleration for ISO 2631, roll, sideslip, load transfer, brake temperature
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
 
 from truckgym.envs.validation import scalar_in_range
+from truckgym.envs.vehicle._step import (
+    C_AX,
+    C_AY,
+    C_LTR,
+    C_LTR_F,
+    C_LTR_R,
+    C_PITCH,
+    C_ROLL,
+    C_SEAT_X,
+    C_SEAT_Z,
+    C_SIDESLIP,
+    C_SPEED,
+    C_X,
+    C_YAW,
+    C_YAW_RATE,
+    C_Z,
+    N_CHASSIS,
+    chassis_record,
+)
 from truckgym.envs.vehicle.brakes import BrakeSystem
 from truckgym.envs.vehicle.driveline import Driveline
-from truckgym.envs.vehicle.resistance import RoadLoadParams, aero_drag_force
+from truckgym.envs.vehicle.resistance import RoadLoadParams
 from truckgym.envs.vehicle.truck import (
     DEFAULT_PHYSICS_HZ,
-    DRIVEN,
+    S_CAB,
+    S_CARRIERS,
+    S_Q,
     Truck,
     TruckStep,
     rotation_matrix,
@@ -74,7 +93,9 @@ class VehicleState:
     aero_force: float  # [N]
 
 
-THERMAL_PERIOD = 0.05  # [s] brake heat balance update period (drum time constants: minutes)
+_ZERO6 = np.zeros(6)
+_ZERO6.flags.writeable = False
+THERMAL_PERIOD = 0.1  # [s] brake heat balance update period (drum time constants: minutes)
 
 
 class Vehicle:
@@ -103,8 +124,13 @@ class Vehicle:
         self.brakes = brakes or BrakeSystem()
         self.road_loads = road_loads or RoadLoadParams.from_asset()
         self._seat_local = None
-        self._prev = None
-        self._last_base = None  # chassis state after the last step (reset clears it)
+        self._cab = self.truck._links["cab"]
+        self._com_offset = np.ascontiguousarray(self.truck._com_offset, dtype=float)
+        self._rr_r0 = self.truck.wheel.rolling_resistance * self.truck.r0  # [m] f_r r0
+        rl = self.road_loads
+        self._drag_coefficient = 0.5 * rl.air_density * rl.drag_area  # [kg/m], resistance.py
+        self._prev = np.zeros(7)  # record kernel's memory of the last step (flag, velocities)
+        self._speed = None  # [m/s] forward speed of the CG after the last step
         self._heat = np.zeros(6)  # [J] brake heat not yet given to the thermal model
         self._heat_speed = 0.0  # [m] distance over the same interval
         self._heat_time = 0.0  # [s]
@@ -114,16 +140,22 @@ class Vehicle:
         self.truck.reset(position, yaw, speed, pitch)
         self.driveline.reset(vehicle_speed=speed, gear=gear)
         self.brakes.reset(brake_temperature)
+        self._read_drums()
         p = self.truck.p
-        cab = self.truck._links["cab"]
         # seat point in the cab link frame (the cab link sits at its centre, truck.toml)
         self._seat_local = np.array([p.seat[0] - p.cab_cg[0], p.seat[1], p.seat[2] - p.cab_cg[1]])
-        self._cab = cab
-        self._prev = None
-        self._last_base = None  # chassis state after the last step (reset clears it)
+        self._prev[:] = 0.0
+        self._speed = None
         self._heat[:] = 0.0
         self._heat_speed = 0.0
         self._heat_time = 0.0
+
+    def _read_drums(self) -> None:
+        """Drum temperatures and fade, shared read-only by the records until they change."""
+        self._temperature = self.brakes.temperature
+        self._fade = self.brakes.fade_factor
+        self._temperature.flags.writeable = False
+        self._fade.flags.writeable = False
 
     def flush_heat(self) -> None:
         """Give the brake heat accumulated since the last thermal update to the drums now."""
@@ -132,6 +164,7 @@ class Vehicle:
         t = self._heat_time
         speed = min(max(self._heat_speed / t, -60.0), 60.0)
         self.brakes.absorb(t, self._heat / t, speed)
+        self._read_drums()
         self._heat[:] = 0.0
         self._heat_speed = 0.0
         self._heat_time = 0.0
@@ -139,92 +172,71 @@ class Vehicle:
     # ------------------------------------------------------------------ step
     def step(self, controls: Controls) -> VehicleState:
         truck = self.truck
+        if self._speed is None:  # first step after a reset
+            flat = truck.state()
+            self._speed = float(rotation_matrix(flat[3:7])[:, 0] @ flat[7:10])
         # the chassis state at the end of the last step is this step's start: no second query
-        _, _, vel, _, rot = self._last_base or truck.base_state()
-        forward = rot[:, 0]
-        speed = float(vel @ forward)  # [m/s]
-        omega = truck.wheels.omega if truck.wheels is not None else np.zeros(6)
+        speed = self._speed  # [m/s] forward speed of the chassis CG
         if controls.neutral:
-            drive = np.zeros(6)
+            drive = _ZERO6
             extra = None
             gear, w_engine, p_ret = self.driveline.gear, 0.0, 0.0
         else:
+            omega = truck.wheels.omega if truck.wheels is not None else _ZERO6
+            w_drive = 0.25 * (omega[2] + omega[3] + omega[4] + omega[5])  # [rad/s] DRIVEN
             dl = self.driveline.step(
-                self.dt, controls.throttle, controls.retarder, float(omega[DRIVEN].mean()),
-                speed, hold_gear=controls.hold_gear,
+                self.dt, controls.throttle, controls.retarder, float(w_drive), speed,
+                hold_gear=controls.hold_gear,
             )  # fmt: skip
-            drive = np.where(DRIVEN, dl.wheel_torque, 0.0)
-            extra = np.where(DRIVEN, dl.reflected_inertia, 0.0)
+            t, j = dl.wheel_torque, dl.reflected_inertia
+            drive = np.array((0.0, 0.0, t, t, t, t))  # [N m] the tandem drives
+            extra = np.array((0.0, 0.0, j, j, j, j))  # [kg m^2]
             gear, w_engine, p_ret = dl.gear, dl.engine_speed, dl.retarder_power
         brake_cap = self.brakes.torque_capacity(self.dt, controls.brake, controls.park)
-        drag = float(aero_drag_force(speed, self.road_loads))  # [N] against forward motion
+        drag = self._drag_coefficient * speed * abs(speed)  # [N] (no wind), resistance.py
         step = truck.step(drive, brake_cap, controls.steer, extra_inertia=extra,
-                          body_force=-drag * forward)  # fmt: skip
-        # heat into the drums: the brake's share of the friction torque times the spin
-        rr_cap = truck.wheel.rolling_resistance * step.fz * truck.r0
-        share = np.divide(brake_cap, brake_cap + rr_cap, out=np.zeros(6),
-                          where=brake_cap + rr_cap > 0)  # fmt: skip
-        power = np.abs(step.friction_torque * step.omega) * share
+                          chassis_force=(-drag, 0.0, 0.0))  # fmt: skip
+        self._heat_speed += speed * self.dt
+        return self._record(step, brake_cap, gear, w_engine, p_ret, drag)
+
+    def _record(self, step, brake_cap, gear, w_engine, p_ret, drag) -> VehicleState:
+        truck = self.truck
+        flat = truck.state()
+        out = np.empty(N_CHASSIS)  # this step's record: the state's arrays are views into it
+        power = np.empty(6)
+        chassis_record(
+            flat[:S_CARRIERS], flat[S_CAB:S_Q], self._com_offset, self._seat_local, self._prev,
+            self.dt, step.fz, brake_cap, step.friction_torque, step.omega, self._rr_r0,
+            self._heat, power, out,
+        )  # fmt: skip
         # The drums' thermal time constants are minutes: their heat balance is advanced every
         # THERMAL_PERIOD with the energy accumulated exactly at every physics step.
-        self._heat += power * self.dt
-        self._heat_speed += speed * self.dt
         self._heat_time += self.dt
         if self._heat_time >= THERMAL_PERIOD - 1e-12:
             self.flush_heat()
-        return self._record(step, power, gear, w_engine, p_ret, drag)
-
-    def _record(self, step, power, gear, w_engine, p_ret, drag) -> VehicleState:
-        truck, cid = self.truck, self.cid
-        self._last_base = truck.base_state()
-        ref, quat, vel, ang, rot = self._last_base
-        v_body = rot.T @ vel  # [m/s] chassis axes
-        qx, qy, qz, qw = quat
-        roll = math.atan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
-        pitch = math.asin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx))))
-        yaw = math.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-        cab = pb.getLinkState(truck.body, self._cab, computeLinkVelocity=1, physicsClientId=cid)
-        r_cab = rotation_matrix(cab[1])
-        arm = r_cab @ self._seat_local
-        w = cab[7]
-        v_seat = np.array(cab[6]) + np.array(  # [m/s] world: v + omega x arm
-            [w[1] * arm[2] - w[2] * arm[1], w[2] * arm[0] - w[0] * arm[2],
-             w[0] * arm[1] - w[1] * arm[0]]
-        )  # fmt: skip
-        if self._prev is None:
-            a_body = np.zeros(3)
-            a_seat = np.zeros(3)
-        else:
-            a_body = rot.T @ (vel - self._prev[0]) / self.dt
-            a_seat = r_cab.T @ (v_seat - self._prev[1]) / self.dt
-        self._prev = (vel, v_seat)
-        fz = step.fz
-        left, right = fz[0::2], fz[1::2]
-        total = left + right
-        # (right - left) / (right + left), as truckgym.envs.metrics.safety (0 for a lifted axle)
-        ltr_axle = np.divide(right - left, total, out=np.zeros(3), where=total > 0)
-        lr = right.sum() + left.sum()
+        c = out.tolist()
+        self._speed = c[C_SPEED]
         return VehicleState(
             time=truck.time,
-            position=ref,
-            yaw=yaw,
-            pitch=-pitch,
-            roll=roll,
-            speed=float(v_body[0]),
-            accel_long=float(a_body[0]),
-            accel_lat=float(a_body[1]),
-            yaw_rate=float(rot[:, 2] @ ang),
-            sideslip=math.atan2(v_body[1], max(abs(v_body[0]), 0.1)),
-            seat_accel=a_seat,
-            ltr_axle=ltr_axle,
-            ltr=float((right.sum() - left.sum()) / lr) if lr > 0 else 0.0,
+            position=out[C_X:C_Z + 1],
+            yaw=c[C_YAW],
+            pitch=c[C_PITCH],
+            roll=c[C_ROLL],
+            speed=c[C_SPEED],
+            accel_long=c[C_AX],
+            accel_lat=c[C_AY],
+            yaw_rate=c[C_YAW_RATE],
+            sideslip=c[C_SIDESLIP],
+            seat_accel=out[C_SEAT_X:C_SEAT_Z + 1],
+            ltr_axle=out[C_LTR_F:C_LTR_R + 1],
+            ltr=c[C_LTR],
             tires=step,
-            brake_temperature=self.brakes.temperature,
-            brake_fade=self.brakes.fade_factor,
+            brake_temperature=self._temperature,
+            brake_fade=self._fade,
             brake_failed=self.brakes.failed,
             brake_power=power,
             gear=int(gear),
             engine_speed=float(w_engine),
             retarder_power=float(p_ret),
-            aero_force=drag,
+            aero_force=float(drag),
         )

@@ -34,7 +34,9 @@ from truckgym.envs.vehicle.driver import (
     default_params,
 )
 
-P = default_params()
+# The plant of these tests is kinematic (no understeer unless asked): the geometric pure
+# pursuit, without the packaged feed-forward of the real truck's understeer gradient.
+P = dataclasses.replace(default_params(), understeer_gradient=0.0)
 KMH = 1.0 / 3.6
 
 
@@ -82,7 +84,7 @@ class KinematicBicycle:
 def drive(road, v, *, s0=5.0, s1=None, dt=0.01, params=None, **plant):
     """Drive ``road`` at constant speed ``v`` from station s0 to s1 (rear axle in the travel
     lane, aligned with it); returns stations, lateral errors, steering commands."""
-    pf = PathFollower(road, params)
+    pf = PathFollower(road, P if params is None else params)
     pos, yaw = road.pose(s0)
     car = KinematicBicycle(pos[0], pos[1], yaw, pf.params.wheelbase, **plant)
     s1 = road.length - 50.0 if s1 is None else s1
@@ -147,7 +149,7 @@ def test_params_validation_names_the_field(change, message):
 
 # ----------------------------------------------------------------------------- steering
 def test_lookahead_grows_with_speed_and_is_clipped(flat_paper_road):
-    pf = PathFollower(flat_paper_road)
+    pf = PathFollower(flat_paper_road, P)
     v = np.linspace(0.0, 60.0, 601)
     L = np.array([pf.lookahead(x) for x in v])
     assert np.all(np.diff(L) >= 0.0)
@@ -244,7 +246,7 @@ def test_it_cannot_save_a_truck_that_is_too_fast(flat_paper_road):
 
 
 def test_steering_command_respects_its_bounds(flat_paper_road):
-    pf = PathFollower(flat_paper_road)
+    pf = PathFollower(flat_paper_road, P)
     rng = np.random.default_rng(3)
     dmax = P.max_steer
     hits = 0
@@ -265,7 +267,7 @@ def test_steering_command_respects_its_bounds(flat_paper_road):
 
 
 def test_station_tracking_survives_a_teleport(flat_paper_road):
-    pf = PathFollower(flat_paper_road)
+    pf = PathFollower(flat_paper_road, P)
     for s in (100.0, 101.0, 900.0, 2500.0, 20.0):  # jumps force the global re-projection
         pos, yaw = flat_paper_road.pose(s, -1.875 + 0.4)
         pf.steer(pos[0], pos[1], yaw, 20.0)
@@ -293,7 +295,7 @@ def test_rate_limiter():
 
 
 def test_bad_steering_input_names_the_argument(flat_paper_road):
-    pf = PathFollower(flat_paper_road)
+    pf = PathFollower(flat_paper_road, P)
     with pytest.raises(ValueError, match="x must be"):
         pf.steer(float("nan"), 0.0, 0.0, 10.0)
     with pytest.raises(ValueError, match="speed must be"):

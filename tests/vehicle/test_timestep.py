@@ -36,7 +36,15 @@ def _braking_distance(hz: float) -> float:
 
 
 def _drive(hz: float, road: Road, v_kmh: float, seconds: float, s0: float):
-    """Driver and cruise control at v_kmh: (seat a_v [m/s^2], peak axle |LTR|)."""
+    """Driver and cruise control at v_kmh: (seat a_v [m/s^2], peak quasi-static axle |LTR|,
+    peak instantaneous axle |LTR|).
+
+    Quasi-static: the 0.1 s moving mean, shorter than the roll mode (~1 s) and as long as a
+    wheel-hop period (~10 Hz). The instantaneous tire-load LTR carries the road's broadband
+    excitation, and the maximum over the samples of such a signal keeps rising as the step
+    shrinks (more, and higher-frequency, samples: 0.127 / 0.132 / 0.138 at 300 / 600 / 1200
+    Hz), while its 0.1 s mean converges (0.0900 / 0.0898 / 0.0897, docs/vehicle.md): rollover
+    needs the load transfer sustained, so the quasi-static peak is the one compared."""
     cid = _client()
     try:
         veh = Vehicle(cid, road, dt=1.0 / hz)
@@ -44,7 +52,7 @@ def _drive(hz: float, road: Road, v_kmh: float, seconds: float, s0: float):
         pos, yaw = road.pose(s0)
         veh.reset(pos, yaw, v_kmh / 3.6)
         tandem_x = veh.truck.p.tandem_x
-        ltr = 0.0
+        ltr = []
         for k in range(round(seconds * hz)):
             ref, _, vel, _, rot = veh.truck.base_state()
             tandem = ref + rot @ np.array([tandem_x, 0.0, 0.0])
@@ -55,8 +63,11 @@ def _drive(hz: float, road: Road, v_kmh: float, seconds: float, s0: float):
             s = veh.step(Controls(cmd.throttle, cmd.brake, cmd.retarder, steer))
             if k > 2 * hz:
                 meter.update(*s.seat_accel)
-                ltr = max(ltr, float(np.max(np.abs(s.ltr_axle))))
-        return meter.a_v, ltr
+                ltr.append(np.abs(s.ltr_axle))
+        ltr = np.array(ltr)
+        n = round(0.1 * hz)
+        c = np.cumsum(np.vstack([np.zeros(3), ltr]), axis=0)
+        return meter.a_v, float(np.max((c[n:] - c[:-n]) / n)), float(ltr.max())
     finally:
         pb.disconnect(physicsClientId=cid)
 

@@ -8,11 +8,11 @@ import pytest
 from truckgym.envs.roads import Road
 from truckgym.envs.roads.alignment import GradeSection, arc, clothoid, tangent
 from truckgym.envs.roads.spec import RoadSpec, RoughnessSpec
-from truckgym.envs.vehicle.driver import PathFollower, SpeedController
+from truckgym.envs.vehicle.driver import PathFollower, SpeedController, default_params
 from truckgym.envs.vehicle.ground import PlaneGround
 from truckgym.envs.vehicle.params import G, TruckParams
 from truckgym.envs.vehicle.resistance import aero_drag_force
-from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ
+from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ, DRIVEN, Truck
 from truckgym.envs.vehicle.vehicle import Controls, Vehicle
 
 HZ = DEFAULT_PHYSICS_HZ
@@ -121,16 +121,71 @@ def test_controls_are_validated():
 
 
 @pytest.mark.slow
-def test_ramp_steer_ends_in_wheel_lift_off_below_the_static_stability_factor(client):
-    """At 60 km/h with the steering ramped at 0.5 deg/s, a wheel lifts (LTR = 1 on an axle).
+def test_speed_ramp_on_the_100_m_circle_ends_in_wheel_lift_off(client):
+    """The issue's manoeuvre: the driver holds the 100 m circle while the speed ramps up at
+    0.05 m/s^2 until a wheel lifts (LTR = 1 on an axle).
 
-    A slow speed ramp on the 100 m circle cannot get there: the 250 kW engine stalls the
-    ramp at 19.8 m/s and 0.38 g against the cornering drag (docs/vehicle.md), so the
-    quasi-static rollover threshold is approached by a ramp steer instead. The rigid-body bound
-    is the static stability factor T / 2h; suspension roll (the sprung CG moves outwards), tire
-    compliance and the uneven roll stiffness of the axles lower the threshold of the first
-    wheel lift: heavy trucks measure 0.6-0.8 of their SSF (Winkler & Ervin, UMTRI), so the
-    band asserted is (0.55, 1.0) x SSF."""
+    The drive is a test rig's (an ideal PI torque on the tandem wheels, through our tires):
+    the 250 kW engine cannot pull the loaded truck past 19.8 m/s against the cornering drag
+    at 0.38 g. The rigid-body bound is the static stability factor T / 2h; suspension roll
+    (the sprung CG moves outwards), tire compliance and the uneven roll stiffness of the axles
+    lower the threshold of the first wheel lift: heavy trucks measure 0.6-0.8 of their SSF
+    (Winkler & Ervin, UMTRI), so the band asserted is (0.55, 1.0) x SSF. The lateral
+    acceleration is v r (steady turning: v^2 / R of the path actually driven).
+
+    The same run measures the truck's understeer gradient (steering angle minus L / R against
+    a_y below 0.3 g), which the driver's feed-forward uses (assets/vehicle/driver.toml)."""
+    road = _circle_road(100.0, 8)
+    ground = PlaneGround()
+    ground.load(client)
+    truck = Truck(client, ground)
+    driver = PathFollower(road)
+    p = truck.p
+    pos, yaw = road.pose(5.0)
+    v0, ramp = 12.0, 0.05  # [m/s], [m/s^2]
+    truck.reset([pos[0], pos[1], 0.0], yaw, v0)
+    r_e = truck.r0 - truck.design_wheel_load / truck.k_tire / 3  # [m]
+    integral, lifted, rows = 0.0, None, []
+    for k in range(round(300 * HZ)):
+        t = k / HZ
+        ref, _, vel, ang, rot = truck.base_state()
+        tandem = ref + rot @ np.array([p.tandem_x, 0.0, 0.0])
+        v = float(vel @ rot[:, 0])
+        steer = driver.steer(tandem[0], tandem[1], float(np.arctan2(rot[1, 0], rot[0, 0])), v)
+        err = v0 + ramp * max(0.0, t - 5.0) - v
+        integral += err / HZ
+        force = p.gross_mass * (ramp + 0.5 * err + 0.05 * integral)  # [N]
+        s = truck.step(np.where(DRIVEN, force * r_e / 4, 0.0), np.zeros(6), steer)
+        yaw_rate = float(rot[:, 2] @ ang)
+        left, right = s.fz[0::2], s.fz[1::2]
+        ltr = (right - left) / (right + left)
+        if t > 10.0:
+            rows.append((v, yaw_rate, truck._steer, v * yaw_rate, driver.lateral_error))
+        if np.max(np.abs(ltr)) >= 1.0:
+            lifted = (v * yaw_rate, ltr)
+            break
+    assert lifted is not None, "no wheel lifted"
+    ratio = lifted[0] / G / p.static_stability_factor()
+    assert 0.55 < ratio < 1.0, ratio
+    assert lifted[1][0] == pytest.approx(1.0)  # the front axle's inner (left) wheel lifts first
+    assert np.all(lifted[1] > 0.7)  # left turn: the whole truck leans on its right wheels
+    v, r, delta, a_y, e = np.array(rows).T
+    linear = a_y < 0.3 * G
+    kinematic = (p.axle_x[0] - p.tandem_x) * r / v  # [rad] L / R of the path driven
+    slope = np.polyfit(a_y[linear], (delta - kinematic)[linear], 1)[0]  # [rad / (m/s^2)]
+    k_us = np.degrees(slope) * G  # [deg/g]
+    assert 2.0 < k_us < 6.0  # heavy trucks: a few deg/g (Fancher & Mathew, UMTRI)
+    assert default_params().understeer_gradient == pytest.approx(k_us, rel=0.1)
+    # [m] pure pursuit keeps a steady offset (tandem scrub, and the understeer above the
+    # feed-forward's linear model): 0.5 m at 0.1 g, 1.2 m at 0.3 g, on the carriageway
+    assert np.max(np.abs(e[linear])) < 1.5
+
+
+@pytest.mark.slow
+def test_ramp_steer_ends_in_wheel_lift_off_below_the_static_stability_factor(client):
+    """At 60 km/h with the steering ramped at 0.5 deg/s, a wheel lifts (LTR = 1 on an axle):
+    the same quasi-static threshold as the speed ramp, approached by steering (band as
+    there)."""
     p = TruckParams.from_asset()
     veh = Vehicle(client, PlaneGround())
     cruise = SpeedController()
