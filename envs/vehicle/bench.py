@@ -22,15 +22,18 @@ log = logging.getLogger(__name__)
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=3000, help="timed physics steps per case")
     parser.add_argument("--rounds", type=int, default=10, help="interleaved timing rounds")
-    parser.add_argument("--hz", type=float, default=300.0, help="physics rate [Hz]")
+    parser.add_argument("--hz", type=float, default=None,
+                        help="physics rate [Hz] (default: DEFAULT_PHYSICS_HZ)")  # fmt: skip
     parser.add_argument("--speed", type=float, default=16.7, help="truck speed [m/s]")
 
 
 def run(
-    steps: int = 3000, rounds: int = 10, hz: float = 300.0, speed: float = 16.7
+    steps: int = 3000, rounds: int = 10, hz: float | None = None, speed: float = 16.7
 ) -> dict[str, dict]:
     """Time every case; returns per case ``us_per_step`` (best round), ``us_median`` (median
     round), ``real_time_factor`` and ``x_floor`` (ratio to the bare multibody's best round).
+    The last case, ``vehicle (lugre)``, is the whole :class:`Vehicle` step (driveline, brakes,
+    drag and the per-step record on top of the truck), what the environments call.
 
     Each case has its own PyBullet client with the same terrain, and the cases take turns in
     ``rounds`` blocks of ``steps / rounds`` steps, so that a burst of load on the shared machine
@@ -38,14 +41,16 @@ def run(
     """
     from truckgym.envs.roads import Road, straight_grade
     from truckgym.envs.roads.terrain import load_terrain
-    from truckgym.envs.vehicle.truck import ALL_TIRE_MODELS, Truck
+    from truckgym.envs.vehicle.truck import ALL_TIRE_MODELS, DEFAULT_PHYSICS_HZ, Truck
+    from truckgym.envs.vehicle.vehicle import Controls, Vehicle
 
     if steps < 1 or rounds < 1:
         raise ValueError(f"steps and rounds must be >= 1, got {steps}, {rounds}")
+    hz = DEFAULT_PHYSICS_HZ if hz is None else hz
     road = Road.build(straight_grade(2000.0, 0.04, "C"), np.random.default_rng(0))
     pos, yaw = road.pose(100.0)
     dt = 1.0 / hz
-    cases = ["bare multibody", *ALL_TIRE_MODELS]
+    cases = ["bare multibody", *ALL_TIRE_MODELS, "vehicle (lugre)"]
     zero = np.zeros(6)  # [N m] drive and brake torques, as arrays (what the vehicle passes)
     clients, steppers = [], {}
     try:
@@ -54,8 +59,20 @@ def run(
             clients.append(cid)
             pb.setGravity(0, 0, -9.81, physicsClientId=cid)
             load_terrain(road, cid, visual=False)
-            truck = Truck(cid, road, tire_model="lugre" if case == "bare multibody" else case,
-                          dt=dt)  # fmt: skip
+            if case == "vehicle (lugre)":
+                vehicle = Vehicle(cid, road, dt=dt)
+                vehicle.reset(pos + np.array([0, 0, 0.01]), yaw, speed)
+                coast = Controls(brake=0.05)  # [-] a light pedal: brakes, drums, driveline
+
+                def once(vehicle=vehicle, coast=coast):
+                    vehicle.step(coast)
+
+                for _ in range(50):
+                    once()
+                steppers[case] = once
+                continue
+            model = case if case in ALL_TIRE_MODELS else "lugre"
+            truck = Truck(cid, road, tire_model=model, dt=dt)
             truck.reset(pos + np.array([0, 0, 0.01]), yaw, speed)
             if case == "bare multibody":
                 for link in range(-1, pb.getNumJoints(truck.body, physicsClientId=cid)):

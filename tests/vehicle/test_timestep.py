@@ -42,9 +42,10 @@ def _drive(hz: float, road: Road, v_kmh: float, seconds: float, s0: float):
     Quasi-static: the 0.1 s moving mean, shorter than the roll mode (~1 s) and as long as a
     wheel-hop period (~10 Hz). The instantaneous tire-load LTR carries the road's broadband
     excitation, and the maximum over the samples of such a signal keeps rising as the step
-    shrinks (more, and higher-frequency, samples: 0.127 / 0.132 / 0.138 at 300 / 600 / 1200
-    Hz), while its 0.1 s mean converges (0.0900 / 0.0898 / 0.0897, docs/vehicle.md): rollover
-    needs the load transfer sustained, so the quasi-static peak is the one compared."""
+    shrinks (more, and higher-frequency, samples: 0.131 / 0.138 / 0.145 at 300 / 600 / 1200
+    Hz), while the peak of its 0.1 s mean converges (0.1024 / 0.1037 / 0.1044,
+    docs/vehicle.md): rollover needs the load transfer sustained, so the quasi-static peak is
+    the one compared."""
     cid = _client()
     try:
         veh = Vehicle(cid, road, dt=1.0 / hz)
