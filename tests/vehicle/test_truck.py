@@ -149,3 +149,5 @@ def test_bad_input(client, tmp_path):
         truck.reset([0.0, 0.0, 0.0], 0.0, speed=-3.0)
     with pytest.raises(ValueError, match="grade"):
         PlaneGround(grade=0.5)
+    with pytest.raises(ValueError, match=r"steer_servo.*\[0.5, 200\] Hz"):
+        TruckParams.from_asset(steer_servo=(0.1, 1.0))
