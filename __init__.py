@@ -7,6 +7,9 @@ The layers are libraries that can be used and tested on their own:
 - :mod:`truckgym.assets` -- parameter files with units and sources, URDFs.
 
 Later layers (roads, metrics, vehicle, Gymnasium environments, agents, evaluator) build on them.
+Importing the package registers the Gymnasium environments ``truckgym/LongDownhill-v0`` and
+``truckgym/RandomHighway-v0`` (string entry points: PyBullet is imported only by
+``gymnasium.make``).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -15,5 +18,9 @@ try:
     __version__ = version("truckgym")
 except PackageNotFoundError:  # pragma: no cover - running from a tree that is not installed
     __version__ = "0.0.0"
+
+from truckgym.envs.registration import register_envs
+
+register_envs()
 
 __all__ = ["__version__"]

@@ -42,6 +42,14 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "truckgym.envs.metrics.bench",
         "time the streaming ISO 2631 comfort meter and the safety accumulator",
     ),
+    "bench-env": (
+        "truckgym.envs.bench",
+        "env steps per second (one env, SubprocVecEnv of 2), cost per part, reset time, memory",
+    ),
+    "record": (
+        "truckgym.envs.record",
+        "record an episode of an environment to an animated GIF (chase camera, headless)",
+    ),
 }
 
 

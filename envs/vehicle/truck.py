@@ -372,6 +372,14 @@ class Truck:
                 physicsClientId=self.cid,
             )  # fmt: skip
 
+    def set_ground(self, ground) -> None:
+        """Drive on another ground from now on (a new road for the next episode): the body,
+        tire states, driveline and brakes stay; the compiled step's road tables follow."""
+        if not callable(getattr(ground, "contact", None)):
+            raise ValueError(f"ground must have a contact(x, y) method, got {ground!r}")
+        self.ground = ground  # (the 'bullet' tires touch the terrain body in the client)
+        self._fused = self._fused_arguments()
+
     def _fused_arguments(self) -> dict | None:
         """The constant arguments of the one-call step (``_step.tire_step``), or None where it
         does not apply: another tire model, the numpy backend, or a ground without a compiled

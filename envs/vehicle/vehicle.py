@@ -150,6 +150,10 @@ class Vehicle:
         self._heat_speed = 0.0
         self._heat_time = 0.0
 
+    def set_ground(self, ground) -> None:
+        """Drive on another ground (see :meth:`Truck.set_ground`); call :meth:`reset` next."""
+        self.truck.set_ground(ground)
+
     def _read_drums(self) -> None:
         """Drum temperatures and fade, shared read-only by the records until they change."""
         self._temperature = self.brakes.temperature

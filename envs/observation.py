@@ -1,0 +1,195 @@
+"""The observation vector of the truckgym environments: layout, units, bounds and road tables.
+
+Every feature is in SI or stated units (table :data:`FEATURES`, also in ``docs/envs.md``).
+Nothing is clipped. Each feature is either
+
+* **bounded by construction** (grades, curvatures, adhesion, LTR, gear, the applied pedals):
+  the value cannot leave ``[low, high]``; if it ever did, the physics has left its valid range
+  and the episode ends with ``"numerical"`` (:meth:`Observation.build` returns ``None``); or
+* **soft-limited**: the identity on ``[linear_low, linear_high]`` (the whole range of normal
+  driving) and beyond it the monotone, continuous, once-differentiable map
+  ``y = a + (b - a) tanh((x - a) / (b - a))`` from the linear end ``a`` towards the bound ``b``
+  (same below), so no finite value can leave the Box.
+
+The road ahead comes from :class:`RoadTables`: grade, curvature and the adhesion of the travel
+lane tabulated every :data:`TABLE_STEP` metres when the road is built, so a preview costs three
+``np.interp`` calls instead of the validated road queries (20-40 us each).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium import spaces
+
+from truckgym.envs.roads.alignment import MAX_GRADE
+from truckgym.envs.roads.spec import MAX_LENGTH
+from truckgym.envs.roads.surface import THETA_MAX
+from truckgym.envs.scenario import BRAKE_TEMPERATURE_MIN
+
+#: [m] preview stations ahead of the front axle. They define the layout of the observation, so
+#: they are code (a change is a new env version), not data.
+PREVIEW_DISTANCES = (25.0, 50.0, 100.0, 200.0, 400.0)
+#: [m] station step of the road tables
+TABLE_STEP = 1.0
+#: [1/m] bound of |curvature|: RoadSpec refuses radii below JTG's smallest limit value (15 m
+#: at 20 km/h, assets/roads/jtg_d20.toml); RoadTables checks every road against it.
+CURVATURE_BOUND = 0.1
+
+
+@dataclass(frozen=True)
+class Feature:
+    """One entry of the observation vector; ``linear_*`` equal to the bound means hard."""
+
+    name: str
+    unit: str
+    low: float
+    high: float
+    linear_low: float
+    linear_high: float
+    doc: str
+
+    @property
+    def soft(self) -> bool:
+        return self.linear_low > self.low or self.linear_high < self.high
+
+
+def _hard(name, unit, low, high, doc):
+    return Feature(name, unit, low, high, low, high, doc)
+
+
+def _features(n_gears: int) -> tuple[Feature, ...]:
+    ahead = [f"{d:g}" for d in PREVIEW_DISTANCES]
+    return (
+        Feature("speed", "m/s", -10.0, 60.0, -5.0, 40.0, "forward speed of the chassis CG"),
+        Feature("accel_long", "m/s^2", -20.0, 20.0, -10.0, 10.0,
+                "mean forward acceleration over the control step (speed change / step)"),
+        Feature("accel_lat", "m/s^2", -20.0, 20.0, -10.0, 10.0,
+                "mean lateral acceleration of the chassis CG over the step, + left"),
+        _hard("grade", "-", -MAX_GRADE, MAX_GRADE, "road grade dz/ds at the front axle"),
+        *(_hard(f"grade_{d}m", "-", -MAX_GRADE, MAX_GRADE, f"grade {d} m ahead") for d in ahead),
+        _hard("curvature", "1/m", -CURVATURE_BOUND, CURVATURE_BOUND,
+              "centreline curvature at the front axle, + left"),
+        *(_hard(f"curvature_{d}m", "1/m", -CURVATURE_BOUND, CURVATURE_BOUND,
+                f"curvature {d} m ahead") for d in ahead),
+        _hard("adhesion", "-", 0.0, THETA_MAX, "mean theta under the six tires (road condition)"),
+        *(_hard(f"adhesion_{d}m", "-", 0.0, THETA_MAX,
+                f"theta of the travel-lane centre {d} m ahead (road-condition report)")
+          for d in ahead),
+        *(Feature(f"brake_temperature_{a}", "C", BRAKE_TEMPERATURE_MIN, 1000.0,
+                  BRAKE_TEMPERATURE_MIN, 700.0, f"hotter drum of the {a} axle")
+          for a in ("front", "middle", "rear")),
+        Feature("retarder_power", "kW", 0.0, 600.0, 0.0, 500.0, "power the retarder absorbs"),
+        _hard("gear", "-", 1.0, float(n_gears), "engaged (or, while shifting, target) gear"),
+        Feature("engine_speed", "rpm", 0.0, 4000.0, 0.0, 3000.0, "engine speed"),
+        _hard("ltr", "-", -1.0, 1.0, "whole-vehicle load transfer ratio at the end of the step"),
+        _hard("ltr_axle_max", "-", 0.0, 1.0, "largest abs(LTR) of any axle during the step"),
+        Feature("lateral_offset", "m", -5.0, 5.0, -3.0, 3.0,
+                "tandem reference from the travel-lane centre, + left"),
+        Feature("comfort_a_v", "m/s^2", 0.0, 6.0, 0.0, 4.0,
+                "ISO 2631-1 seat total value a_v of the episode so far"),
+        Feature("comfort_a_w_1s", "m/s^2", 0.0, 6.0, 0.0, 4.0,
+                "running 1 s r.m.s. of the weighted seat acceleration (total value)"),
+        Feature("distance_to_go", "m", -100.0, MAX_LENGTH + 100.0, 0.0, MAX_LENGTH,
+                "front axle to the end of the road"),
+        _hard("pedal", "-", -1.0, 1.0, "applied throttle minus service brake"),
+        _hard("retarder", "-", 0.0, 1.0, "applied retarder level"),
+    )  # fmt: skip
+
+
+class Observation:
+    """Observation layout and the map from the raw (float64) values to the returned vector."""
+
+    def __init__(self, n_gears: int):
+        self.features = _features(n_gears)
+        self.names = tuple(f.name for f in self.features)
+        self.index = {n: i for i, n in enumerate(self.names)}
+        f = self.features
+        self.low = np.array([x.low for x in f])
+        self.high = np.array([x.high for x in f])
+        self._lin_lo = np.array([x.linear_low for x in f])
+        self._lin_hi = np.array([x.linear_high for x in f])
+        self._hard_lo = self._lin_lo == self.low
+        self._hard_hi = self._lin_hi == self.high
+        self._span_lo = np.where(self._hard_lo, 1.0, self._lin_lo - self.low)
+        self._span_hi = np.where(self._hard_hi, 1.0, self.high - self._lin_hi)
+        self.space = spaces.Box(self.low.astype(np.float32), self.high.astype(np.float32),
+                                dtype=np.float32)  # fmt: skip
+        self.raw = np.zeros(len(f))  # filled by the env every step, then build()
+
+    def build(self) -> np.ndarray | None:
+        """The observation from :attr:`raw` (float32), or ``None`` if a value is NaN/inf or a
+        bounded-by-construction value is outside its range (physics out of its valid range)."""
+        x = self.raw
+        if not np.isfinite(x).all():
+            return None
+        below = x < self._lin_lo
+        above = x > self._lin_hi
+        if (below & self._hard_lo).any() or (above & self._hard_hi).any():
+            return None
+        y = x.copy()
+        if above.any():
+            a, w = self._lin_hi[above], self._span_hi[above]
+            y[above] = a + w * np.tanh((x[above] - a) / w)
+        if below.any():
+            a, w = self._lin_lo[below], self._span_lo[below]
+            y[below] = a - w * np.tanh((a - x[below]) / w)
+        return y.astype(np.float32)
+
+
+class RoadTables:
+    """Grade, curvature and travel-lane adhesion of a road every :data:`TABLE_STEP` metres.
+
+    Linear interpolation between the samples: exact for the grade between vertical-curve ends
+    (dz/ds is piecewise linear there), the curvature of clothoids and arcs, and the adhesion away
+    from zone edges (a step is spread over one sample). Stations before 0 or past the end take
+    the end values, as :meth:`Road.preview` does.
+    """
+
+    def __init__(self, road, lane_offset: float):
+        n = max(2, math.ceil(road.length / TABLE_STEP) + 1)
+        st = np.linspace(0.0, road.length, n)
+        self.stations = st
+        self.grade = np.asarray(road.grade(st), dtype=float)
+        self.curvature = np.asarray(road.curvature(st), dtype=float)
+        self.theta = np.asarray(road.adhesion_sd(st, lane_offset), dtype=float)
+        k_max = float(np.max(np.abs(self.curvature)))
+        if k_max > CURVATURE_BOUND:
+            raise ValueError(
+                f"road curvature {k_max:.4g} 1/m exceeds the observation bound "
+                f"{CURVATURE_BOUND:g} 1/m (radius {1 / CURVATURE_BOUND:g} m)"
+            )
+        self._step = float(st[1] - st[0])
+        self._inv = 1.0 / self._step
+        self._n = n
+        self._g = self.grade.tolist()  # plain lists: the scalar lookup below is pure Python
+        offsets = np.array([0.0, *PREVIEW_DISTANCES])
+        self._offsets = offsets
+        self._points = np.empty_like(offsets)
+
+    def grade_at(self, s: float) -> float:
+        """Grade [-] at station ``s`` [m] (the cruise controller's feed-forward, per call)."""
+        u = s * self._inv
+        if u <= 0.0:
+            return self._g[0]
+        if u >= self._n - 1:
+            return self._g[-1]
+        i = int(u)
+        f = u - i
+        g = self._g
+        return g[i] + f * (g[i + 1] - g[i])
+
+    def preview(self, s: float, out: np.ndarray, grade: slice, curvature: slice,
+                adhesion: slice) -> None:  # fmt: skip
+        """Write grade and curvature at ``s`` and ahead, and adhesion ahead, into ``out``."""
+        p = np.add(self._offsets, s, out=self._points)
+        st = self.stations
+        out[grade] = np.interp(p, st, self.grade)
+        out[curvature] = np.interp(p, st, self.curvature)
+        out[adhesion] = np.interp(p[1:], st, self.theta)
+
+
+__all__ = ["CURVATURE_BOUND", "PREVIEW_DISTANCES", "TABLE_STEP", "Feature", "Observation",
+           "RoadTables"]  # fmt: skip

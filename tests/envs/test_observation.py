@@ -1,0 +1,92 @@
+"""The observation: documented, bounded without clipping, and always inside its Box."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from truckgym.envs.downhill import LongDownhillEnv, RandomHighwayEnv
+from truckgym.envs.observation import PREVIEW_DISTANCES, Observation, RoadTables
+from truckgym.envs.roads import Road, paper_road, random_highway
+
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "envs.md"
+
+
+def test_layout_is_documented_feature_by_feature():
+    obs = Observation(12)
+    assert len(obs.names) == len(set(obs.names)) == obs.space.shape[0] == 35
+    rows = re.findall(r"^\| (\d+) \| `(\w+)` \| ([^|]+) \|", DOCS.read_text(), flags=re.M)
+    documented = [(int(i), name, unit.strip()) for i, name, unit in rows]
+    assert documented == [(i, f.name, f.unit) for i, f in enumerate(obs.features)]
+
+
+def test_soft_limits_are_identity_inside_monotone_outside_and_never_leave_the_box():
+    obs = Observation(12)
+    soft = [i for i, f in enumerate(obs.features) if f.soft]
+    assert soft  # speed, accelerations, temperatures, powers, offsets, comfort, distance
+    base = np.array([min(max(0.0, f.linear_low), f.linear_high) for f in obs.features])
+    for i in soft:
+        f = obs.features[i]
+        # the soft sides only: a side whose bound is its linear end is bounded by construction
+        lo = f.linear_low - 1e6 if f.low < f.linear_low else f.linear_low
+        hi = f.linear_high + 1e6 if f.high > f.linear_high else f.linear_high
+        xs = np.concatenate([np.linspace(lo, hi, 2001), [f.linear_low, f.linear_high]])
+        if f.low < f.linear_low:
+            xs = np.append(xs, -1e300)
+        if f.high > f.linear_high:
+            xs = np.append(xs, 1e300)
+        ys = []
+        for x in np.sort(xs):
+            obs.raw[:] = base
+            obs.raw[i] = x
+            y = obs.build()
+            assert y is not None and y in obs.space
+            ys.append(float(y[i]))
+            if f.linear_low <= x <= f.linear_high:
+                assert y[i] == np.float32(x)  # identity over normal driving
+        assert np.all(np.diff(ys) >= 0.0)  # monotone (float32 ties allowed)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_or_impossible_values_are_not_observations(bad):
+    obs = Observation(12)
+    obs.raw[:] = [max(f.low, min(0.0, f.high)) for f in obs.features]
+    assert obs.build() in obs.space
+    obs.raw[0] = bad
+    assert obs.build() is None
+    obs.raw[0] = 0.0
+    obs.raw[obs.index["ltr"]] = 1.5  # bounded by construction: a violation is not mapped
+    assert obs.build() is None
+
+
+def test_road_tables_match_the_road_queries():
+    for road in (Road.build(paper_road(0.06, "B"), np.random.default_rng(0)),
+                 Road.build(random_highway(np.random.default_rng(3)), np.random.default_rng(4))):
+        tables = RoadTables(road, road.spec.cross_section.lane_centre)
+        s = np.random.default_rng(1).uniform(0.0, road.length, 200)
+        out = np.zeros(21)
+        for si in s:
+            tables.preview(si, out, slice(3, 9), slice(9, 15), slice(16, 21))
+            grade, curvature = road.preview(si, np.array([0.0, *PREVIEW_DISTANCES]))
+            # [-] linear interpolation is exact except within a sample of a vertical curve's end,
+            # where it is off by at most 1 m / (4 R_v) (sag radius 3000 m at 80 km/h)
+            assert np.allclose(out[3:9], grade, atol=1.0 / (4 * 3000.0))
+            assert np.allclose(out[9:15], curvature, atol=1e-5)  # [1/m] one sample of a jump
+            assert tables.grade_at(si) == pytest.approx(float(road.grade(si)), abs=2e-5)
+
+
+@pytest.mark.parametrize("factory", [LongDownhillEnv, RandomHighwayEnv])
+def test_observations_stay_inside_the_box_over_an_episode(make, factory):
+    env = make(factory, roughness_class="D", control_hz=5.0)
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    assert obs in env.observation_space
+    for _ in range(150):
+        obs, reward, term, _, _ = env.step(rng.uniform(-0.3, 1.0, 2).astype(np.float32))
+        assert obs.dtype == np.float32 and obs in env.observation_space
+        assert np.isfinite(reward)
+        if term:
+            obs, _ = env.reset()

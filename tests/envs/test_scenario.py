@@ -1,0 +1,56 @@
+"""Scenario sources: the road specification and the initial state drawn from one generator."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from truckgym.envs.scenario import (
+    FixedRoad,
+    LongDownhill,
+    RandomHighway,
+    ScenarioParams,
+    draw_initial_state,
+)
+
+
+def test_long_downhill_uses_the_arguments_and_is_fixed_without_ranges():
+    src = LongDownhill(ScenarioParams(slope=0.08, roughness_class="C", adhesion="wet_asphalt"))
+    a, b = src.draw(np.random.default_rng(0)), src.draw(np.random.default_rng(1))
+    assert a is b  # nothing drawn: the same spec, so the road is reused
+    assert min(g.grade for g in a.vertical) == -0.08
+    assert a.roughness.road_class == "C" and a.surface == "wet_asphalt"
+
+
+def test_ranges_and_choices_are_drawn_uniformly_from_the_generator():
+    p = ScenarioParams(slope_range=(0.02, 0.10), roughness_classes=("A", "C"),
+                       adhesion_choices=("dry_asphalt", 0.5))  # fmt: skip
+    src = LongDownhill(p)
+    rng = np.random.default_rng(0)
+    specs = [src.draw(rng) for _ in range(40)]
+    slopes = [-min(g.grade for g in s.vertical) for s in specs]
+    assert min(slopes) >= 0.02 and max(slopes) <= 0.10 and np.std(slopes) > 0.01
+    assert {s.roughness.road_class for s in specs} == {"A", "C"}
+    assert {s.surface for s in specs} == {"dry_asphalt", 0.5}
+    rng = np.random.default_rng(0)
+    assert [LongDownhill(p).draw(rng) for _ in range(3)] == specs[:3]  # the generator's only
+
+
+def test_random_highway_is_new_every_episode_and_slope_caps_its_grades():
+    rng = np.random.default_rng(3)
+    free = RandomHighway(ScenarioParams(slope=None))
+    a, b = free.draw(rng), free.draw(rng)
+    assert a != b
+    capped = RandomHighway(ScenarioParams(slope=0.02)).draw(np.random.default_rng(3))
+    assert max(abs(g.grade) for g in capped.vertical) <= 0.02
+    assert max(abs(g.grade) for g in a.vertical) > 0.02  # the cap did something
+    assert capped.horizontal == a.horizontal  # only the grades change
+
+
+def test_fixed_road_and_initial_state():
+    spec = LongDownhill(ScenarioParams()).draw(np.random.default_rng(0))
+    assert FixedRoad(spec).draw(np.random.default_rng(5)) is spec
+    p = ScenarioParams(initial_speed_range=(36.0, 72.0), brake_temperature_range=(100.0, 200.0))
+    rng = np.random.default_rng(0)
+    draws = [draw_initial_state(p, rng) for _ in range(50)]
+    assert all(10.0 <= v <= 20.0 and 100.0 <= t <= 200.0 for v, t in draws)  # [m/s], [C]
+    assert draw_initial_state(ScenarioParams(), rng)[1] is None  # ambient
