@@ -44,6 +44,11 @@ ACTION_MODES = ("pedal", "target_speed")
 TARGET_SPEED_RANGE = (10.0, 110.0)  # [km/h] what action -1 and +1 ask for in target_speed mode
 
 
+def _copy(d: dict | None) -> dict | None:
+    """A fresh dict for every info: callers keep (and may change) what they are given."""
+    return None if d is None else dict(d)
+
+
 class TruckEnv(gym.Env, EzPickle):
     """Throttle, service brake and retarder of a loaded 25 t 6x4 truck on long downhill roads.
 
@@ -242,6 +247,13 @@ class TruckEnv(gym.Env, EzPickle):
             self._terrain = load_terrain(road, self._cid, visual=self.render_mode is not None)
         self.vehicle.set_ground(road)
         self.road = road
+        extent = road.downhill_extent
+        if extent is None:
+            self._descent = None
+        else:  # what a brake-temperature-aware controller plans with (GSRS)
+            s0, s1 = extent
+            grade = float(road.elevation(s1) - road.elevation(s0)) / (s1 - s0)
+            self._descent = {"start": float(s0), "end": float(s1), "grade": grade}
         self._lane_width = spec.cross_section.lane_width  # [m]
         self._departure = ep.lane_departure_fraction * self._lane_width  # [m]
         self._road_key = (spec, road_seed)
@@ -295,7 +307,9 @@ class TruckEnv(gym.Env, EzPickle):
         self._last_obs = obs.copy()
         if self.render_mode == "human":
             self.render()
-        return obs, {"metrics": self.episode_metrics(), "termination": None}
+        return obs, {"metrics": self.episode_metrics(), "termination": None,
+                     "station": self._station, "speed": self._speed,
+                     "descent": _copy(self._descent)}  # fmt: skip
 
     def _tandem(self, pos, yaw: float, cos_pitch: float) -> tuple[float, float]:
         """World (x, y) [m] of the follower's reference, the tandem centre behind the front
@@ -448,6 +462,7 @@ class TruckEnv(gym.Env, EzPickle):
             "metrics": self.episode_metrics(),
             "station": self._station,  # [m] front axle
             "speed": self._speed,  # [m/s]
+            "descent": _copy(self._descent),  # the longest descent: stations [m], mean grade
         }
         if self.render_mode == "human":
             self.render()
