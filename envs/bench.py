@@ -78,7 +78,21 @@ def _make(**kwargs):
     return gym.make(ENV_ID, **kwargs)
 
 
-def _single(steps: int, seed: int, **kwargs) -> dict:
+def _rounds(env, a, steps: int, rounds: int) -> list[float]:
+    """Seconds per env step in each of ``rounds`` blocks of ``steps / rounds`` steps."""
+    per_round = max(1, steps // rounds)
+    out = []
+    for _ in tqdm(range(rounds), desc="timing rounds", disable=None):
+        t0 = time.perf_counter()
+        for _ in range(per_round):
+            _, _, term, trunc, _ = env.step(a)
+            if term or trunc:
+                env.reset()
+        out.append((time.perf_counter() - t0) / per_round)
+    return out
+
+
+def _single(steps: int, seed: int, rounds: int = 10, **kwargs) -> dict:
     env = _make(**kwargs)
     try:
         u = env.unwrapped
@@ -86,12 +100,17 @@ def _single(steps: int, seed: int, **kwargs) -> dict:
         a = _action(env)
         for _ in range(20):  # warm-up: numba kernels, caches
             env.step(a)
+        # the rate with nothing wrapped, best and median round (the machine is shared)
+        times = _rounds(env, a, steps, rounds)
+        best, median = min(times), float(np.median(times))
+        env.reset(seed=seed)
+        # then the split, with the parts wrapped by timers (which cost a little themselves)
         vehicle, comfort = _Timer(u.vehicle, "step"), _Timer(u._meter, "update_chunk")
         drivers = [_Timer(u._follower, "steer")]
         n_sub = u._n_sub
         t0 = time.perf_counter()
         done = 0
-        for _ in tqdm(range(steps), desc="env steps", disable=None):
+        for _ in tqdm(range(steps), desc="env steps, parts timed", disable=None):
             _, _, term, trunc, _ = env.step(a)
             done += 1
             if term or trunc:
@@ -105,14 +124,16 @@ def _single(steps: int, seed: int, **kwargs) -> dict:
            "driver": sum(d.total for d in drivers) / done * 1e6}  # fmt: skip
     total = elapsed / done * 1e6
     out = {
-        "steps_per_s": done / elapsed,
-        "us_per_step": total,
+        "steps_per_s": 1.0 / best,
+        "steps_per_s_median": 1.0 / median,
+        "us_per_step": best * 1e6,
+        "us_per_step_timed": total,
         "us_vehicle": per["vehicle"],
         "us_per_physics_step": per["vehicle"] / n_sub,
         "us_comfort": per["comfort"],
         "us_driver": per["driver"],
         "us_env_rest": total - sum(per.values()),
-        "real_time_factor": done / elapsed / kwargs.get("control_hz", 10.0),
+        "real_time_factor": 1.0 / best / kwargs.get("control_hz", 10.0),
     }
     out["us_env_overhead"] = total - per["vehicle"]
     return out
@@ -158,12 +179,13 @@ def run(steps: int = 2000, vec_steps: int = 500, resets: int = 1000, tire_model:
     res = {"single": _single(steps, seed, **kw)}
     s = res["single"]
     log.info("%s, %s tires, %g Hz control:", ENV_ID, tire_model, control_hz)
-    log.info("  one env: %.0f env steps/s (%.1f x real time), %.0f us per env step",
-             s["steps_per_s"], s["real_time_factor"], s["us_per_step"])  # fmt: skip
-    log.info("    vehicle physics %.0f us (%.0f us per physics step), comfort meter %.0f us, "
-             "driver %.0f us, rest of the env %.0f us; env overhead %.0f us",
-             s["us_vehicle"], s["us_per_physics_step"], s["us_comfort"], s["us_driver"],
-             s["us_env_rest"], s["us_env_overhead"])  # fmt: skip
+    log.info("  one env: %.0f env steps/s (%.1f x real time; median round %.0f /s), %.0f us "
+             "per env step", s["steps_per_s"], s["real_time_factor"], s["steps_per_s_median"],
+             s["us_per_step"])  # fmt: skip
+    log.info("    parts (timed run, %.0f us per step): vehicle physics %.0f us (%.0f us per "
+             "physics step), comfort meter %.0f us, driver %.0f us, rest of the env %.0f us",
+             s["us_per_step_timed"], s["us_vehicle"], s["us_per_physics_step"], s["us_comfort"],
+             s["us_driver"], s["us_env_rest"])  # fmt: skip
     if vec_steps > 0:
         res["vec2_steps_per_s"] = _vec(vec_steps, seed, **kw)
         log.info("  SubprocVecEnv of 2: %.0f env steps/s in total", res["vec2_steps_per_s"])

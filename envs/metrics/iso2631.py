@@ -32,6 +32,7 @@ import numpy as np
 from scipy import signal as _signal
 
 from truckgym.assets import load_toml
+from truckgym.envs.metrics import _fast
 from truckgym.envs.params import check_fields_finite, check_positive, from_asset, unit
 from truckgym.envs.validation import finite_array, scalar_in_range
 
@@ -681,63 +682,6 @@ def evaluate(
     )
 
 
-class _AxisStats:
-    """Running sums of one weighted axis: sum a^2, sum a^4, peak and the MTVV window."""
-
-    __slots__ = ("_i", "_ring", "_wsum", "max_wsum", "n", "peak", "sum2", "sum4")
-
-    def __init__(self, window: int) -> None:
-        self.n = 0
-        self.sum2 = 0.0
-        self.sum4 = 0.0
-        self.peak = 0.0
-        self._ring = [0.0] * window  # squared values of the last `window` samples
-        self._i = 0
-        self._wsum = 0.0
-        self.max_wsum = 0.0
-
-    def push(self, y: float) -> None:
-        sq = y * y
-        self.n += 1
-        self.sum2 += sq
-        self.sum4 += sq * sq
-        ay = abs(y)
-        if ay > self.peak:
-            self.peak = ay
-        ring = self._ring
-        i = self._i
-        self._wsum += sq - ring[i]
-        ring[i] = sq
-        i += 1
-        if i == len(ring):
-            # Once per window the add/subtract sum is recomputed exactly, so its rounding
-            # drift never builds up over a long episode.
-            i = 0
-            self._wsum = math.fsum(ring)
-        self._i = i
-        if self._wsum > self.max_wsum:
-            self.max_wsum = self._wsum
-
-    def push_array(self, y: np.ndarray) -> None:
-        if y.size == 0:
-            return
-        sq = y * y
-        self.n += y.size
-        self.sum2 += float(np.sum(sq))
-        self.sum4 += float(np.sum(sq * sq))
-        self.peak = max(self.peak, float(np.max(np.abs(y))))
-        w = len(self._ring)
-        past = self._ring[self._i :] + self._ring[: self._i]  # chronological, length w
-        ext = np.concatenate([past, sq])
-        cs = np.cumsum(ext)
-        sums = cs[w:] - cs[:-w]  # window ending at each new sample
-        self.max_wsum = max(self.max_wsum, float(np.max(sums)))
-        last = ext[-w:].tolist()
-        self._ring = last
-        self._i = 0
-        self._wsum = math.fsum(last)
-
-
 class ComfortMeter:
     """Online ISO 2631-1 evaluation at the seat, for use inside the environment.
 
@@ -745,6 +689,10 @@ class ComfortMeter:
     :meth:`update_chunk` with arrays; both may be mixed. The weighted signal equals
     :func:`weighted` on the whole record, and :meth:`result` equals :func:`evaluate` on it (to
     rounding). Running values so far: :attr:`a_w`, :attr:`a_v`, :attr:`vdv`, :attr:`mtvv`.
+
+    The three filters and the running sums are advanced by one compiled call per update
+    (:func:`truckgym.envs.metrics._fast.meter_chunk`); :class:`WeightingFilter` is the same
+    recursion for one channel.
     """
 
     def __init__(
@@ -765,49 +713,63 @@ class ComfortMeter:
         self.filters = tuple(
             WeightingFilter(w, self.fs, band_limited=band_limited) for w in SEAT_WEIGHTINGS
         )
+        n_sec = max(f.design.sos.shape[0] for f in self.filters)
+        self._sos = np.tile(np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0]), (3, n_sec, 1))
+        for a, f in enumerate(self.filters):  # shorter filters: identity sections after theirs
+            self._sos[a, : f.design.sos.shape[0]] = f.design.sos
+        self._z = np.zeros((3, n_sec, 2))
+        self._state = np.zeros((3, _fast.N_STATE))
+        self._ring = np.zeros((3, self._window))
+        self._ring_pos = np.zeros(1, dtype=np.int64)
+        self._one = np.zeros((3, 1))
         self.reset()
 
     def reset(self) -> None:
         """Start a new record (new episode)."""
-        for f in self.filters:
-            f.reset()
-        self._stats = tuple(_AxisStats(self._window) for _ in AXES)
+        self._z[:] = 0.0
+        self._state[:] = 0.0
+        self._ring[:] = 0.0
+        self._ring_pos[0] = 0
+        self._n = 0
 
     @property
     def n_samples(self) -> int:
-        return self._stats[0].n
+        return self._n
+
+    @property
+    def _wsum(self) -> np.ndarray:
+        """Sum of the squared weighted values in the current MTVV window, per axis."""
+        return self._state[:, _fast.WSUM].copy()
 
     def update(self, ax: float, ay: float, az: float) -> tuple[float, float, float]:
         """Add one seat sample [m/s^2]; returns the weighted (x, y, z) accelerations [m/s^2]."""
-        # Python floats: numpy scalars would make every operation below several times slower.
         ax, ay, az = float(ax), float(ay), float(az)
         if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(az)):
             bad = [n for n, v in (("ax", ax), ("ay", ay), ("az", az)) if not math.isfinite(v)]
             raise ValueError(
                 f"{', '.join(bad)} must be finite, got ax={ax!r}, ay={ay!r}, az={az!r}"
             )
-        fx, fy, fz = self.filters
-        sx, sy, sz = self._stats
-        wx, wy, wz = fx.step(ax), fy.step(ay), fz.step(az)
-        sx.push(wx)
-        sy.push(wy)
-        sz.push(wz)
-        return wx, wy, wz
+        x = self._one
+        x[0, 0], x[1, 0], x[2, 0] = ax, ay, az
+        out = np.empty((3, 1))
+        _fast.meter_chunk(x, self._sos, self._z, self._state, self._ring, self._ring_pos, out)
+        self._n += 1
+        return float(out[0, 0]), float(out[1, 0]), float(out[2, 0])
 
     def update_chunk(self, ax, ay, az) -> np.ndarray:
         """Add a chunk of seat samples (1-D arrays of equal length, [m/s^2]); returns the
         weighted accelerations, shape (3, n)."""
-        arrays = _check_axes(ax, ay, az)
-        out = np.empty((3, arrays[0].size))
-        for i, (f, s, a) in enumerate(zip(self.filters, self._stats, arrays, strict=True)):
-            out[i] = f.process(a)
-            s.push_array(out[i])
+        x = np.stack(_check_axes(ax, ay, az))
+        out = np.empty_like(x)
+        _fast.meter_chunk(x, self._sos, self._z, self._state, self._ring, self._ring_pos, out)
+        self._n += x.shape[1]
         return out
 
     @property
     def a_w(self) -> tuple[float, float, float]:
         """Weighted r.m.s. so far per axis [m/s^2]."""
-        return tuple(math.sqrt(s.sum2 / s.n) if s.n else 0.0 for s in self._stats)
+        n = self._n
+        return tuple(math.sqrt(v / n) if n else 0.0 for v in self._state[:, _fast.SUM2].tolist())
 
     @property
     def a_v(self) -> float:
@@ -817,12 +779,14 @@ class ComfortMeter:
     @property
     def vdv(self) -> tuple[float, float, float]:
         """VDV so far per axis [m/s^1.75]."""
-        return tuple((s.sum4 / self.fs) ** 0.25 for s in self._stats)
+        return tuple((v / self.fs) ** 0.25 for v in self._state[:, _fast.SUM4].tolist())
 
     @property
     def mtvv(self) -> tuple[float, float, float]:
         """MTVV so far per axis [m/s^2]."""
-        return tuple(math.sqrt(max(s.max_wsum, 0.0) / self._window) for s in self._stats)
+        return tuple(
+            math.sqrt(max(v, 0.0) / self._window) for v in self._state[:, _fast.MAX_WSUM].tolist()
+        )
 
     def result(self) -> ComfortResult:
         """Evaluation of everything added since the last :meth:`reset`."""
@@ -831,7 +795,7 @@ class ComfortMeter:
             self.n_samples,
             self.factors,
             self.a_w,
-            [s.peak for s in self._stats],
+            self._state[:, _fast.PEAK].tolist(),
             self.mtvv,
             self.vdv,
         )

@@ -52,8 +52,11 @@ GROUND_ROAD, GROUND_PLANE = 0, 1
 N_RECORD = 15
 #: entries of the float parameter vector
 (P_DT, P_R0, P_KT, P_CT, P_FZN, P_QA1, P_QA2, P_RR, P_PITCH_DAMP, P_PITCH_TRAVEL,
- P_HALF_SPREAD, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA, P_SERVO_ZETA) = range(15)  # fmt: skip
-N_PARAMS = 15
+ P_HALF_SPREAD, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA, P_SERVO_ZETA,
+ P_SPIN_INERTIA) = range(16)  # fmt: skip
+N_PARAMS = 16
+#: where the wheel carriers start in ``Truck.state()`` (after the chassis' 13 values)
+S_CARRIERS = 13
 #: the suspension joints come first in ``q``; the two steering joints follow
 N_SUSPENSION = 8
 #: :func:`tire_step` status for bad wheel torques (the road query's statuses are -1 and > 0)
@@ -91,7 +94,7 @@ def _rot(q, o, r):
 
 @njit(cache=True)
 def tire_step(
-    link, q, qd, steer_left, steer_right, drive, brake, inertia, omega, z, spin, rec,
+    flat, steer_left, steer_right, drive, brake, extra_inertia, omega, z, spin, rec,
     ground_kind, samp, hkeys, hidx, seg_s0, seg, prof, zones, el_s, el, gpar,
     offsets, par, n_iter,
     mu_c, mu_s, v_s, alpha_s, d0, d1, d2, cell_lever, mz_xi, mz_k, mz_coef, q0, coef,
@@ -100,11 +103,12 @@ def tire_step(
 ):  # fmt: skip
     """The truck's tire and suspension step (module docstring); returns a status.
 
-    ``link`` (n_carriers, 13): each wheel carrier's centre of mass [m], orientation
-    quaternion, velocity [m/s] and angular velocity [rad/s] (world); wheel ``i`` sits at
-    ``offset[i]`` [m] in the frame of carrier ``carrier[i]`` and spins about its y axis.
-    ``q``, ``qd``: the suspension joints, then the two steering joints, whose targets are
-    ``steer_left``, ``steer_right`` [rad].
+    ``flat``: ``Truck.state()``; of it, the carriers' block (n_carriers, 13): each wheel
+    carrier's centre of mass [m], orientation quaternion, velocity [m/s] and angular velocity
+    [rad/s] (world) — wheel ``i`` sits at ``offset[i]`` [m] in the frame of carrier
+    ``carrier[i]`` and spins about its y axis —, and ``q``, ``qd``: the suspension joints, then
+    the two steering joints, whose targets are ``steer_left``, ``steer_right`` [rad]. The
+    wheels' spin inertia is the tire's plus ``extra_inertia`` [kg m^2] (the driveline's).
     Fills ``rec`` (N_RECORD, n), ``wrench`` (n_carriers, 9: force [N], point [m], torque
     [N m], world) and ``gen`` (the joints' forces [N or N m], order of ``q``); advances the
     wheel spin ``omega`` [rad/s], bristles ``z`` and display angle ``spin`` [rad, mod 2 pi].
@@ -113,6 +117,15 @@ def tire_step(
     negative or not finite (nothing done); otherwise the road query's status (nothing done).
     """
     n = carrier.shape[0]
+    n_car = wrench.shape[0]
+    link = flat[S_CARRIERS:S_CARRIERS + 13 * n_car].reshape(n_car, 13)
+    s_q = S_CARRIERS + 13 * (n_car + 1)  # after the carriers and the cab
+    n_q = (flat.shape[0] - s_q) // 2
+    q = flat[s_q:s_q + n_q]
+    qd = flat[s_q + n_q:]
+    inertia = np.empty(n)
+    for i in range(n):
+        inertia[i] = par[P_SPIN_INERTIA] + extra_inertia[i]
     for i in range(n):
         if not (np.isfinite(drive[i]) and brake[i] >= 0.0 and np.isfinite(brake[i])):
             return STATUS_BAD_TORQUE

@@ -36,6 +36,13 @@ from functools import lru_cache
 
 import numpy as np
 
+try:
+    from numba import njit
+except ImportError:  # pragma: no cover - numba is a dependency
+
+    def njit(*args, **kwargs):
+        return args[0] if args and callable(args[0]) else (lambda f: f)
+
 from truckgym.envs.params import (
     check_fields_finite,
     check_nonnegative,
@@ -239,6 +246,25 @@ def thermal_step(temperature, power, speed, dt, params: BrakeParams, ambient=Non
     return t_new, convected, q_rad * dt
 
 
+@njit(cache=True)
+def _thermal_kernel(temp, power, speed, dt, c, h_still, h_ref, v_ref, n_exp, area, emissivity,
+                    t_amb, t_new, convected, radiated):  # fmt: skip
+    """:func:`thermal_step` for one set of drums at one speed, in a loop (no array temporaries);
+    fills ``t_new`` [C], ``convected`` [J], ``radiated`` [J] (tested against it)."""
+    h_a = (h_still + h_ref * (abs(speed) / v_ref) ** n_exp) * area  # [W/K]
+    ta = t_amb + _KELVIN
+    ta4 = ta * ta * ta * ta
+    k = h_a / c  # [1/s]
+    decay = math.exp(-k * dt)
+    for i in range(temp.shape[0]):
+        tk = temp[i] + _KELVIN
+        q_rad = emissivity * _SIGMA * area * (tk * tk * tk * tk - ta4)  # [W]
+        t_inf = t_amb + (power[i] - q_rad) / h_a  # [C]
+        t_new[i] = t_inf + (temp[i] - t_inf) * decay
+        convected[i] = h_a * ((t_inf - t_amb) * dt + (temp[i] - t_inf) * (1.0 - decay) / k)
+        radiated[i] = q_rad * dt
+
+
 class BrakeSystem:
     """Six air-over-drum brakes with pneumatic lag, fade, heating and cooling."""
 
@@ -314,7 +340,18 @@ class BrakeSystem:
         pw = finite_array("friction_power", friction_power, nonnegative=True)
         if pw.shape != (N_WHEELS,):
             raise ValueError(f"friction_power must have shape (6,), got {pw.shape}")
-        t_new, conv, rad = thermal_step(self._temp, pw, vehicle_speed, dt, self.params)
+        self._absorb(float(dt), np.ascontiguousarray(pw, dtype=np.float64), float(vehicle_speed))
+
+    def _absorb(self, dt: float, pw: np.ndarray, vehicle_speed: float) -> None:
+        """:meth:`absorb` on checked inputs (the vehicle's hot path): the compiled
+        :func:`thermal_step` for six drums."""
+        p = self.params
+        t_new, conv, rad = np.empty(N_WHEELS), np.empty(N_WHEELS), np.empty(N_WHEELS)
+        _thermal_kernel(
+            self._temp, pw, vehicle_speed, dt, p.heat_capacity, p.convection_still,
+            p.convection_ref, p.reference_speed, p.convection_exponent, p.cooling_area,
+            p.emissivity, p.ambient_temperature, t_new, conv, rad,
+        )  # fmt: skip
         self._temp = t_new
         self._heat_in += pw * dt
         self._convected += conv

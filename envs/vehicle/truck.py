@@ -60,10 +60,12 @@ REQUIRED_LINKS = ("chassis", "cab", "front_axle", "bogie", *WHEEL_LINKS, *CARRIE
 DRIVEN = np.array([False, False, True, True, True, True])  # 6x4: the tandem drives
 _CAB_HEAVE, _CAB_PITCH, _CAB_ROLL, _F_HEAVE, _F_ROLL, _R_HEAVE, _R_ROLL, _R_PITCH = range(8)
 _ORIGIN = (0.0, 0.0, 0.0)
+_ZERO6 = np.zeros(6)
+_ZERO6.flags.writeable = False
 #: layout of :meth:`Truck.state`: chassis (13), the three wheel carriers (knuckle_fl,
 #: knuckle_fr, bogie: 13 each), cab (13), q (10), qd (10) of the suspension joints (8) and the
 #: steering joints (2)
-S_CARRIERS = 13
+S_CARRIERS = _step.S_CARRIERS
 S_CAB = S_CARRIERS + 3 * 13
 S_Q = S_CAB + 13
 _N_SUSP = len(SUSPENSION_JOINTS)
@@ -416,6 +418,7 @@ class Truck:
         par[_step.P_W_STEER_L], par[_step.P_W_STEER_R] = self._w_steer
         par[_step.P_SERVO_OMEGA] = 2.0 * math.pi * p.steer_servo[0]
         par[_step.P_SERVO_ZETA] = p.steer_servo[1]
+        par[_step.P_SPIN_INERTIA] = self.wheel.spin_inertia
         suspension = (
             self._js, self._ks, self._pre, self._travel, self._jd, self._cd, self._deg_c,
             self._deg_e, self._w_damp, np.ascontiguousarray(self._bump_table[0]),
@@ -634,19 +637,12 @@ class Truck:
         """Suspension and tires in one compiled call (``_step.tire_step``); None (nothing
         integrated) when the road query needs the general path (a wheel off the corridor)."""
         cid, body, f = self.cid, self.body, self._fused
-        flat = self.state()
-        link = flat[S_CARRIERS:S_CAB].reshape(3, 13)
-        q = flat[S_Q:S_QD]
-        qd = flat[S_QD:]
-        if extra_inertia is None:
-            inertia = self._inertia
-        else:
-            inertia = self.wheel.spin_inertia + np.asarray(extra_inertia, dtype=float)
+        flat = self._state if self._state is not None else self.state()
+        extra = _ZERO6 if extra_inertia is None else _as6(extra_inertia)
         ws = self.wheels
         rec = np.empty((_step.N_RECORD, 6))
         status = _step.tire_step(
-            link, q, qd, left, right, drive, brake, inertia, ws.omega, ws.model.z,
-            self._spin_angle, rec,
+            flat, left, right, drive, brake, extra, ws.omega, ws.model.z, self._spin_angle, rec,
             *f["constants"],
         )  # fmt: skip
         if status != 0:

@@ -7,6 +7,7 @@ seat acceleration for ISO 2631, roll, sideslip, load transfer, brake temperature
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -167,7 +168,10 @@ class Vehicle:
             return
         t = self._heat_time
         speed = min(max(self._heat_speed / t, -60.0), 60.0)
-        self.brakes.absorb(t, self._heat / t, speed)
+        power = self._heat / t  # [W] >= 0 by construction (|friction torque x spin| x share)
+        if not math.isfinite(float(power.sum())):
+            raise ValueError(f"brake heat must be finite, got {power}")  # physics left its range
+        self.brakes._absorb(t, power, speed)
         self._read_drums()
         self._heat[:] = 0.0
         self._heat_speed = 0.0

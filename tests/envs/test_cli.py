@@ -18,7 +18,8 @@ def test_bench_runs_in_a_short_mode():
     res = bench.run(steps=15, vec_steps=0, resets=3)
     s = res["single"]
     assert s["steps_per_s"] > 0.0 and s["us_vehicle"] > 0.0 and s["us_comfort"] > 0.0
-    assert s["us_per_step"] >= s["us_vehicle"]
+    assert s["us_per_step_timed"] >= s["us_vehicle"]
+    assert s["steps_per_s"] >= s["steps_per_s_median"]  # the best round of the timing rounds
     assert res["reset_same_ms"] > 0.0 and res["reset_changed_ms"] > 0.0
 
 

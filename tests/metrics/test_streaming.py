@@ -116,10 +116,9 @@ def test_mtvv_window_drift_is_bounded_over_a_long_quiet_tail():
     meter = iso2631.ComfortMeter(fs)
     for v in z.tolist():
         meter.update(0.0, 0.0, v)
-    stats = meter._stats[2]
     w = iso2631.weighted(z, fs, "Wk")
     exact_window = math.fsum((w[-int(fs) :] ** 2).tolist())
-    assert stats._wsum == pytest.approx(exact_window, rel=1e-9)
+    assert meter._wsum[2] == pytest.approx(exact_window, rel=1e-9)
     assert meter.mtvv[2] == pytest.approx(iso2631.mtvv(w, fs), rel=1e-12)
 
 

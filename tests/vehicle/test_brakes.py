@@ -315,3 +315,16 @@ def test_deterministic():
         return np.array(out)
 
     np.testing.assert_array_equal(run(), run())
+
+
+def test_compiled_thermal_update_equals_thermal_step():
+    """``BrakeSystem.absorb`` runs a compiled loop; ``thermal_step`` is its numpy reference."""
+    b = br.BrakeSystem()
+    b.reset(np.array([20.0, 80.0, 150.0, 300.0, 420.0, 600.0]))
+    t0 = b.temperature
+    power = np.array([0.0, 1e3, 5e3, 2e4, 5e4, 1e5])  # [W]
+    ref_t, ref_conv, ref_rad = br.thermal_step(t0, power, 12.5, 0.1, b.params)
+    b.absorb(0.1, power, 12.5)
+    np.testing.assert_allclose(b.temperature, ref_t, rtol=1e-13, atol=1e-12)
+    np.testing.assert_allclose(b.heat_convected, ref_conv, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(b.heat_radiated, ref_rad, rtol=1e-12, atol=1e-9)
