@@ -18,11 +18,12 @@ from __future__ import annotations
 import argparse
 import functools
 import logging
-import os
 import time
 
 import numpy as np
 from tqdm import tqdm
+
+from truckgym._system import rss_mb
 
 log = logging.getLogger(__name__)
 ENV_ID = "truckgym/LongDownhill-v0"
@@ -36,15 +37,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
     parser.add_argument("--control-hz", type=float, default=10.0, help="agent rate [Hz]")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first reset")
-
-
-def _rss_mb() -> float:
-    """Resident set size of this process [MB] (NaN where /proc is missing)."""
-    try:
-        with open("/proc/self/statm") as fh:
-            return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
-    except OSError:  # pragma: no cover - not Linux
-        return float("nan")
 
 
 class _Timer:
@@ -163,12 +155,12 @@ def _resets(n: int, seed: int, desc: str, **kwargs) -> tuple[float, float]:
     try:
         env.reset(seed=seed)
         env.step(_action(env))
-        rss0 = _rss_mb()
+        rss0 = rss_mb()
         t0 = time.perf_counter()
         for _ in tqdm(range(n), desc=desc, disable=None):
             env.reset()
         ms = (time.perf_counter() - t0) / n * 1e3
-        return ms, _rss_mb() - rss0
+        return ms, rss_mb() - rss0
     finally:
         env.close()
 

@@ -15,24 +15,12 @@ import timeit
 
 import numpy as np
 
+from truckgym._system import rss_mb
 from truckgym.envs.roads import _fast
 from truckgym.envs.roads.presets import random_highway
 from truckgym.envs.roads.road import Road
 
 log = logging.getLogger(__name__)
-
-
-def _rss_mb() -> float:
-    """Current resident set size [MiB] (Linux /proc; peak RSS elsewhere)."""
-    try:
-        with open("/proc/self/statm") as fh:
-            import os
-
-            return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
-    except OSError:
-        import resource
-
-        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -67,11 +55,11 @@ def run(
 
     cid = p.connect(p.DIRECT)
     try:
-        m0 = _rss_mb()
+        m0 = rss_mb()
         t0 = time.perf_counter()
         terrain = load_terrain(road, cid, visual=visual)
         t_load = time.perf_counter() - t0
-        mem = _rss_mb() - m0
+        mem = rss_mb() - m0
 
         q = np.random.default_rng(seed + 1)
         s = q.uniform(0.0, road.length, rays)

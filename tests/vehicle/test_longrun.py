@@ -2,23 +2,14 @@
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 import pytest
 
+from truckgym._system import rss_mb
 from truckgym.envs.roads import Road, straight_grade
 from truckgym.envs.vehicle.driver import PathFollower, SpeedController
 from truckgym.envs.vehicle.params import G
 from truckgym.envs.vehicle.vehicle import Controls, Vehicle
-
-
-def _rss_mb() -> float:
-    try:
-        with open("/proc/self/statm") as fh:
-            return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
-    except OSError:  # pragma: no cover - not Linux
-        return float("nan")
 
 
 @pytest.mark.slow
@@ -53,7 +44,7 @@ def test_thirty_minutes_downhill(client):
         if k == hz:  # open the books after the first second
             z0, ke0 = s.position[2], 0.5 * m * s.speed**2
             books = dict.fromkeys(books, 0.0)
-            rss_start = _rss_mb()
+            rss_start = rss_mb()
         r_e = truck.r0 - tires.fz / truck.k_tire / 3.0
         books["friction"] += float(np.sum(np.abs(tires.friction_torque * tires.omega))) * dt
         books["driveline"] += -float(np.sum(tires.drive_torque * tires.omega)) * dt
@@ -68,5 +59,5 @@ def test_thirty_minutes_downhill(client):
     assert 0.0 < remainder < 0.03, (books, released)
     assert abs(np.mean(speeds[60:]) - v_kmh / 3.6) < 0.5  # [m/s] cruise held
     assert not s.brake_failed
-    growth = _rss_mb() - rss_start
+    growth = rss_mb() - rss_start
     assert not growth > 20.0  # [MB] flat (NaN where /proc is missing)
