@@ -202,6 +202,7 @@ class Truck:
             )
         self._build_suspension()
         self._steer = 0.0  # [rad] bicycle steering angle after the rate limit
+        self._ackermann = (0.0, 0.0, 0.0)  # (bicycle angle, left, right) [rad] last computed
         self._half_track_over_wheelbase = self.p.track / (
             2.0 * (self.p.axle_x[0] - self.p.tandem_x)
         )
@@ -552,17 +553,27 @@ class Truck:
             raise ValueError(f"brake_torque must be >= 0 (a friction capacity), got {brake}")
 
     def _steering(self, steer_cmd: float) -> tuple[float, float]:
+        """Knuckle targets (left, right) [rad]: the command through the actuator's rate limit
+        and travel (the steering's own limits, not an input check), then Ackermann."""
+        cmd = float(steer_cmd)
+        if not math.isfinite(cmd):
+            raise ValueError(f"steer must be finite, got {steer_cmd!r}")
         p = self.p
-        cmd = min(max(float(steer_cmd), -p.max_steer), p.max_steer)
+        cmd = min(max(cmd, -p.max_steer), p.max_steer)
         step = p.steer_rate * self.dt
         self._steer += min(max(cmd - self._steer, -step), step)
         delta = self._steer
+        if delta == self._ackermann[0]:  # held steering: the same targets
+            return self._ackermann[1], self._ackermann[2]
         if abs(delta) < 1e-9:
-            return 0.0, 0.0
-        # Ackermann: cot(delta_l) = cot(delta) - T/(2W) for a left turn (delta > 0)
-        cot = 1.0 / math.tan(delta)
-        half = self._half_track_over_wheelbase
-        return math.atan(1.0 / (cot - half)), math.atan(1.0 / (cot + half))
+            left = right = 0.0
+        else:
+            # Ackermann: cot(delta_l) = cot(delta) - T/(2W) for a left turn (delta > 0)
+            cot = 1.0 / math.tan(delta)
+            half = self._half_track_over_wheelbase
+            left, right = math.atan(1.0 / (cot - half)), math.atan(1.0 / (cot + half))
+        self._ackermann = (delta, left, right)
+        return left, right
 
     def step(
         self, drive_torque, brake_torque, steer: float = 0.0, extra_inertia=None,

@@ -88,6 +88,8 @@ def test_bad_torques_raise_before_anything_is_integrated(client, road):
         truck.step(0.0, np.array([0.0, -1.0, 0.0, 0.0, 0.0, 0.0]))
     with pytest.raises(ValueError, match="finite"):
         truck.step(np.full(6, np.nan), 0.0)
+    with pytest.raises(ValueError, match="steer"):
+        truck.step(0.0, 0.0, float("nan"))
     np.testing.assert_array_equal(truck.wheels.omega, omega)
 
 
