@@ -50,6 +50,26 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "truckgym.envs.record",
         "record an episode of an environment to an animated GIF (chase camera, headless)",
     ),
+    "slope-table": (
+        "truckgym.eval.slope_table",
+        "slope x speed sweep at constant speed: the paper's Tables 2 and 4 beside JTG D20",
+    ),
+    "paper": (
+        "truckgym.eval.paper",
+        "the seed paper's other results side by side: comfort, safety, model-check, all",
+    ),
+    "learnt-limits": (
+        "truckgym.eval.learnt_limits",
+        "the speed a policy settles at on each slope, against JTG D20 and the sweep",
+    ),
+    "train": (
+        "truckgym.agents.train",
+        "train an SB3 agent (ppo, sac, td3) from the packaged hyperparameters; checkpoints, eval",
+    ),
+    "benchmark": (
+        "truckgym.agents.benchmark",
+        "run controllers on a seeded scenario suite: Markdown table, CSV and plot",
+    ),
 }
 
 

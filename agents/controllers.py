@@ -1,0 +1,549 @@
+"""Controllers: the :class:`Controller` protocol, the baselines and the SB3 policy adapter.
+
+A controller drives one episode at a time: ``reset(seed)`` at the start of an episode,
+``act(obs, info) -> action`` on every control step (``info`` is the one the env returned with
+``obs``: the reset's info first), and it declares the ``action_mode`` of the env it needs
+(``"pedal"`` or ``"target_speed"``, docs/envs.md). The baselines:
+
+* :class:`Cruise` (``cruise:60``) - constant speed. In ``target_speed`` mode the env's own cruise
+  controller (:class:`~truckgym.envs.vehicle.driver.SpeedController`: PI with gravity
+  feed-forward, retarder before the service brake) tracks the target, so a constant-speed
+  cruise *is* a constant action: that is the choice made here;
+* :class:`PedalCruise` (``cruise_pedal:60``) - the same PI run by the controller itself in
+  ``pedal`` mode (throttle, brake and retarder levels), at the control rate;
+* :class:`JTGRule` (``jtg``) - the JTG D20 design speed of the grade (maximum-grade table) and
+  of the curve radius (minimum radius) at every preview point, reached on a comfortable braking
+  curve;
+* :class:`GSRSRule` (``gsrs``) - the largest constant speed whose predicted drum temperature at
+  the bottom of the road's longest descent stays below the limit
+  (:func:`~truckgym.envs.vehicle.brakes.safe_descent_speed`, the GSRS idea on our brake model),
+  replanned with the current drum temperature as the truck goes down;
+* :class:`PolicyController` (``ppo`` = the shipped reference policy, ``sb3:<model.zip>``) - an
+  SB3 model, with the VecNormalize statistics it was trained with applied to the observation.
+
+:func:`make_controller` builds one from a spec string; any other controller plugs in by import
+path, ``package.module:Class`` or ``package.module:factory``, with arguments after further
+colons (``mypkg.ctl:MyCtl:50:gain=0.2``; values are YAML).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import math
+import pickle
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from truckgym.envs.params import check_positive, from_asset, unit
+
+ACTION_MODES = ("pedal", "target_speed")
+TARGET_SPEED_RANGE = (10.0, 110.0)  # [km/h] = truckgym.envs.truck_env.TARGET_SPEED_RANGE
+#: [m] stations of the grade/curvature preview in the observation (0 = the front axle)
+PREVIEW = (0.0, 25.0, 50.0, 100.0, 200.0, 400.0)
+#: observation indices (docs/envs.md)
+OBS_SPEED, OBS_GRADE, OBS_CURVATURE, OBS_BRAKE_T = 0, slice(3, 9), slice(9, 15), slice(21, 24)
+ASSET = "agents/controllers.toml"
+REFERENCE_DIR = "agents/reference/ppo_LongDownhill-v0"  # in truckgym.assets
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the benchmark drives with: an episode-wise policy for one ``action_mode``."""
+
+    action_mode: str  # "pedal" or "target_speed": the env mode the actions are for
+
+    def reset(self, seed: int | None = None) -> None:
+        """Start of an episode (``seed``: the episode's seed, for stochastic controllers)."""
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        """The action for ``obs`` (float32, inside the env's action space)."""
+
+
+def target_action(speed_kmh: float) -> np.ndarray:
+    """The ``target_speed`` action asking for ``speed_kmh`` (clipped to 10-110 km/h)."""
+    lo, hi = TARGET_SPEED_RANGE
+    v = min(max(float(speed_kmh), lo), hi)
+    return np.array([2.0 * (v - lo) / (hi - lo) - 1.0], dtype=np.float32)
+
+
+def _check_obs(obs) -> np.ndarray:
+    a = np.asarray(obs, dtype=np.float64)
+    if a.shape != (35,):
+        raise ValueError(f"obs must be the 35-feature observation of docs/envs.md, got shape "
+                         f"{a.shape}")  # fmt: skip
+    return a
+
+
+# ------------------------------------------------------------------------------ parameters
+def _speed_range(obj, lo: str, hi: str) -> None:
+    a, b = getattr(obj, lo), getattr(obj, hi)
+    t0, t1 = TARGET_SPEED_RANGE
+    for name, v in ((lo, a), (hi, b)):
+        if not t0 <= v <= t1:
+            raise ValueError(f"{type(obj).__name__}.{name} must be in [{t0:g}, {t1:g}] km/h, "
+                             f"got {v!r}")  # fmt: skip
+    if a > b:
+        raise ValueError(f"{type(obj).__name__}.{lo} must be <= {hi}, got {a!r} > {b!r}")
+
+
+@dataclass(frozen=True)
+class CruiseParams:
+    """Constant-speed cruise (``assets/agents/controllers.toml [cruise]``)."""
+
+    speed: float = field(metadata=unit("km/h", "target speed"))
+    control_dt: float = field(metadata=unit("s", "control step of the pedal-mode PI"))
+
+    def __post_init__(self) -> None:
+        t0, t1 = TARGET_SPEED_RANGE
+        if not t0 <= self.speed <= t1:
+            raise ValueError(f"CruiseParams.speed must be in [{t0:g}, {t1:g}] km/h, "
+                             f"got {self.speed!r}")  # fmt: skip
+        check_positive(self, "control_dt")
+
+    @classmethod
+    def from_asset(cls, **overrides) -> CruiseParams:
+        return from_asset(cls, ASSET, "cruise", **overrides)
+
+
+@dataclass(frozen=True)
+class JTGParams:
+    """JTG design-speed rule (``[jtg]``)."""
+
+    max_speed: float = field(metadata=unit("km/h", "never faster (the roads' design speed)"))
+    min_speed: float = field(metadata=unit("km/h", "beyond the slowest class"))
+    deceleration: float = field(metadata=unit("m/s^2", "braking curve to a limit ahead"))
+    general_radius: bool = field(metadata=unit("-", "general (True) or limit minimum radius"))
+
+    def __post_init__(self) -> None:
+        _speed_range(self, "min_speed", "max_speed")
+        check_positive(self, "deceleration")
+        if not isinstance(self.general_radius, bool):
+            raise ValueError(f"JTGParams.general_radius must be true or false, "
+                             f"got {self.general_radius!r}")  # fmt: skip
+
+    @classmethod
+    def from_asset(cls, **overrides) -> JTGParams:
+        return from_asset(cls, ASSET, "jtg", **overrides)
+
+
+@dataclass(frozen=True)
+class GSRSParams:
+    """Brake-temperature-aware descent speed (``[gsrs]``)."""
+
+    max_speed: float = field(metadata=unit("km/h", "never faster"))
+    min_speed: float = field(metadata=unit("km/h", "never slower"))
+    deceleration: float = field(metadata=unit("m/s^2", "braking curve to the descent speed"))
+    temperature_limit: float = field(metadata=unit("degC", "hottest drum at the bottom"))
+    mass: float = field(metadata=unit("kg", "vehicle mass of the prediction"))
+    retarder: float = field(metadata=unit("-", "retarder fill of the prediction, 0-1"))
+    replan_distance: float = field(metadata=unit("m", "replan every this far"))
+    resolution: float = field(metadata=unit("km/h", "speed grid of the search"))
+
+    def __post_init__(self) -> None:
+        _speed_range(self, "min_speed", "max_speed")
+        check_positive(self, "deceleration", "temperature_limit", "mass", "replan_distance",
+                       "resolution")  # fmt: skip
+        if not 0.0 <= self.retarder <= 1.0:
+            raise ValueError(f"GSRSParams.retarder must be in [0, 1], got {self.retarder!r}")
+
+    @classmethod
+    def from_asset(cls, **overrides) -> GSRSParams:
+        return from_asset(cls, ASSET, "gsrs", **overrides)
+
+
+# ------------------------------------------------------------------------------ baselines
+class Cruise:
+    """Constant speed [km/h] in ``target_speed`` mode: the env's PI cruise controller
+    (retarder before the service brake, gravity feed-forward) tracks the constant action."""
+
+    action_mode = "target_speed"
+
+    def __init__(self, speed: float | None = None):
+        kw = {} if speed is None else {"speed": float(speed)}
+        self.params = CruiseParams.from_asset(**kw)
+        self._action = target_action(self.params.speed)
+        self.name = f"cruise:{self.params.speed:g}"
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, obs, info) -> np.ndarray:
+        _check_obs(obs)
+        return self._action.copy()
+
+
+class PedalCruise:
+    """Constant speed [km/h] in ``pedal`` mode: :class:`SpeedController` (the same PI with
+    gravity feed-forward and retarder-first blending) run here at the control rate on the
+    observed speed and grade, its levels mapped to the pedal actions."""
+
+    action_mode = "pedal"
+
+    def __init__(self, speed: float | None = None):
+        from truckgym.envs.vehicle.driver import SpeedController
+
+        kw = {} if speed is None else {"speed": float(speed)}
+        self.params = CruiseParams.from_asset(**kw)
+        self._pi = SpeedController()
+        self.name = f"cruise_pedal:{self.params.speed:g}"
+
+    def reset(self, seed: int | None = None) -> None:
+        self._pi.reset()
+
+    def act(self, obs, info) -> np.ndarray:
+        o = _check_obs(obs)
+        c = self._pi.control(self.params.speed / 3.6, float(o[OBS_SPEED]),
+                             self.params.control_dt, grade=float(o[3]))  # fmt: skip
+        pedal = min(max(c.throttle - c.brake, -1.0), 1.0)
+        retarder = min(max(2.0 * c.retarder - 1.0, -1.0), 1.0)
+        return np.array([pedal, retarder], dtype=np.float32)
+
+
+def braking_curve(limits_kmh, distances, deceleration: float) -> float:
+    """The fastest speed now [km/h] from which every limit ``limits_kmh`` at ``distances`` [m]
+    ahead is reached by decelerating at ``deceleration`` [m/s^2]: min sqrt(v_i^2 + 2 a d_i)."""
+    v = np.asarray(limits_kmh, dtype=float) / 3.6
+    d = np.maximum(np.asarray(distances, dtype=float), 0.0)
+    return float(np.min(np.sqrt(v * v + 2.0 * deceleration * d)) * 3.6)
+
+
+class JTGRule:
+    """Cruise at the JTG D20 design speed the road allows: at each preview point the fastest
+    design-speed class whose maximum grade admits abs(grade) and whose minimum radius (general or
+    limit value) admits the curve radius, capped by ``max_speed``; the target is the braking
+    curve through those limits (so the truck is at a curve's or a grade's speed when it gets
+    there)."""
+
+    action_mode = "target_speed"
+
+    def __init__(self, **overrides):
+        from truckgym.assets import load_toml
+
+        self.params = JTGParams.from_asset(**overrides)
+        doc = load_toml("roads/jtg_d20.toml")
+        order = np.argsort(doc["design_speed"]["value"])[::-1]  # fastest class first
+        self._speeds = np.array(doc["design_speed"]["value"], dtype=float)[order]  # [km/h]
+        self._grades = np.array(doc["max_grade"]["value"], dtype=float)[order]  # [-]
+        key = "min_radius_general" if self.params.general_radius else "min_radius_limit"
+        self._radii = np.array(doc[key]["value"], dtype=float)[order]  # [m]
+        self.name = "jtg"
+
+    def design_speed(self, grade: float, curvature: float) -> float:
+        """[km/h] fastest class allowing ``grade`` [-] and ``curvature`` [1/m], within
+        [min_speed, max_speed]."""
+        p = self.params
+        radius = math.inf if curvature == 0.0 else 1.0 / abs(curvature)
+        ok = (self._grades >= abs(grade) - 1e-9) & (self._radii <= radius)
+        v = float(self._speeds[np.argmax(ok)]) if ok.any() else p.min_speed
+        return min(max(v, p.min_speed), p.max_speed)
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, obs, info) -> np.ndarray:
+        o = _check_obs(obs)
+        limits = [self.design_speed(g, k) for g, k in zip(o[OBS_GRADE], o[OBS_CURVATURE],
+                                                          strict=True)]  # fmt: skip
+        return target_action(braking_curve(limits, PREVIEW, self.params.deceleration))
+
+
+class GSRSRule:
+    """The largest constant speed whose predicted hottest-drum temperature at the bottom of the
+    road's longest descent (``info["descent"]``: start, end, mean grade) stays at or below the
+    limit, from the current drum temperature (observation) and station (``info["station"]``);
+    :func:`~truckgym.envs.vehicle.brakes.safe_descent_speed` with the driveline's hold-gear
+    engine braking and the retarder. Before the descent the target is the braking curve to that
+    speed at its start, on it the speed is replanned every ``replan_distance``, after it the
+    target is ``max_speed``. Brake temperature only: curves and comfort are not its business."""
+
+    action_mode = "target_speed"
+
+    def __init__(self, **overrides):
+        from truckgym.envs.vehicle.brakes import BrakeParams
+
+        self.params = GSRSParams.from_asset(**overrides)
+        self._ambient = BrakeParams.from_asset().ambient_temperature  # [C]
+        self.name = "gsrs"
+        self.reset()
+
+    def reset(self, seed: int | None = None) -> None:
+        self._plan: tuple[float, float] | None = None  # (station planned at [m], speed [km/h])
+        self._descent = None
+        self.plans = 0  # safe_descent_speed calls this episode
+
+    def safe_speed(self, downgrade: float, length: float, temperature: float) -> float:
+        """[km/h] the safe constant speed for ``length`` [m] of ``downgrade`` from drums at
+        ``temperature`` [C]."""
+        from truckgym.envs.vehicle.brakes import safe_descent_speed
+
+        p = self.params
+        if downgrade <= 0.0 or length <= 1.0:
+            return p.max_speed
+        if temperature >= p.temperature_limit:
+            return p.min_speed
+        self.plans += 1
+        v = safe_descent_speed(
+            min(downgrade, 0.12), length, p.mass, temperature_limit=p.temperature_limit,
+            retarder=p.retarder, initial_temperature=temperature,
+            ambient_temperature=self._ambient,
+            speed_range=(p.min_speed / 3.6, p.max_speed / 3.6), resolution=p.resolution / 3.6,
+        )  # fmt: skip
+        return min(max(v * 3.6, p.min_speed), p.max_speed)
+
+    def act(self, obs, info) -> np.ndarray:
+        o = _check_obs(obs)
+        p = self.params
+        descent, station = (info or {}).get("descent"), (info or {}).get("station")
+        if descent is None or station is None:
+            return target_action(p.max_speed)
+        if descent != self._descent:
+            self._descent, self._plan = dict(descent), None
+        start, end = float(descent["start"]), float(descent["end"])
+        if station >= end:
+            return target_action(p.max_speed)
+        here = max(float(station), start)
+        if self._plan is None or here - self._plan[0] >= p.replan_distance:
+            temp = float(np.max(o[OBS_BRAKE_T]))  # [C] hottest drum
+            self._plan = (here, self.safe_speed(-float(descent["grade"]), end - here, temp))
+        v = self._plan[1]
+        if station < start:
+            v = min(p.max_speed, braking_curve([v], [start - station], p.deceleration))
+        return target_action(v)
+
+
+# ------------------------------------------------------------------------------ SB3 adapter
+def _zero(_progress: float) -> float:
+    return 0.0
+
+
+#: training-only objects not unpickled for inference (schedules pickled by other packages, such
+#: as RL Zoo's linear schedule, would need those packages installed)
+_INFERENCE_ONLY = {"learning_rate": 0.0, "lr_schedule": _zero, "clip_range": _zero,
+                   "clip_range_vf": None}  # fmt: skip
+
+
+def _algo_of(path: Path) -> str:
+    """The algorithm of an SB3 zip: its ``config.yaml`` if beside it, else the policy class."""
+    cfg = path.with_name("config.yaml")
+    if cfg.is_file():
+        import yaml
+
+        algo = (yaml.safe_load(cfg.read_text()) or {}).get("algo")
+        if algo:
+            return str(algo).lower()
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    data, _, _ = load_from_zip_file(path, load_data=True, device="cpu",
+                                    custom_objects=_INFERENCE_ONLY)  # fmt: skip
+    module = getattr(data.get("policy_class"), "__module__", "")
+    for algo in ("sac", "td3"):
+        if f".{algo}." in module:
+            return algo
+    return "ppo"
+
+
+def _space(space) -> str:
+    return f"{type(space).__name__}(shape={space.shape})"
+
+
+class PolicyController:
+    """An SB3 model as a :class:`Controller`. ``vecnormalize`` is the ``VecNormalize`` (or its
+    pickle) the model was trained with: its observation statistics are applied to each
+    observation (as in training, never updated). ``action_mode`` defaults to the training
+    config's, else to the action space's shape (2: pedal, 1: target_speed)."""
+
+    def __init__(self, model, vecnormalize=None, *, action_mode: str | None = None,
+                 action_repeat: int = 1, deterministic: bool = True,
+                 name: str = "sb3"):  # fmt: skip
+        self.model = model
+        if isinstance(vecnormalize, (str, Path)):
+            with open(vecnormalize, "rb") as fh:
+                vecnormalize = pickle.load(fh)  # a VecNormalize without its venv
+        self.vecnormalize = vecnormalize
+        n = int(np.prod(model.action_space.shape))
+        mode = action_mode or ("pedal" if n == 2 else "target_speed")
+        if mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {mode!r}")
+        self.action_mode = mode
+        if isinstance(action_repeat, bool) or not isinstance(action_repeat, int) or (
+                action_repeat < 1):  # fmt: skip
+            raise ValueError(f"action_repeat must be an integer >= 1, got {action_repeat!r}")
+        self.action_repeat = action_repeat  # env steps each action is held, as in training
+        self.deterministic = bool(deterministic)
+        self.name = name
+        self._held, self._age = None, 0
+
+    @classmethod
+    def load(cls, path: str | Path, *, vecnormalize: str | Path | None = None,
+             deterministic: bool = True, name: str | None = None) -> PolicyController:  # fmt: skip
+        """A model zip. Its VecNormalize statistics: ``vecnormalize``, else ``vecnormalize.pkl``
+        beside the zip (``truckgym train``) or in the folder named like the zip (RL Zoo's
+        ``<env>.zip`` + ``<env>/vecnormalize.pkl``); ``config.yaml`` beside it gives the
+        algorithm and action mode. ``ValueError`` naming a missing or unreadable file."""
+        from truckgym.agents.train import algo_class
+
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"model file {str(path)!r} does not exist")
+        try:
+            algo = _algo_of(path)
+            model = algo_class(algo).load(str(path), device="cpu",
+                                          custom_objects=_INFERENCE_ONLY)  # fmt: skip
+        except Exception as exc:  # any failure to read it is a bad model file
+            raise ValueError(f"model file {str(path)!r} is not a loadable SB3 model: "
+                             f"{exc}") from exc  # fmt: skip
+        if vecnormalize is not None:
+            vn = Path(vecnormalize)
+            if not vn.is_file():
+                raise ValueError(f"vecnormalize file {str(vn)!r} does not exist")
+        else:
+            vn = path.with_name("vecnormalize.pkl")
+            if not vn.is_file():
+                vn = path.with_suffix("") / "vecnormalize.pkl"  # the RL Zoo layout
+        mode, repeat = None, 1
+        cfg = path.with_name("config.yaml")
+        if cfg.is_file():
+            import yaml
+
+            doc = yaml.safe_load(cfg.read_text()) or {}
+            mode = (doc.get("env_kwargs") or {}).get("action_mode", "pedal")
+            repeat = int(doc.get("action_repeat", 1))
+        return cls(model, vn if vn.is_file() else None, action_mode=mode, action_repeat=repeat,
+                   deterministic=deterministic, name=name or f"sb3:{path}")  # fmt: skip
+
+    def check_spaces(self, observation_space, action_space) -> None:
+        """``ValueError`` naming the model if the env's spaces differ from the model's."""
+        mo, ma = self.model.observation_space, self.model.action_space
+        if mo.shape != observation_space.shape:
+            raise ValueError(f"model {self.name!r} was trained on observation space "
+                             f"{_space(mo)} but the env has observation space "
+                             f"{_space(observation_space)}")  # fmt: skip
+        if ma.shape != action_space.shape:
+            raise ValueError(f"model {self.name!r} was trained on action space {_space(ma)} but "
+                             f"the env has action space {_space(action_space)}")  # fmt: skip
+
+    def reset(self, seed: int | None = None) -> None:
+        self._held, self._age = None, 0
+
+    def act(self, obs, info) -> np.ndarray:
+        if self._held is not None and self._age < self.action_repeat:
+            self._age += 1
+            return self._held.copy()
+        o = np.asarray(obs, dtype=np.float32)
+        shape = self.model.observation_space.shape
+        if o.shape != shape:
+            raise ValueError(f"model {self.name!r} expects observation space shape {shape}, "
+                             f"got an observation of shape {o.shape}")  # fmt: skip
+        if self.vecnormalize is not None:
+            o = self.vecnormalize.normalize_obs(o).astype(np.float32)
+        action, _ = self.model.predict(o, deterministic=self.deterministic)
+        lo, hi = self.model.action_space.low, self.model.action_space.high
+        self._held = np.clip(np.asarray(action, dtype=np.float32), lo, hi)
+        self._age = 1
+        return self._held.copy()
+
+
+def reference_model_path() -> Path:
+    """The shipped reference PPO policy (``assets/agents/reference/ppo_LongDownhill-v0``)."""
+    from truckgym.assets import asset
+
+    try:
+        return Path(str(asset(f"{REFERENCE_DIR}/model.zip")))
+    except FileNotFoundError as exc:
+        raise ValueError(f"the reference policy is not installed: {exc}") from exc
+
+
+# ------------------------------------------------------------------------------ specs
+def _args(parts: list[str]) -> tuple[list, dict]:
+    from truckgym.agents.config import parse_value
+
+    args, kwargs = [], {}
+    for part in parts:
+        key, sep, value = part.partition("=")
+        if sep and key.isidentifier():
+            kwargs[key] = parse_value(value)
+        else:
+            args.append(parse_value(part))
+    return args, kwargs
+
+
+def _ppo(*args, **kwargs):
+    if args:
+        return PolicyController.load(str(args[0]), name=f"ppo:{args[0]}", **kwargs)
+    return PolicyController.load(reference_model_path(), name="ppo", **kwargs)
+
+
+def _sb3(*args, **kwargs):
+    if not args:
+        raise ValueError("controller 'sb3' needs a model path: sb3:<model.zip>")
+    return PolicyController.load(str(args[0]), name=f"sb3:{args[0]}", **kwargs)
+
+
+#: spec name -> factory(*args, **kwargs)
+BUILTIN = {
+    "cruise": Cruise,
+    "cruise_pedal": PedalCruise,
+    "jtg": JTGRule,
+    "gsrs": GSRSRule,
+    "ppo": _ppo,
+    "sb3": _sb3,
+}
+SPEC_HELP = ("cruise[:km/h], cruise_pedal[:km/h], jtg, gsrs, ppo (the reference policy), "
+             "ppo:<model.zip>, sb3:<model.zip>, or an import path module:attr[:args]")  # fmt: skip
+
+
+def make_controller(spec: str) -> Controller:
+    """A controller from its spec (``cruise:60``, ``jtg``, ``gsrs``, ``ppo``, ``sb3:run/model.zip``,
+    ``package.module:Class:arg:key=value``); ``ValueError`` naming an unknown one."""
+    if not isinstance(spec, str) or not spec.strip():
+        raise ValueError(f"unknown controller {spec!r}: choose one of {SPEC_HELP}")
+    parts = spec.strip().split(":")
+    head = parts[0]
+    if head in BUILTIN:
+        factory, rest = BUILTIN[head], parts[1:]
+    elif len(parts) >= 2 and all(p.isidentifier() for p in head.split(".")):
+        try:
+            module = importlib.import_module(head)
+        except ImportError as exc:
+            raise ValueError(f"unknown controller {spec!r}: cannot import {head!r} "
+                             f"({exc})") from exc  # fmt: skip
+        factory = getattr(module, parts[1], None)
+        if factory is None or not callable(factory):
+            raise ValueError(f"unknown controller {spec!r}: {head!r} has no callable {parts[1]!r}")
+        rest = parts[2:]
+    else:
+        raise ValueError(f"unknown controller {spec!r}: choose one of {SPEC_HELP}")
+    args, kwargs = _args(rest)
+    try:
+        ctrl = factory(*args, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"controller {spec!r}: {exc}") from exc
+    if not isinstance(ctrl, Controller) or getattr(ctrl, "action_mode", None) not in ACTION_MODES:
+        raise ValueError(f"controller {spec!r} does not satisfy the Controller protocol "
+                         f"(reset, act, action_mode in {ACTION_MODES})")  # fmt: skip
+    if not hasattr(ctrl, "name"):
+        with contextlib.suppress(AttributeError):
+            ctrl.name = spec
+    return ctrl
+
+
+__all__ = [
+    "BUILTIN",
+    "Controller",
+    "Cruise",
+    "CruiseParams",
+    "GSRSParams",
+    "GSRSRule",
+    "JTGParams",
+    "JTGRule",
+    "PedalCruise",
+    "PolicyController",
+    "braking_curve",
+    "make_controller",
+    "reference_model_path",
+    "target_action",
+]

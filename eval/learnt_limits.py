@@ -1,0 +1,425 @@
+"""Learnt limits: the speed a policy chooses on each slope, against JTG D20 and the sweep.
+
+For each slope the policy drives ``LongDownhillEnv`` (the seed paper's road with a 2000 m
+descent of that slope) for every seed. A run's **settled speed** is the median of the speed
+[km/h] over the control steps with the front axle in the second half of the descent (after the
+policy has had the first 1000 m to settle); per slope the report gives its median and spread
+over the seeds, and the failure rate (any end but the road's end, a time limit included).
+
+Comparison with JTG: a policy **holds** design speed V on a slope when no run failed and the
+median settled speed is at least V minus ``speed_tolerance``; for each JTG design speed the
+policy's maximum slope is the steepest slope of the grid that it holds, provided it holds every
+gentler slope too (:func:`~truckgym.eval.tables.max_slope`). Beside it: JTG's maximum grade
+and, with ``--sweep slope_table.csv``, the constant-speed sweep's maximum slope (the rule of
+``truckgym slope-table``); agreement = the difference in percentage points.
+
+The model: an SB3 zip (``--model PATH``, a zip or a directory holding ``model.zip``) and its
+algorithm (``--algo``); a ``vecnormalize.pkl`` beside the zip (``vecnormalize_<n>_steps.pkl``
+for a checkpoint ``model_<n>_steps.zip``) is applied to the observations, and a
+``config.yaml`` beside it or one folder up (``truckgym train``'s record) gives the default
+algorithm and the env arguments the policy was trained with (action mode, control and physics
+rate, tire model); without a config the action mode follows the model's action space.
+Without ``--model`` the shipped reference policy under ``truckgym.assets/agents`` is used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import re
+import time
+from dataclasses import dataclass
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+
+from truckgym.eval import report as rp
+from truckgym.eval import sweep as sw
+from truckgym.eval import tables
+from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
+
+log = logging.getLogger(__name__)
+
+ALGOS = ("ppo", "a2c", "sac", "td3", "ddpg")
+DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
+DEFAULT_MAX_TIME = 400.0  # [s] the registered time limit of LongDownhill-v0 (4000 steps, 10 Hz)
+#: env arguments taken from a training config.yaml (the rest of the scenario is ours)
+ENV_KEYS = ("action_mode", "control_hz", "physics_hz", "tire_model")
+RUN_COLUMNS = ("slope_pct", "seed", "outcome", "reason", "settled_speed_kmh",
+               "mean_downhill_speed_kmh", "a_v", "max_brake_temperature_c", "max_ltr",
+               "sim_time_s")  # fmt: skip
+SLOPE_COLUMNS = ("slope_pct", "n_seeds", "failure_rate", "settled_median_kmh", "settled_p25_kmh",
+                 "settled_p75_kmh", "settled_min_kmh", "settled_max_kmh")  # fmt: skip
+
+
+# ----------------------------------------------------------------------------- the model
+@dataclass(frozen=True)
+class Policy:
+    """Where a policy is and how to run it (picklable; each worker loads it once)."""
+
+    path: str  # the SB3 zip
+    algo: str
+    vecnormalize: str | None  # path of vecnormalize.pkl, or None
+    env_kwargs: tuple  # ((key, value), ...) from config.yaml
+    deterministic: bool = True
+
+
+def _reference_model() -> Path:
+    root = files("truckgym.assets") / "agents"
+    found = sorted(Path(str(root)).rglob("*.zip")) if root.is_dir() else []
+    ref = [p for p in found if "reference" in str(p.relative_to(Path(str(root)))).lower()]
+    pick = ref or found
+    named = sorted((p for p in pick if p.name == "model.zip"), key=lambda p: len(p.parts))
+    if named:  # truckgym train's final model (not its checkpoints or best_model.zip)
+        return named[0]
+    if len(pick) != 1:
+        raise FileNotFoundError(
+            "no shipped reference policy found under truckgym.assets/agents "
+            f"({len(found)} model zips: {[p.name for p in found]}); pass model=PATH "
+            "(--model PATH) and algo (--algo)"
+        )
+    return pick[0]
+
+
+def resolve_policy(model: str | None, algo: str | None, deterministic: bool = True) -> Policy:
+    """The :class:`Policy` for ``model`` (None: the shipped reference) and ``algo`` (None: from
+    the config.yaml beside the model, else ``"ppo"``); errors name the argument."""
+    path = _reference_model() if model is None else Path(model)
+    if path.is_dir():
+        path = path / "model.zip"
+    if not path.is_file():
+        raise ValueError(f"model must be an SB3 model zip (or a directory with model.zip), got "
+                         f"{str(model)!r}: no such file {str(path)!r}")  # fmt: skip
+    cfg = {}
+    # beside the model, or one folder up (truckgym train's checkpoints/model_<n>_steps.zip)
+    for cfg_path in (path.with_name("config.yaml"), path.parent.parent / "config.yaml"):
+        if cfg_path.is_file():
+            import yaml
+
+            cfg = yaml.safe_load(cfg_path.read_text()) or {}
+            break
+    name = (algo or cfg.get("algo") or "ppo")
+    if not isinstance(name, str) or name.lower() not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    env = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in ENV_KEYS}
+    m = re.fullmatch(r"model_(\d+)_steps\.zip", path.name)
+    vn = path.with_name(f"vecnormalize_{m.group(1)}_steps.pkl" if m else "vecnormalize.pkl")
+    return Policy(str(path), name.lower(), str(vn) if vn.is_file() else None,
+                  tuple(sorted(env.items())), bool(deterministic))  # fmt: skip
+
+
+_LOADED: dict = {}
+
+
+def with_action_mode(policy: Policy) -> Policy:
+    """Load the model here once (a bad zip or algorithm fails before any run) and, without a
+    config naming it, take the env's action mode from the model's action space: (1,) is
+    ``target_speed``, (2,) ``pedal``."""
+    try:
+        model, _ = load(policy)
+    except Exception as exc:
+        raise ValueError(f"model {policy.path!r} does not load as algo {policy.algo!r}: "
+                         f"{type(exc).__name__}: {exc}") from exc  # fmt: skip
+    env = dict(policy.env_kwargs)
+    if "action_mode" not in env:
+        modes = {(1,): "target_speed", (2,): "pedal"}
+        shape = tuple(model.action_space.shape or ())
+        if shape not in modes:
+            raise ValueError(f"model {policy.path!r} has the action space {model.action_space}, "
+                             "not one of the truckgym envs' (target_speed (1,), pedal (2,))")
+        env["action_mode"] = modes[shape]
+    return Policy(policy.path, policy.algo, policy.vecnormalize, tuple(sorted(env.items())),
+                  policy.deterministic)  # fmt: skip
+
+
+def load(policy: Policy):
+    """(model, VecNormalize or None), cached per process."""
+    key = (policy.path, policy.algo, policy.vecnormalize)
+    if key not in _LOADED:
+        import pickle
+
+        import stable_baselines3 as sb3
+
+        cls = {"ppo": sb3.PPO, "a2c": sb3.A2C, "sac": sb3.SAC, "td3": sb3.TD3,
+               "ddpg": sb3.DDPG}[policy.algo]  # fmt: skip
+        model = cls.load(policy.path, device="cpu")
+        norm = None
+        if policy.vecnormalize is not None:
+            # what VecNormalize.load does, without the env it would attach (not needed here)
+            with open(policy.vecnormalize, "rb") as fh:
+                norm = pickle.load(fh)
+            norm.training = False
+            norm.norm_reward = False
+        _LOADED[key] = (model, norm)
+    return _LOADED[key]
+
+
+# ----------------------------------------------------------------------------- one run
+@dataclass(frozen=True)
+class PolicyRun:
+    policy: Policy
+    slope_pct: float  # [%]
+    seed: int
+    roughness_class: str | None
+    adhesion: str | float
+    max_time: float  # [s]
+    initial_speed_range: tuple[float, float] | None  # [km/h] None = the env's default
+
+
+def run_policy(task: PolicyRun) -> dict:
+    """One episode of the policy on the slope; the run's row (``RUN_COLUMNS``)."""
+    from truckgym.envs.downhill import LongDownhillEnv
+
+    model, norm = load(task.policy)
+    kw = dict(task.policy.env_kwargs)
+    if task.initial_speed_range is not None:
+        kw["initial_speed_range"] = task.initial_speed_range
+    env = LongDownhillEnv(slope=task.slope_pct / 100.0, roughness_class=task.roughness_class,
+                          adhesion=task.adhesion, **kw)  # fmt: skip
+    try:
+        if env.action_space.shape != model.action_space.shape:
+            raise ValueError(
+                f"model's action space {model.action_space.shape} does not match the env's "
+                f"{env.action_space.shape} (action_mode {env.action_mode!r}); the model's "
+                "config.yaml should name its action_mode"
+            )
+        obs, info = env.reset(seed=task.seed)
+        descent = info["descent"]
+        mid = 0.5 * (descent["start"] + descent["end"])
+        settled = []
+        reason = "timeout"
+        for _ in range(math.ceil(task.max_time * env.control_hz)):
+            o = norm.normalize_obs(obs[None, :]) if norm is not None else obs[None, :]
+            action, _ = model.predict(o, deterministic=task.policy.deterministic)
+            action = np.clip(np.asarray(action, dtype=np.float32).reshape(env.action_space.shape),
+                             -1.0, 1.0)  # fmt: skip
+            obs, _, terminated, _, info = env.step(action)
+            if mid <= info["station"] <= descent["end"]:
+                settled.append(3.6 * info["speed"])
+            if terminated:
+                reason = info["termination"]
+                break
+    finally:
+        env.close()
+    m = info["metrics"]
+    down = m["mean_downhill_speed"]
+    return {
+        "slope_pct": task.slope_pct,
+        "seed": task.seed,
+        "outcome": "completed" if reason == "end" else "failed",
+        "reason": reason,
+        "settled_speed_kmh": float(np.median(settled)) if settled else math.nan,
+        "mean_downhill_speed_kmh": math.nan if down is None else 3.6 * float(down),
+        "a_v": float(m["a_v"]),
+        "max_brake_temperature_c": float(m["max_brake_temperature"]),
+        "max_ltr": float(m["max_ltr"]),
+        "sim_time_s": float(m["time"]),
+    }
+
+
+# ----------------------------------------------------------------------------- summary
+def per_slope(runs: list[dict], slopes) -> list[dict]:
+    out = []
+    for s in slopes:
+        rs = [r for r in runs if r["slope_pct"] == s]
+        v = np.array([r["settled_speed_kmh"] for r in rs], dtype=float)
+        v = v[np.isfinite(v)]
+        q = [float(np.percentile(v, p)) if v.size else math.nan for p in (50, 25, 75, 0, 100)]
+        out.append({
+            "slope_pct": s, "n_seeds": len(rs),
+            "failure_rate": sum(r["outcome"] != "completed" for r in rs) / len(rs),
+            "settled_median_kmh": q[0], "settled_p25_kmh": q[1], "settled_p75_kmh": q[2],
+            "settled_min_kmh": q[3], "settled_max_kmh": q[4],
+        })  # fmt: skip
+    return out
+
+
+def policy_limits(slope_rows: list[dict], tolerance: float) -> dict[float, tables.MaxSlope]:
+    """Per JTG design speed: the steepest slope the policy holds (see the module notes)."""
+    jtg_rows, _ = tables.jtg_limits()
+    slopes = [r["slope_pct"] for r in slope_rows]
+    out = {}
+    for j in jtg_rows:
+        held = [r["failure_rate"] == 0.0 and r["settled_median_kmh"] >= j.design_speed - tolerance
+                for r in slope_rows]  # fmt: skip
+        out[j.design_speed] = tables.max_slope(slopes, held)
+    return out
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--model", default=None,
+                        help="SB3 model zip or a directory with model.zip (default: the shipped "
+                             "reference policy)")  # fmt: skip
+    parser.add_argument("--algo", default=None,
+                        help=f"one of {', '.join(ALGOS)} (default: from config.yaml beside the "
+                             "model, else ppo)")  # fmt: skip
+    parser.add_argument("--out", default="out/learnt-limits", help="output directory")
+    parser.add_argument("--slopes", type=float, nargs="+", default=None,
+                        help="descent slopes [%%] (default 2 3 ... 10)")  # fmt: skip
+    parser.add_argument("--seeds", type=int, default=5, help="episodes per slope (default 5)")
+    parser.add_argument("--seed", type=int, default=0, help="first env seed")
+    parser.add_argument("--roughness-class", default="B", help="ISO 8608 class (default B)")
+    parser.add_argument("--adhesion", default="dry_asphalt", help="condition name or theta")
+    parser.add_argument("--initial-speed-range", type=float, nargs=2, default=None,
+                        metavar=("LO", "HI"),
+                        help="initial speed [km/h] (default: the env's 40-60)")  # fmt: skip
+    parser.add_argument("--speed-tolerance", type=float, default=2.0,
+                        help="a policy holds V if its median settled speed >= V - this [km/h]")
+    parser.add_argument("--max-time", type=float, default=DEFAULT_MAX_TIME,
+                        help="time limit per episode [s] (default 400, the registered one)")
+    parser.add_argument("--stochastic", action="store_true",
+                        help="sample the policy's actions (default: deterministic)")  # fmt: skip
+    parser.add_argument("--sweep", default=None,
+                        help="slope_table.csv of a `truckgym slope-table` run to compare with")
+    parser.add_argument("--comfort-limit", default="extremely uncomfortable",
+                        help="the sweep's maximum-slope rule (as slope-table's)")  # fmt: skip
+    parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
+    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
+    parser.add_argument("--address", default=None, help="Ray cluster address")
+
+
+def run(model: str | None = None, algo: str | None = None, out: str = "out/learnt-limits",
+        slopes=None, seeds: int = 5, seed: int = 0, roughness_class: str | None = "B",
+        adhesion: str | float = "dry_asphalt", initial_speed_range=None,
+        speed_tolerance: float = 2.0, max_time: float = DEFAULT_MAX_TIME,
+        stochastic: bool = False, sweep: str | None = None,
+        comfort_limit="extremely uncomfortable", jobs: int | None = None,
+        backend: str = "local", address: str | None = None) -> dict:  # fmt: skip
+    """Run the policy per slope and seed; write the CSVs, report.md and learnt_limits.png."""
+    slopes = sw.values("slopes", DEFAULT_SLOPES if slopes is None else slopes, 0.0,
+                       sw.MAX_SLOPE_PCT, lo_open=True, unit="%")  # fmt: skip
+    seeds = sw.positive_int("seeds", seeds)
+    seed = sw.positive_int("seed", seed, 0)
+    rc = sw.roughness("roughness_class", roughness_class)
+    adh = sw.adhesion("adhesion", adhesion)
+    tol = sw.values("speed_tolerance", [speed_tolerance], 0.0, 50.0, unit="km/h")[0]
+    max_time = sw.values("max_time", [max_time], 0.0, 36_000.0, lo_open=True, unit="s")[0]
+    if initial_speed_range is not None:
+        isr = sw.values("initial_speed_range", list(initial_speed_range) if
+                        initial_speed_range[0] != initial_speed_range[1] else
+                        [initial_speed_range[0]], 0.0, 110.0, unit="km/h")  # fmt: skip
+        initial_speed_range = (isr[0], isr[-1])
+    rule = tables.SlopeRule.named(comfort_limit)
+    sweep_rows = None
+    if sweep is not None:
+        p = Path(sweep)
+        if not p.is_file():
+            raise ValueError(f"sweep must be a slope_table.csv, got {sweep!r}: no such file")
+        sweep_rows = rp.read_csv(p)
+        missing = {"slope_pct", "speed_kmh", "outcome", "a_v"} - set(sweep_rows[0] if sweep_rows
+                                                                     else {})  # fmt: skip
+        if missing:
+            raise ValueError(
+                f"sweep {sweep!r} is not a slope_table.csv (missing {sorted(missing)})"
+            )
+    policy = with_action_mode(resolve_policy(model, algo, deterministic=not stochastic))
+    backend, jobs = check_backend(backend, jobs, address)
+    out_path = rp.out_dir(out)
+    tasks = [PolicyRun(policy, s, k, rc, adh, max_time, initial_speed_range)
+             for s in slopes for k in range(seed, seed + seeds)]  # fmt: skip
+    t0 = time.perf_counter()
+    runs = run_tasks(run_policy, tasks, backend=backend, jobs=jobs, address=address,
+                     desc="policy runs")  # fmt: skip
+    wall = time.perf_counter() - t0
+    slope_rows = per_slope(runs, slopes)
+    limits = policy_limits(slope_rows, tol)
+    sweep_limits = {}
+    if sweep_rows is not None:
+        from truckgym.eval.slope_table import derive_max_slopes
+
+        sweep_limits = derive_max_slopes(sweep_rows, rule)
+    runs_csv = rp.write_csv(out_path / "learnt_limits_runs.csv", runs, RUN_COLUMNS)
+    slopes_csv = rp.write_csv(out_path / "learnt_limits.csv", slope_rows, SLOPE_COLUMNS)
+    fig = _figure(out_path / "learnt_limits.png", slope_rows, sweep_limits)
+    rep = _report(out_path / "report.md", policy, slope_rows, limits, sweep_limits, rule, tol,
+                  rc, adh, seeds, wall, fig, sweep)  # fmt: skip
+    log.info("learnt limits: %d runs in %.0f s wall; report %s", len(runs), wall, rep)
+    return {"runs": runs, "slopes": slope_rows, "limits": limits, "sweep_limits": sweep_limits,
+            "csv": slopes_csv, "runs_csv": runs_csv, "report": rep, "figures": {"limits": fig},
+            "wall_time_s": wall}  # fmt: skip
+
+
+def _figure(path, slope_rows, sweep_limits):
+    plt = rp.pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    s = np.array([r["slope_pct"] for r in slope_rows])
+    med = np.array([r["settled_median_kmh"] for r in slope_rows])
+    ax.fill_between(s, [r["settled_min_kmh"] for r in slope_rows],
+                    [r["settled_max_kmh"] for r in slope_rows], color="tab:red", alpha=0.15,
+                    label="policy: range over seeds")  # fmt: skip
+    ax.fill_between(s, [r["settled_p25_kmh"] for r in slope_rows],
+                    [r["settled_p75_kmh"] for r in slope_rows], color="tab:red", alpha=0.3,
+                    label="policy: interquartile range")  # fmt: skip
+    ax.plot(s, med, "o-", color="tab:red", label="policy: median settled speed")
+    for r in slope_rows:
+        if r["failure_rate"] > 0:
+            y = r["settled_median_kmh"] if math.isfinite(r["settled_median_kmh"]) else 10.0
+            ax.annotate(f"{100 * r['failure_rate']:.0f} % failed", (r["slope_pct"], y),
+                        textcoords="offset points", xytext=(0, -14), ha="center", fontsize=7,
+                        color="tab:red")  # fmt: skip
+    jtg_rows, _ = tables.jtg_limits()
+    ax.step([j.max_grade_pct for j in jtg_rows], [j.design_speed for j in jtg_rows], "k-",
+            where="post", label="JTG D20: design speed at its max grade")  # fmt: skip
+    ax.plot([j.max_grade_pct for j in jtg_rows], [j.design_speed for j in jtg_rows], "ks", ms=4)
+    if sweep_limits:
+        xs = [m.value for m in sweep_limits.values()]
+        top = any(m.bound != "=" for m in sweep_limits.values())
+        ax.plot(xs, list(sweep_limits), "d", color="tab:blue", mfc="none",
+                label="constant-speed sweep: max slope per speed"
+                      + (" (≥ / <: the grid's end)" if top else ""))  # fmt: skip
+    ax.set_xlabel("slope [%]")
+    ax.set_ylabel("speed [km/h]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("Speed the policy settles at on the descent vs JTG D20", fontsize=9)
+    return rp.save(fig, path)
+
+
+def _report(path, policy, slope_rows, limits, sweep_limits, rule, tol, rc, adh, seeds, wall, fig,
+            sweep) -> Path:  # fmt: skip
+    jtg_rows, _ = tables.jtg_limits()
+    L = ["# Learnt limits vs JTG D20", ""]
+    L += [f"Policy: `{policy.path}` ({policy.algo}, "
+          f"{'deterministic' if policy.deterministic else 'stochastic'} actions, observation "
+          f"normalisation: {'vecnormalize.pkl' if policy.vecnormalize else 'none'}; env "
+          f"arguments from its config: {dict(policy.env_kwargs) or 'none'}). Road: "
+          f"`LongDownhillEnv`, class {rc or 'smooth'}, adhesion {adh}; {seeds} seed(s) per "
+          f"slope; wall time {wall:.0f} s.", "",
+          "Settled speed of a run: the median speed over the second half of the descent "
+          "(front axle). A failure is any end but the road's end (the time limit included).",
+          ""]  # fmt: skip
+    L += [rp.md_table(["slope [%]", "median settled speed [km/h]", "interquartile [km/h]",
+                       "range [km/h]", "failure rate"],
+                      [[f"{r['slope_pct']:g}", rp.fmt(r["settled_median_kmh"], 1),
+                        f"{rp.fmt(r['settled_p25_kmh'], 1)}-{rp.fmt(r['settled_p75_kmh'], 1)}",
+                        f"{rp.fmt(r['settled_min_kmh'], 1)}-{rp.fmt(r['settled_max_kmh'], 1)}",
+                        f"{100 * r['failure_rate']:.0f} %"] for r in slope_rows]), ""]  # fmt: skip
+    L += ["## Per JTG design speed", "",
+          f"**Rule.** The policy holds design speed V on a slope when no run failed and its "
+          f"median settled speed is at least V - {tol:g} km/h; its maximum slope for V is the "
+          "steepest slope of the grid it holds, provided it holds every gentler grid slope. "
+          "'≥ x': it holds the steepest grid slope; '< x': not even the gentlest. The sweep "
+          f"column applies slope-table's rule ({rule.text()})"
+          + (f" to `{sweep}`." if sweep else "; no sweep given (`--sweep slope_table.csv`)."),
+          ""]  # fmt: skip
+    body = []
+    for j in jtg_rows:
+        m = limits[j.design_speed]
+        s = sweep_limits.get(j.design_speed)
+        body.append([f"{j.design_speed:g}", f"{j.max_grade_pct:g}", m.text(),
+                     m.minus(j.max_grade_pct), s.text() if s else "-",
+                     m.minus_limit(s) if s else "-"])  # fmt: skip
+    L += [rp.md_table(["design speed [km/h]", "JTG max grade [%]", "policy max slope [%]",
+                       "policy - JTG [pp]", "sweep max slope [%]", "policy - sweep [pp]"],
+                      body), "", f"JTG source: {tables.jtg_source_note()}.", "",
+          f"![learnt limits]({fig.name})", ""]  # fmt: skip
+    path.write_text("\n".join(L) + "\n")
+    return path
+
+
+if __name__ == "__main__":
+    from truckgym.cli import module_main
+
+    raise SystemExit(module_main(__name__))

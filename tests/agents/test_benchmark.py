@@ -1,0 +1,113 @@
+"""``truckgym benchmark`` end to end on the quick suite: outputs, table = CSV, bad input."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+from truckgym import cli
+from truckgym.agents import benchmark
+from truckgym.agents.benchmark import COLUMNS, load_suite
+
+QUICK = "cruise:60,jtg,truckgym.agents.controllers:PedalCruise:40"
+
+
+def _table(md: str) -> list[list[str]]:
+    lines = [ln for ln in md.splitlines() if ln.startswith("|")]
+    return [[c.strip() for c in ln.strip("|").split("|")] for ln in lines if "---" not in ln]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    return benchmark.run(controllers=QUICK, quick=True, jobs=1, out=str(out), progress=False), out
+
+
+def test_every_controller_drives_every_scenario(quick_run):
+    _, out = quick_run
+    for name in ("episodes.csv", "summary.csv", "summary.md", "benchmark.png"):
+        assert (out / name).is_file(), name
+    with (out / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    specs = QUICK.split(",")
+    assert len(rows) == 2 * len(specs)
+    assert {(r["controller"], r["scenario"]) for r in rows} == {
+        (c, str(i)) for c in specs for i in (0, 1)}  # fmt: skip
+    # the same seeded episodes for everyone: same scenario -> same seed and env arguments
+    for i in ("0", "1"):
+        mine = [r for r in rows if r["scenario"] == i]
+        assert len({(r["seed"], r["label"], r["env"]) for r in mine}) == 1
+    assert all(r["end"] == "time_limit" and int(r["steps"]) == 100 for r in rows)
+
+
+def test_the_table_matches_the_csv(quick_run):
+    res, out = quick_run
+    table = _table((out / "summary.md").read_text())
+    with (out / "summary.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    assert table[0] == [h for _, h, _ in COLUMNS]
+    assert rows[0] == [n for n, _, _ in COLUMNS]
+    assert table[1:] == rows[1:]
+    assert [r[0] for r in rows[1:]] == QUICK.split(",")
+    # and the summary follows from the episodes
+    with (out / "episodes.csv").open() as fh:
+        eps = list(csv.DictReader(fh))
+    for s in res["summary"]:
+        mine = [e for e in eps if e["controller"] == s["controller"]]
+        assert s["mean_return"] == pytest.approx(sum(float(e["return"]) for e in mine) / 2)
+        assert s["max_ltr"] == max(float(e["max_ltr"]) for e in mine)
+        assert s["time_limit"] == 2 and s["failures"] == "-" and s["completion_rate"] == 0.0
+
+
+def test_suites_are_seeded_and_complete():
+    std = load_suite("standard")
+    assert len(std) == 5 * 3 * 2 + 3 * 2
+    assert [s.seed for s in std] == list(range(1000, 1000 + len(std)))
+    slopes = {s.kwargs["slope"] for s in std if "slope" in s.kwargs}
+    assert slopes == {0.02, 0.04, 0.06, 0.08, 0.10}
+    assert {s.kwargs["adhesion"] for s in std} == {"dry_asphalt", "wet_asphalt"}
+    assert {s.kwargs["roughness_class"] for s in std} == {"A", "B", "C"}
+    assert {s.env for s in std} == {"truckgym/LongDownhill-v0", "truckgym/RandomHighway-v0"}
+    assert len(load_suite("quick")) == 2
+
+
+def test_bad_input_is_named(tmp_path):
+    with pytest.raises(ValueError, match="unknown controller 'autopilot'"):
+        benchmark.run(controllers="cruise:60,autopilot", quick=True, out=str(tmp_path))
+    with pytest.raises(ValueError, match="unknown suite 'hard'"):
+        benchmark.run(controllers="cruise:60", suite="hard", out=str(tmp_path))
+    with pytest.raises(ValueError, match=r"suite file 'nope\.yaml' does not exist"):
+        benchmark.run(controllers="cruise:60", suite="nope.yaml", out=str(tmp_path))
+    with pytest.raises(ValueError, match=r"model file .*missing\.zip' does not exist"):
+        benchmark.run(controllers=f"sb3:{tmp_path / 'missing.zip'}", quick=True,
+                      out=str(tmp_path))  # fmt: skip
+    with pytest.raises(ValueError, match="jobs must be an integer >= 1"):
+        benchmark.run(controllers="cruise:60", quick=True, jobs=0, out=str(tmp_path))
+    with pytest.raises(ValueError, match="controllers must not repeat"):
+        benchmark.run(controllers="jtg,jtg", quick=True, out=str(tmp_path))
+
+
+def test_a_model_for_another_observation_space_fails_the_benchmark(tmp_path):
+    from stable_baselines3 import PPO
+
+    PPO("MlpPolicy", "Pendulum-v1", n_steps=16, batch_size=16, device="cpu").save(
+        tmp_path / "pendulum.zip")  # fmt: skip
+    with pytest.raises(ValueError, match=r"pendulum.zip' was trained on observation space"):
+        benchmark.run(controllers=f"sb3:{tmp_path / 'pendulum.zip'}", quick=True, jobs=1,
+                      max_steps=5, out=str(tmp_path))  # fmt: skip
+
+
+def test_the_cli_runs(tmp_path):
+    cli.main(["benchmark", "--controllers", "cruise:70", "--quick", "--max-steps", "10",
+              "--jobs", "1", "--out", str(tmp_path), "--no-progress", "-q"])  # fmt: skip
+    with (tmp_path / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [int(r["steps"]) for r in rows] == [10, 10]
+
+
+@pytest.mark.slow
+def test_parallel_jobs_give_the_same_results(quick_run, tmp_path):
+    res, _ = quick_run
+    par = benchmark.run(controllers=QUICK, quick=True, jobs=2, out=str(tmp_path), progress=False)
+    assert par["table"] == res["table"]

@@ -1,0 +1,72 @@
+"""The shipped reference PPO policy: its files, its config, loading, deterministic actions."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import truckgym  # noqa: F401
+from truckgym.agents.controllers import REFERENCE_DIR, make_controller, reference_model_path
+from truckgym.assets import asset
+
+ROOT = Path(__file__).resolve().parents[2]
+FILES = ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.png")
+
+
+def test_the_reference_files_are_shipped():
+    for name in FILES:
+        assert asset(f"{REFERENCE_DIR}/{name}").is_file(), name
+    assert reference_model_path().stat().st_size < 1_000_000  # a small zip
+    # and pyproject ships them (package data is only what the patterns name)
+    patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "package-data"]["truckgym.assets"]  # fmt: skip
+    shipped = {p for pat in patterns for p in (ROOT / "assets").glob(pat)}
+    for name in FILES:
+        assert ROOT / "assets" / REFERENCE_DIR / name in shipped, name
+
+
+def test_the_training_config_is_recorded():
+    cfg = yaml.safe_load(asset(f"{REFERENCE_DIR}/config.yaml").read_text())
+    assert cfg["algo"] == "ppo" and cfg["env"] == "truckgym/LongDownhill-v0"
+    assert isinstance(cfg["seed"], int)
+    kw = cfg["env_kwargs"]
+    assert kw["slope_range"] == [0.02, 0.1] and kw["roughness_classes"] == ["A", "B", "C"]
+    assert kw["action_mode"] == "target_speed"
+    assert cfg["result"]["timesteps"] >= cfg["timesteps"] > 0  # whole rollouts
+    assert cfg["result"]["wall_time_s"] > 0 and cfg["result"]["steps_per_s"] > 0
+
+
+def test_the_reference_loads_and_acts_deterministically():
+    env = gym.make("truckgym/LongDownhill-v0", action_mode="target_speed", slope=0.08,
+                   roughness_class="C")  # fmt: skip
+    try:
+        a, b = make_controller("ppo"), make_controller("ppo")
+        assert a.action_mode == "target_speed" and a.vecnormalize is not None
+        a.check_spaces(env.observation_space, env.action_space)
+        obs, info = env.reset(seed=0)
+        for _ in range(20):
+            x, y = a.act(obs, info), b.act(obs, info)
+            assert np.array_equal(x, y) and env.action_space.contains(x)
+            obs, *_, info = env.step(x)
+    finally:
+        env.close()
+
+
+@pytest.mark.slow
+def test_the_reference_beats_the_cruise_on_rough_descents():
+    """Three full LongDownhill episodes of the standard suite (class C): the reference policy's
+    return is higher than the 60 km/h cruise's on each (benchmark table in docs/agents.md)."""
+    from truckgym.agents.benchmark import load_suite, run_episode
+
+    picked = [s for s in load_suite("standard") if s.kwargs.get("slope") in (0.02, 0.06, 0.10)
+              and (s.kwargs["roughness_class"], s.kwargs["adhesion"]) == ("C", "dry_asphalt")]
+    assert len(picked) == 3
+    for sc in picked:
+        ppo, cruise = run_episode("ppo", sc), run_episode("cruise:60", sc)
+        assert ppo["end"] == "end", sc.label
+        assert ppo["return"] > cruise["return"], sc.label

@@ -1,0 +1,121 @@
+"""truckgym paper: the per-step driver, comfort (5.1), safety (6) and the model check (Table 1)
+in short modes, each report quoting the paper's values with their sources."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+
+from truckgym import cli
+from truckgym.eval import comfort, model_check, paper, safety, tables
+from truckgym.eval.drive import DriveCase, RoadCase, drive, paper_sections, seat_values
+
+
+def test_drive_records_every_physics_step_at_the_cruise_speed():
+    case = DriveCase(RoadCase("straight", 0.0, "B", length=400.0), 60.0, start_station=20.0,
+                     stop_station=200.0, hubs=True)  # fmt: skip
+    rec = drive(case)
+    assert rec.completed and rec.reason == "end"
+    n = len(rec.speed)
+    assert rec.fx.shape == rec.fz.shape == rec.wheel_inclination.shape == (n, 6)
+    assert rec.hub_velocity.shape == (n, 6, 3) and rec.seat.shape == (n, 3)
+    assert n == pytest.approx((200.0 - 20.0) / (60 / 3.6) * rec.fs, rel=0.05)
+    assert np.all(np.diff(rec.station) > 0) and rec.station[-1] >= 200.0
+    # the first seconds include the driveline's start (gear selection, the PI loop settling)
+    assert rec.speed.mean() * 3.6 == pytest.approx(60.0, abs=2.5)
+    # the tires carry the truck: sum of F_z = its weight (25 t) within 2 %
+    assert rec.fz.sum(axis=1).mean() == pytest.approx(25000 * 9.80665, rel=0.02)
+    # hubs move with the truck
+    assert np.linalg.norm(rec.hub_velocity[:, 0, :2], axis=1).mean() == pytest.approx(
+        rec.speed.mean(), rel=0.01)
+    v = seat_values(rec, rec.window(50.0, 200.0))
+    assert 0.05 < v["a_v"] < 2.0 and v["comfort_label"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"speed_kmh": 200.0}, "speed_kmh"), ({"tire_model": "slick"}, "tire_model"),
+     ({"stop_station": 10.0}, "stop_station")],
+)
+def test_bad_drive_cases_name_the_field(kwargs, name):
+    base = {"road": RoadCase(), "speed_kmh": 40.0}
+    with pytest.raises(ValueError, match=name):
+        DriveCase(**{**base, **kwargs})
+    with pytest.raises(ValueError, match="roughness_class"):
+        RoadCase(roughness_class="Q")
+
+
+def test_paper_sections_follow_the_road_preset():
+    s = paper_sections()
+    assert s["s_curve"] == (160.0, 1260.0) and s["descent"] == (1420.0, 3420.0)
+
+
+def test_comfort_short_mode(tmp_path):
+    res = comfort.run(out=str(tmp_path), speeds=[100.0], classes=["B"], jobs=1)
+    with open(res["csv"], newline="") as fh:
+        reader = csv.DictReader(fh)
+        assert tuple(reader.fieldnames) == comfort.COLUMNS
+        rows = list(reader)
+    assert len(rows) == 1 and rows[0]["paper_a_w"] == "1.345"
+    text = res["report"].read_text()
+    assert tables.source_note("section5_1") in text
+    assert "| 1.345 | 122.6 |" in text  # the paper's a_w and L_aw at 100 km/h, class B
+    for p in res["figures"].values():
+        assert p.is_file()
+    with pytest.raises(ValueError, match="classes"):
+        comfort.run(out=str(tmp_path), classes=["Q"])
+    with pytest.raises(ValueError, match="speeds"):
+        comfort.run(out=str(tmp_path), speeds=[0.0])
+
+
+def test_model_check_short_mode(tmp_path):
+    res = model_check.run(out=str(tmp_path), seeds=1, duration=20.0, jobs=1)
+    assert len(res["rows"]) == 6 and len(res["summary"]) == 6
+    t1 = tables.paper_tables()["table1"]
+    for s, sim, exp in zip(res["summary"], t1["max_velocity_sim_mm_s"],
+                           t1["max_velocity_exp_mm_s"], strict=True):  # fmt: skip
+        assert s["paper_sim_mm_s"] == sim and s["paper_exp_mm_s"] == exp
+        assert 1.0 < s["max_velocity_mm_s"] < 1000.0
+        assert model_check.BAND[0] <= s["frequency_hz"] <= model_check.BAND[1]
+    text = res["report"].read_text()
+    assert tables.source_note("table1") in text and "| front lateral | 36.33 | 36.41 |" in text
+    with pytest.raises(ValueError, match="duration"):
+        model_check.run(out=str(tmp_path), duration=5.0)
+
+
+def test_analyse_finds_a_known_frequency():
+    fs = 240.0
+    t = np.arange(0, 40.0, 1 / fs)
+    x = 0.05 * np.sin(2 * np.pi * 2.5 * t) + 0.3  # 50 mm/s at 2.5 Hz on a drift
+    vmax, f, _, _ = model_check.analyse(x, fs, round(5 * fs), round(model_check.TAIL * fs))
+    assert f == pytest.approx(2.5, abs=0.1) and vmax == pytest.approx(0.05, rel=0.05)
+
+
+def test_paper_command_parses_its_experiments():
+    parser = cli.build_parser()
+    args = parser.parse_args(["paper", "comfort", "--speeds", "40", "60", "--classes", "C"])
+    assert args.experiment == "comfort" and args.speeds == [40.0, 60.0] and args.classes == ["C"]
+    args = parser.parse_args(["paper", "all", "--out", "x", "--jobs", "2"])
+    assert args.experiment == "all" and args.jobs == 2
+    with pytest.raises(ValueError, match="experiment"):
+        paper.run("table9")
+
+
+@pytest.mark.slow
+def test_safety_short_mode(tmp_path):
+    res = safety.run(out=str(tmp_path), speeds=[60.0, 100.0], slopes=[6.0], slope_speed=100.0,
+                     jobs=2)  # fmt: skip
+    rows = res["rows"]
+    # 2 speed runs x 1 window + 1 slope run x 2 windows, 6 wheels each
+    assert len(rows) == 4 * 6
+    with open(res["csv"], newline="") as fh:
+        assert tuple(csv.DictReader(fh).fieldnames) == safety.COLUMNS
+    fz = {r["wheel"]: r["fz_rms"] for r in rows if r["sweep"] == "speed" and r["speed_kmh"] == 60}
+    assert 25.0 < fz["L1"] < 45.0 and 35.0 < fz["L3"] < 55.0  # [kN] static loads 34 / 44 kN
+    fy = {v: np.mean([r["fy_rms"] for r in rows if r["sweep"] == "speed" and r["speed_kmh"] == v])
+          for v in (60.0, 100.0)}  # fmt: skip
+    assert fy[100.0] > fy[60.0]  # the paper's 6.1: speed drives the lateral force
+    text = res["report"].read_text()
+    assert safety.PAPER_STATEMENTS["speed"] in text and "| L1 | R1 | L2 | R2 | L3 | R3 |" in text

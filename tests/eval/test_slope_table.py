@@ -1,0 +1,166 @@
+"""truckgym slope-table: one real cell end to end (fast), --quick end to end (slow), the report
+from synthetic cells, and bad input naming the argument."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import pytest
+from PIL import Image
+
+from truckgym import cli
+from truckgym.envs.episode import REASONS
+from truckgym.envs.truck_env import TARGET_SPEED_RANGE
+from truckgym.eval import slope_table as st
+from truckgym.eval import tables
+from truckgym.eval.sweep import SweepConfig
+
+
+def _check_outputs(res, n_cells):
+    with open(res["csv"], newline="") as fh:
+        reader = csv.DictReader(fh)
+        assert tuple(reader.fieldnames) == st.CELL_COLUMNS
+        rows = list(reader)
+    assert len(rows) == n_cells
+    for r in rows:
+        assert r["outcome"] in ("completed", "failed")
+        assert r["reason"] in (*REASONS, "timeout")
+        assert (r["outcome"] == "completed") == (r["reason"] == "end")
+        assert float(r["a_v"]) > 0.0 and math.isfinite(float(r["max_ltr"]))
+    with open(res["runs_csv"], newline="") as fh:
+        assert tuple(csv.DictReader(fh).fieldnames) == st.RUN_COLUMNS
+    for path in res["figures"].values():
+        with Image.open(path) as im:
+            assert im.format == "PNG" and im.size[0] > 300
+    return rows
+
+
+@pytest.fixture(scope="module")
+def one_cell(tmp_path_factory):
+    out = tmp_path_factory.mktemp("one_cell")
+    return st.run(out=str(out), slopes=[6.0], speeds=[100.0], jobs=1)
+
+
+def test_one_cell_end_to_end(one_cell):
+    rows = _check_outputs(one_cell, 1)
+    r = rows[0]
+    assert (float(r["slope_pct"]), float(r["speed_kmh"])) == (6.0, 100.0)
+    assert r["tire_model"] == "lugre" and r["roughness_class"] == "B" and r["load"] == "full"
+    # the cruise holds the cell's speed on the descent
+    assert float(r["mean_downhill_speed_kmh"]) == pytest.approx(100.0, abs=3.0)
+
+
+def test_the_report_quotes_the_data_with_sources(one_cell):
+    text = one_cell["report"].read_text()
+    for table in ("table2", "table3", "table4"):
+        assert tables.paper_tables()[table]["source"] in text
+        assert f"`assets/eval/paper_tables.toml` [{table}]" in text
+    assert tables.jtg_limits()[1] in text and "`assets/roads/jtg_d20.toml` [max_grade]" in text
+    assert "**Rule.**" in text and "extremely uncomfortable" in text
+    # the paper's Table 2 as printed, and its Table 4 / JTG beside ours
+    assert "| 2 | ✓ | ✓ | 0.29 | 0.62 | 1.61 |" in text
+    assert "| 100 | 4 | 4 | 3 | 3 |" in text  # JTG, paper Table 3, Table 4, rule on Table 2
+    for name in ("a_v_heatmap.png", "max_slope.png"):
+        assert f"({name})" in text
+
+
+def _fake_rows(cfg):
+    rows = []
+    for s in cfg.slopes:
+        for v in cfg.speeds:
+            fail = s >= 8 and v >= 80
+            rows.append({
+                "slope_pct": s, "speed_kmh": v, "outcome": "failed" if fail else "completed",
+                "reason": "brake_failure" if fail else "end", "n_seeds": 1,
+                "n_failed": int(fail), "a_v": 0.005 * v, "max_ltr": 0.1,
+                "max_sideslip_deg": 0.5, "max_brake_temperature_c": 20 + 40 * s,
+                "mean_downhill_speed_kmh": v,
+            })  # fmt: skip
+    return rows
+
+
+def test_report_and_figures_from_synthetic_cells(tmp_path):
+    cfg = SweepConfig(slopes=(2.0, 4.0, 6.0, 8.0, 10.0), speeds=(20.0, 40.0, 60.0, 80.0, 100.0))
+    rows = _fake_rows(cfg)
+    rule = tables.SlopeRule.named(0.45)
+    ms = st.derive_max_slopes(rows, rule)
+    assert ms[100.0].text() == "< 2"  # a_v 0.5 is above the limit everywhere
+    assert ms[80.0].text() == "6" and ms[60.0].text() == "≥ 10"
+    figs = {"a_v": st.heatmap(tmp_path / "h.png", rows, cfg, "a_v", "t", "a_v", comfort=True),
+            "max": st.plot_max_slope(tmp_path / "m.png", rows, cfg, rule)}  # fmt: skip
+    text = st.write_report(tmp_path / "r.md", rows, cfg, rule, 12.0, "1 local process(es)",
+                           figs).read_text()  # fmt: skip
+    assert "✗ brake_failure" in text and "brake_failure 4" in text
+    # 80 km/h: ours 6 against JTG's 5 and the paper's 4; the paper's 0.62 at 2 % is above 0.45
+    assert "| 80 | 5 | 5 | 4 | < 2 | 6 | < 2 | +1 | +2 |" in text
+    assert "Agreement: the outcome (failed or completed) agrees in" in text
+
+
+def test_speed_action_asks_for_the_speed():
+    lo, hi = TARGET_SPEED_RANGE
+    for v in (10.0, 20.0, 55.0, 100.0, 110.0):
+        a = st.speed_action(v)
+        assert -1.0 <= a <= 1.0 and lo + 0.5 * (a + 1.0) * (hi - lo) == pytest.approx(v)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"slopes": [15.0]}, "slopes"),
+        ({"slopes": []}, "slopes"),
+        ({"slopes": [4.0, 4.0]}, "slopes"),
+        ({"speeds": [5.0]}, "speeds"),
+        ({"speeds": ["fast"]}, "speeds"),
+        ({"roughness_class": "Z"}, "roughness_class"),
+        ({"adhesion": "lava"}, "adhesion"),
+        ({"adhesion": 2.0}, "adhesion"),
+        ({"tire_model": "slick"}, "tire_model"),
+        ({"load": "half"}, "load"),
+        ({"seeds": 0}, "seeds"),
+        ({"seed": -1}, "seed"),
+        ({"control_hz": 7.0}, "control_hz"),
+        ({"comfort_limit": "meh"}, "comfort_limit"),
+        ({"backend": "spark"}, "backend"),
+        ({"jobs": 0}, "jobs"),
+        ({"address": "auto"}, "address"),
+        ({"quick": "yes"}, "quick"),
+    ],
+)
+def test_bad_input_names_the_argument(tmp_path, kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        st.run(out=str(tmp_path), **kwargs)
+
+
+def test_out_must_be_a_directory(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(ValueError, match="out must be a directory"):
+        st.run(out=str(f), slopes=[2.0], speeds=[100.0])
+
+
+def test_the_cli_wires_the_commands():
+    assert cli.COMMANDS["slope-table"][0] == "truckgym.eval.slope_table"
+    assert cli.COMMANDS["paper"][0] == "truckgym.eval.paper"
+    assert cli.COMMANDS["learnt-limits"][0] == "truckgym.eval.learnt_limits"
+    args = cli.build_parser().parse_args(["slope-table", "--quick", "--jobs", "2",
+                                          "--roughness-class", "smooth", "--adhesion", "0.8"])
+    assert args.quick and args.jobs == 2 and args.backend == "local"
+    cfg = st.make_config(args.quick, args.slopes, args.speeds, roughness_class="smooth",
+                         adhesion="0.8")  # fmt: skip
+    assert cfg.slopes == st.QUICK_SLOPES and cfg.speeds == st.QUICK_SPEEDS
+    assert cfg.roughness_class is None and cfg.adhesion == 0.8
+
+
+@pytest.mark.slow
+def test_quick_end_to_end_through_the_cli(tmp_path):
+    out = tmp_path / "quick"
+    assert cli.main(["slope-table", "--quick", "--out", str(out), "--jobs", "2", "-q"]) == 0
+    n = len(st.QUICK_SLOPES) * len(st.QUICK_SPEEDS)
+    res = {"csv": out / "slope_table.csv", "runs_csv": out / "slope_table_runs.csv",
+           "figures": {k: out / k for k in ("a_v_heatmap.png", "max_slope.png",
+                                             "brake_temperature_heatmap.png")}}  # fmt: skip
+    rows = _check_outputs(res, n)
+    cells = {(float(r["slope_pct"]), float(r["speed_kmh"])) for r in rows}
+    assert cells == {(s, v) for s in st.QUICK_SLOPES for v in st.QUICK_SPEEDS}
+    assert "## Maximum slope per speed" in (out / "report.md").read_text()
