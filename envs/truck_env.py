@@ -9,7 +9,6 @@ the registered ids in :mod:`~truckgym.envs.registration`.
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import math
 from collections import deque
@@ -491,8 +490,10 @@ class TruckEnv(gym.Env, EzPickle):
         out._cid = None
 
     def __del__(self):
-        with contextlib.suppress(Exception):  # interpreter shutdown: pybullet may be gone
+        try:  # at interpreter shutdown pybullet (and contextlib) may already be gone
             self.close()
+        except Exception:  # noqa: SIM105 - contextlib itself may be gone by then
+            pass
 
     @property
     def client_id(self) -> int | None:
