@@ -490,9 +490,10 @@ class TruckEnv(gym.Env, EzPickle):
         out._cid = None
 
     def __del__(self):
-        try:  # at interpreter shutdown pybullet (and contextlib) may already be gone
+        # at interpreter shutdown pybullet, and contextlib itself, may already be gone
+        try:  # noqa: SIM105
             self.close()
-        except Exception:  # noqa: SIM105 - contextlib itself may be gone by then
+        except Exception:
             pass
 
     @property
