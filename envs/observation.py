@@ -13,7 +13,8 @@ Nothing is clipped. Each feature is either
 
 The road ahead comes from :class:`RoadTables`: grade, curvature and the adhesion of the travel
 lane tabulated every :data:`TABLE_STEP` metres when the road is built, so a preview costs three
-``np.interp`` calls instead of the validated road queries (20-40 us each).
+``np.interp`` calls instead of the validated road queries (20-40 us each), and the running
+integral of the squared profile slope, so the roughness ahead is two lookups.
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ from truckgym.envs.scenario import BRAKE_TEMPERATURE_MIN
 PREVIEW_DISTANCES = (25.0, 50.0, 100.0, 200.0, 400.0)
 #: [m] station step of the road tables
 TABLE_STEP = 1.0
+#: [m] window ahead of the front axle over which the road's roughness is observed
+ROUGHNESS_WINDOW = 100.0
 #: [1/m] bound of |curvature|: RoadSpec refuses radii below JTG's smallest limit value (15 m
 #: at 20 km/h, assets/roads/jtg_d20.toml); RoadTables checks every road against it.
 CURVATURE_BOUND = 0.1
@@ -96,7 +99,14 @@ def _features(n_gears: int) -> tuple[Feature, ...]:
                 "front axle to the end of the road"),
         _hard("pedal", "-", -1.0, 1.0, "applied throttle minus service brake"),
         _hard("retarder", "-", 0.0, 1.0, "applied retarder level"),
+        Feature("roughness_100m", "mm/m", 0.0, 2000.0, 0.0, 1000.0,
+                "r.m.s. slope of the travel lane's two wheel-track profiles over the next "
+                "100 m (ISO 8608 roughness preview: about 4, 8, 16 mm/m on classes A, B, C)"),
     )  # fmt: skip
+
+
+#: length of the observation vector
+N_FEATURES = len(_features(1))
 
 
 class Observation:
@@ -168,6 +178,31 @@ class RoadTables:
         offsets = np.array([0.0, *PREVIEW_DISTANCES])
         self._offsets = offsets
         self._points = np.empty_like(offsets)
+        # integral of the squared profile slope (mean of the two wheel tracks) from station 0,
+        # at every profile sample: the r.m.s. slope of any window is two lookups. The slope of
+        # an ISO 8608 profile (PSD ~ n^-2) is white, so its r.m.s. doubles from class to class.
+        prof = np.asarray(road.profiles, dtype=float)
+        dx = float(road.dx)
+        sq = 0.5 * (np.diff(prof, axis=1) ** 2).sum(axis=0) / dx  # [m^2/m] per sample step
+        self._slope2 = np.concatenate([[0.0], np.cumsum(sq)]).tolist()  # [m] at s = i dx
+        self._inv_dx = 1.0 / dx
+        self._length = float(road.length)
+
+    def _slope2_at(self, s: float) -> float:
+        c = self._slope2
+        u = min(max(s * self._inv_dx, 0.0), len(c) - 1.0)
+        i = min(int(u), len(c) - 2)
+        return c[i] + (u - i) * (c[i + 1] - c[i])
+
+    def roughness_ahead(self, s: float, window: float = ROUGHNESS_WINDOW) -> float:
+        """R.m.s. profile slope [mm/m] over ``window`` metres from station ``s`` (the last
+        ``window`` metres of the road near its end; the whole road if it is shorter)."""
+        a = min(max(s, 0.0), max(self._length - window, 0.0))
+        b = min(a + window, self._length)
+        if b <= a:
+            return 0.0
+        mean = (self._slope2_at(b) - self._slope2_at(a)) / (b - a)
+        return 1000.0 * math.sqrt(max(mean, 0.0))
 
     def grade_at(self, s: float) -> float:
         """Grade [-] at station ``s`` [m] (the cruise controller's feed-forward, per call)."""
@@ -191,5 +226,5 @@ class RoadTables:
         out[adhesion] = np.interp(p[1:], st, self.theta)
 
 
-__all__ = ["CURVATURE_BOUND", "PREVIEW_DISTANCES", "TABLE_STEP", "Feature", "Observation",
-           "RoadTables"]  # fmt: skip
+__all__ = ["CURVATURE_BOUND", "N_FEATURES", "PREVIEW_DISTANCES", "ROUGHNESS_WINDOW", "TABLE_STEP",
+           "Feature", "Observation", "RoadTables"]  # fmt: skip

@@ -8,11 +8,13 @@ another ``control_hz``).
 
 from __future__ import annotations
 
-#: id -> (entry point, max_episode_steps). LongDownhill: the 3.7 km paper road in 400 s is a
-#: mean of 33 km/h; RandomHighway: 5 km in 500 s, 36 km/h. Slower policies are truncated.
+#: id -> (entry point, max_episode_steps). LongDownhill: the 3.7 km paper road in 600 s is a
+#: mean of 22 km/h; RandomHighway: 5 km in 750 s, 24 km/h. Slower policies are truncated. Both
+#: leave room below the slowest speed the reward ranks best (about 30 km/h on an ISO class-C
+#: road, docs/envs.md "Rewards"), so the limit does not bind a policy that drives well.
 ENVIRONMENTS: dict[str, tuple[str, int]] = {
-    "truckgym/LongDownhill-v0": ("truckgym.envs.downhill:LongDownhillEnv", 4000),
-    "truckgym/RandomHighway-v0": ("truckgym.envs.downhill:RandomHighwayEnv", 5000),
+    "truckgym/LongDownhill-v0": ("truckgym.envs.downhill:LongDownhillEnv", 6000),
+    "truckgym/RandomHighway-v0": ("truckgym.envs.downhill:RandomHighwayEnv", 7500),
 }
 
 

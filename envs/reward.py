@@ -4,6 +4,7 @@ Per control step of ``dt`` seconds (every rate term is "per second" times ``dt``
 episode's return does not depend on the control rate)::
 
     progress          =  w_p  ds / v_ref                       (ds: metres along the road)
+    time              = -w_t  dt                               (the value of travel time)
     comfort           = -w_c  dt  max(0, a_w,1s / a_0 - 1)^2   (ISO 2631-1 seat, 1 s r.m.s.)
     safety_ltr        = -w_l  dt  LTR_max^2                    (largest axle |LTR| in the step)
     safety_sideslip   = -w_b  dt  (beta_max / beta_ref)^2
@@ -31,6 +32,7 @@ from truckgym.envs.params import unit as _unit
 #: names of the reward terms, in the order of ``info["reward_terms"]``
 TERMS = (
     "progress",
+    "time",
     "comfort",
     "safety_ltr",
     "safety_sideslip",
@@ -40,8 +42,8 @@ TERMS = (
     "safety_failure",
     "smoothness",
 )
-_WEIGHTS = ("progress", "comfort", "ltr", "sideslip", "lane", "brake", "wheel_lock", "failure",
-            "smoothness")  # fmt: skip
+_WEIGHTS = ("progress", "time", "comfort", "ltr", "sideslip", "lane", "brake", "wheel_lock",
+            "failure", "smoothness")  # fmt: skip
 _SCALES = ("reference_speed", "comfort_threshold", "sideslip_reference", "pedal_rate_reference")
 
 
@@ -51,6 +53,7 @@ class RewardWeights:
 
     progress: float = field(metadata=_unit("1/s", "per second at reference_speed"))
     reference_speed: float = field(metadata=_unit("km/h", "speed of one unit of progress"))
+    time: float = field(metadata=_unit("1/s", "per second of travel"))
     comfort: float = field(metadata=_unit("1/s", "per second at twice the threshold"))
     comfort_threshold: float = field(metadata=_unit("m/s^2", "a_w the comfort term starts at"))
     ltr: float = field(metadata=_unit("1/s", "per second at |LTR| = 1"))
@@ -129,6 +132,7 @@ def reward_terms(
     r2 = w.pedal_rate_reference * w.pedal_rate_reference
     return {
         "progress": w.progress * distance / (w.reference_speed / 3.6),
+        "time": -w.time * dt,
         "comfort": -w.comfort * dt * comfort * comfort,
         "safety_ltr": -w.ltr * dt * ltr * ltr,
         "safety_sideslip": -w.sideslip * dt * beta * beta,

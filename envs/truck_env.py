@@ -72,7 +72,7 @@ class TruckEnv(gym.Env, EzPickle):
     step. A wrong shape, NaN, inf or a value outside [-1, 1] raises ``ValueError``.
 
     ## Observation Space
-    ``Box(float32, (35,))``, SI units, never clipped: values are inside their bounds by
+    ``Box(float32, (36,))``, SI units, never clipped: values are inside their bounds by
     construction or pass a documented monotone soft limit (identity over normal driving,
     ``tanh`` towards the bound beyond; :mod:`truckgym.envs.observation`, ``docs/envs.md``).
 
@@ -97,14 +97,15 @@ class TruckEnv(gym.Env, EzPickle):
     | 31 | seat a_w, running 1 s r.m.s. (total value) | m/s^2 | [0, 4] / 6 |
     | 32 | distance to go (front axle) | m | [0, 50000] / [-100, 50100] |
     | 33, 34 | applied pedal (throttle - brake), retarder level | - | [-1, 1], [0, 1] |
+    | 35 | r.m.s. profile slope over the next 100 m (ISO 8608 roughness) | mm/m | [0, 1000] / 2000 |
 
     ## Rewards
     The sum of the named terms in ``info["reward_terms"]`` (:mod:`truckgym.envs.reward`): progress
-    (distance / reference speed), comfort (1 s seat a_w above 0.315 m/s^2, squared), safety
-    (LTR, sideslip, lane offset, brake temperature above 260 C, wheel lock, and a one-off failure
-    penalty), smoothness (pedal and retarder rates). Weights: ``reward_weights``, defaults in
-    ``assets/envs/reward.toml``; every rate term scales with the control step, so returns do not
-    depend on ``control_hz``.
+    (distance / reference speed), time (a cost per second of travel), comfort (1 s seat a_w
+    above 0.315 m/s^2, squared), safety (LTR, sideslip, lane offset, brake temperature above
+    260 C, wheel lock, and a one-off failure penalty), smoothness (pedal and retarder rates).
+    Weights: ``reward_weights``, defaults in ``assets/envs/reward.toml``; every rate term scales
+    with the control step, so returns do not depend on ``control_hz``.
 
     ## Starting State
     Front axle on the travel-lane centre 20 m after the road's start (``Road.pose``), pitched to
@@ -120,7 +121,7 @@ class TruckEnv(gym.Env, EzPickle):
     ``"brake_failure"`` (a drum above 455 C), ``"runaway"`` (> 120 km/h), ``"numerical"`` (a state
     NaN/inf or outside the physics' range; the observation is then the last valid one) or
     ``"end"`` (front axle within 20 m of the road's end). ``truncated`` only by the registered
-    time limit (4000 steps, LongDownhill; 5000, RandomHighway). ``info["metrics"]`` carries the
+    time limit (6000 steps, LongDownhill; 7500, RandomHighway). ``info["metrics"]`` carries the
     episode metrics so far on every step, so the last step has them however the episode ended.
 
     ## Arguments
@@ -143,7 +144,11 @@ class TruckEnv(gym.Env, EzPickle):
     Unknown arguments and out-of-range values raise ``ValueError`` naming the argument.
 
     ## Version History
-    * v0: initial version (issue 6).
+    * v0: initial version (issue 6). Before the first release (issue 7): a ``time`` term
+      (0.2 per second) joined the reward, so that a fixed-length road's return ranks speeds as
+      the per-second rates do; the time limits grew from 4000 / 5000 to 6000 / 7500 steps; the
+      observation gained the roughness ahead (feature 35), without which a policy could only
+      guess the road's ISO 8608 class from the speed-dependent seat vibration.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array"],
@@ -212,8 +217,11 @@ class TruckEnv(gym.Env, EzPickle):
         self._states = [None] * n_sub
         # physics steps after which the driver runs: every k-th and the last of the step
         self._ticks = [(i + 1) % self._k == 0 or i + 1 == n_sub for i in range(n_sub)]
-        self._needs_terrain = tire_model == "bullet" or render_mode is not None
-        self._terrain = self.road = self._road_key = None
+        # the terrain mesh is loaded at reset when the physics or the GUI need it, and for
+        # rgb_array at the first render of a road: SB3's make_vec_env asks string ids for
+        # rgb_array, and a mesh per new road would cost ~1 s and ~120 MB that is never freed
+        self._needs_terrain = tire_model == "bullet" or render_mode == "human"
+        self._terrain = self._terrain_key = self.road = self._road_key = None
         self._warned = False  # about PyBullet's mesh memory (once per env)
         self._last_obs = None
 
@@ -229,21 +237,7 @@ class TruckEnv(gym.Env, EzPickle):
         self._tables = RoadTables(road, spec.cross_section.lane_centre)
         self._follower = PathFollower(road)
         if self._needs_terrain:
-            from truckgym.envs.roads.terrain import load_terrain
-
-            if self._terrain is not None:
-                self._terrain.remove()  # its bodies leave the client (their memory does not)
-                self._terrain = None
-                if not self._warned:
-                    self._warned = True
-                    log.warning(
-                        "a new road for a terrain: PyBullet keeps the memory of removed meshes "
-                        "(about 120 MB per 3.7 km road), so a scenario that changes every "
-                        "episode grows this process with rendering or 'bullet' tires"
-                    )
-            # The whole road at once: streaming tiles would load (and leak) meshes every
-            # episode, and nothing is gained for a road that is reused
-            self._terrain = load_terrain(road, self._cid, visual=self.render_mode is not None)
+            self._load_terrain(road, (spec, road_seed))
         self.vehicle.set_ground(road)
         self.road = road
         extent = road.downhill_extent
@@ -335,6 +329,7 @@ class TruckEnv(gym.Env, EzPickle):
         raw[30], raw[31] = self._a_v, a_w
         raw[32] = self.road.length - self._station
         raw[33], raw[34] = self._pedal, self._retarder
+        raw[35] = self._tables.roughness_ahead(self._station)
 
     # ------------------------------------------------------------------ step
     def _action(self, action) -> tuple[float, float]:
@@ -467,12 +462,32 @@ class TruckEnv(gym.Env, EzPickle):
             self.render()
         return obs, total(terms), reason is not None, False, info
 
+    def _load_terrain(self, road: Road, key) -> None:
+        from truckgym.envs.roads.terrain import load_terrain
+
+        if self._terrain is not None:
+            self._terrain.remove()  # its bodies leave the client (their memory does not)
+            self._terrain = self._terrain_key = None
+            if not self._warned:
+                self._warned = True
+                log.warning(
+                    "a new road for a terrain: PyBullet keeps the memory of removed meshes "
+                    "(about 120 MB per 3.7 km road), so a scenario that changes every "
+                    "episode grows this process with rendering or 'bullet' tires"
+                )
+        # The whole road at once: streaming tiles would load (and leak) meshes every
+        # episode, and nothing is gained for a road that is reused
+        self._terrain = load_terrain(road, self._cid, visual=self.render_mode is not None)
+        self._terrain_key = key
+
     # ------------------------------------------------------------------ render, close
     def render(self):
         if self.render_mode is None:
             return None
         self.vehicle.truck.sync_visual_wheels()
         if self.render_mode == "rgb_array":
+            if self.road is not None and self._terrain_key != self._road_key:
+                self._load_terrain(self.road, self._road_key)
             return self._camera.rgb(self._pos, self._yaw)
         render.follow(self._cid, self._pos, self._yaw)
         return None

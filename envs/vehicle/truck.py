@@ -791,8 +791,9 @@ class Truck:
         """Rotate the display wheels to the integrated spin (call before rendering).
 
         Only the angle: the display wheels stay without spin velocity in PyBullet, so that
-        rendering adds no gyroscopic moments and a rendered run is the run without rendering
-        (the wheels are axisymmetric: their angle changes nothing else)."""
+        rendering adds no gyroscopic moments, and a rendered run is the run without rendering
+        to rounding (the wheels are axisymmetric, so their angle changes nothing but the
+        rounding of Bullet's mass matrix: 3e-7 in the observation after 15 env steps, tested)."""
         if self.wheels is None:
             return
         for k, joint in enumerate(self._spin_idx):

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from truckgym.envs.episode import REASONS
+from truckgym.envs.observation import N_FEATURES
 from truckgym.envs.registration import ENVIRONMENTS
 
 
@@ -40,7 +41,7 @@ def test_sb3_subproc_vec_env_of_two_steps():
                        vec_env_cls=SubprocVecEnv)  # fmt: skip
     try:
         obs = vec.reset()
-        assert obs.shape == (2, 35)
+        assert obs.shape == (2, N_FEATURES)
         for _ in range(20):
             obs, _, _, infos = vec.step(np.array([[0.2, 0.0], [0.2, 0.0]], np.float32))
         assert np.all(np.isfinite(obs)) and len(infos) == 2

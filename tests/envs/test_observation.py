@@ -11,13 +11,14 @@ import pytest
 from truckgym.envs.downhill import LongDownhillEnv, RandomHighwayEnv
 from truckgym.envs.observation import PREVIEW_DISTANCES, Observation, RoadTables
 from truckgym.envs.roads import Road, paper_road, random_highway
+from truckgym.envs.roads.roughness import roughness_class, spectrum_constants
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "envs.md"
 
 
 def test_layout_is_documented_feature_by_feature():
     obs = Observation(12)
-    assert len(obs.names) == len(set(obs.names)) == obs.space.shape[0] == 35
+    assert len(obs.names) == len(set(obs.names)) == obs.space.shape[0] == 36
     rows = re.findall(r"^\| (\d+) \| `(\w+)` \| ([^|]+) \|", DOCS.read_text(), flags=re.M)
     documented = [(int(i), name, unit.strip()) for i, name, unit in rows]
     assert documented == [(i, f.name, f.unit) for i, f in enumerate(obs.features)]
@@ -76,6 +77,35 @@ def test_road_tables_match_the_road_queries():
             assert np.allclose(out[3:9], grade, atol=1.0 / (4 * 3000.0))
             assert np.allclose(out[9:15], curvature, atol=1e-5)  # [1/m] one sample of a jump
             assert tables.grade_at(si) == pytest.approx(float(road.grade(si)), abs=2e-5)
+
+
+@pytest.mark.parametrize("road_class", ["A", "C", "E"])
+def test_the_roughness_preview_is_the_iso_8608_slope_rms(road_class):
+    """Closed form: the profile's displacement PSD Gd(n0) (n / n0)^-2 makes its slope PSD flat,
+    and the slope taken over the sample step dx sees each frequency through
+    (2 sin(pi n dx) / dx)^2, so sigma^2 = int Gd(n) (2 sin(pi n dx) / dx)^2 dn over the band.
+    The synthesis sets each line's amplitude from Gd exactly, so only the random phases (and the
+    two tracks' coherence) scatter a 3.7 km road's value: 3 % covers it."""
+    road = Road.build(paper_road(0.06, road_class), np.random.default_rng(7))
+    tables = RoadTables(road, road.spec.cross_section.lane_centre)
+    c = spectrum_constants()
+    n = np.linspace(c["n_min"], c["n_max"], 20001)
+    dx = road.dx
+    gd = roughness_class(road_class).gd_n0 * (n / c["n0"]) ** -2.0
+    sigma = 1000.0 * np.sqrt(np.trapezoid(gd * (2.0 * np.sin(np.pi * n * dx) / dx) ** 2, n))
+    whole = tables.roughness_ahead(0.0, window=road.length)
+    assert whole == pytest.approx(sigma, rel=0.03)
+    # 100 m windows scatter more, but stay far from the next class (a factor of 2)
+    windows = [tables.roughness_ahead(s) for s in np.arange(0.0, road.length, 100.0)]
+    assert 0.8 * sigma < min(windows) and max(windows) < 1.25 * sigma
+    # the end of the road: the last full window, not a shrinking one
+    assert tables.roughness_ahead(road.length) == tables.roughness_ahead(road.length - 100.0)
+
+
+def test_a_smooth_road_previews_no_roughness(roads):
+    road = Road.build(roads.straight(500.0, road_class=None), np.random.default_rng(0))
+    tables = RoadTables(road, road.spec.cross_section.lane_centre)
+    assert tables.roughness_ahead(0.0) == tables.roughness_ahead(450.0) == 0.0
 
 
 @pytest.mark.parametrize("factory", [LongDownhillEnv, RandomHighwayEnv])

@@ -20,15 +20,18 @@ def test_the_road_and_truck_are_reused_while_the_scenario_is_unchanged(make):
 
 
 def test_a_new_scenario_rebuilds_the_road_and_leaks_no_bodies(make):
-    # rgb_array needs the visual terrain, so every rebuild replaces its tiles. Few rebuilds:
-    # PyBullet keeps the memory of every mesh it was given (~120 MB per paper road).
+    # a frame needs the visual terrain, so every rebuild replaces its tiles (at the first
+    # render of the new road). Few rebuilds: PyBullet keeps the memory of every mesh it was
+    # given (~120 MB per paper road).
     env = make(LongDownhillEnv, slope_range=(0.03, 0.09), render_mode="rgb_array")
     env.reset(seed=0)
+    env.render()
     cid = env.client_id
     counts, roads = [pb.getNumBodies(physicsClientId=cid)], {id(env.road)}
     for _ in range(2):
         env.step(np.array([0.5, 0.0], dtype=np.float32))
         env.reset()
+        env.render()
         roads.add(id(env.road))
         counts.append(pb.getNumBodies(physicsClientId=cid))
     assert len(roads) == 3  # a new road every episode

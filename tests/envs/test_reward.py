@@ -71,8 +71,42 @@ def test_progress_grows_with_distance_and_every_rate_term_scales_with_dt():
     ] > 0.0
     bad = {**BASE, "a_w": 0.9, "ltr": 0.5, "brake_temperature": 300.0, "pedal_rate": 2.0}
     one, two = reward_terms(w, **bad), reward_terms(w, **{**bad, "dt": 0.2})
-    for t in ("comfort", "safety_ltr", "safety_brake", "smoothness"):
+    for t in ("time", "comfort", "safety_ltr", "safety_brake", "smoothness"):
         assert two[t] == pytest.approx(2.0 * one[t])
+
+
+def test_time_costs_the_same_every_second_whatever_else_happens():
+    w = RewardWeights.from_asset()
+    assert w.time > 0.0
+    base = reward_terms(w, **BASE)["time"]
+    assert base == pytest.approx(-w.time * BASE["dt"])
+    for field, worse in [("distance", 0.0), ("a_w", 0.9), ("ltr", 0.6), ("failed", True),
+                         ("brake_temperature", 350.0)]:  # fmt: skip
+        assert reward_terms(w, **{**BASE, field: worse})["time"] == base
+    assert reward_terms(w, **{**BASE, "dt": 0.2})["time"] == pytest.approx(2.0 * base)
+
+
+@pytest.mark.parametrize("length", [1000.0, 3700.0])
+def test_with_the_time_term_a_fixed_road_pays_more_the_faster_it_is_driven(length):
+    """Closed form: a road of ``length`` driven at constant v in n steps of dt earns
+    length / v_ref - w_t length / v from progress and time (nothing else costing); without the
+    time term every speed earns the same, so only penalties would rank speeds."""
+    w = RewardWeights.from_asset()
+    v_ref = w.reference_speed / 3.6  # [m/s]
+    dt = 0.1
+
+    def road_return(v: float, weights: RewardWeights) -> float:
+        n = round(length / (v * dt))
+        step = reward_terms(weights, **{**BASE, "dt": dt, "distance": length / n, "a_w": 0.0,
+                                        "ltr": 0.0, "sideslip": 0.0, "offset": 0.0})
+        return n * (step["progress"] + step["time"])
+
+    speeds = [5.0, 10.0, 20.0, 25.0]  # [m/s]: a whole number of 0.1 s steps over either road
+    got = [road_return(v, w) for v in speeds]
+    assert got == pytest.approx([length / v_ref - w.time * length / v for v in speeds], rel=1e-12)
+    assert got == sorted(got) and got[0] < got[-1]
+    flat = [road_return(v, dataclasses.replace(w, time=0.0)) for v in speeds]
+    assert flat == pytest.approx([length / v_ref] * len(speeds), rel=1e-12)
 
 
 def test_the_reward_is_the_sum_of_its_named_terms(make):
