@@ -119,6 +119,9 @@ def load_suite(suite: str) -> list[Scenario]:
 
 # ------------------------------------------------------------------------------ episodes
 _CACHE: dict = {"controllers": {}, "envs": {}}
+#: envs kept per process: the work is ordered scenario by scenario, so consecutive episodes
+#: share the scenario; one env per action mode is enough
+_ENV_CACHE_SIZE = 2
 
 
 def _controller(spec: str):
@@ -136,9 +139,13 @@ def _env(sc: Scenario, action_mode: str):
     import truckgym  # noqa: F401 - registers the ids
 
     key = (sc.env, repr(sorted(sc.kwargs.items())), action_mode)
-    env = _CACHE["envs"].get(key)
+    envs = _CACHE["envs"]
+    env = envs.pop(key, None)
     if env is None:
-        env = _CACHE["envs"][key] = gym.make(sc.env, action_mode=action_mode, **sc.kwargs)
+        env = gym.make(sc.env, action_mode=action_mode, **sc.kwargs)
+    envs[key] = env  # most recently used last
+    while len(envs) > _ENV_CACHE_SIZE:  # each env holds a PyBullet client and its road
+        envs.pop(next(iter(envs))).close()
     return env
 
 

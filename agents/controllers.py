@@ -38,6 +38,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from truckgym.envs.observation import N_FEATURES
 from truckgym.envs.params import check_positive, from_asset, unit
 
 ACTION_MODES = ("pedal", "target_speed")
@@ -72,9 +73,9 @@ def target_action(speed_kmh: float) -> np.ndarray:
 
 def _check_obs(obs) -> np.ndarray:
     a = np.asarray(obs, dtype=np.float64)
-    if a.shape != (35,):
-        raise ValueError(f"obs must be the 35-feature observation of docs/envs.md, got shape "
-                         f"{a.shape}")  # fmt: skip
+    if a.shape != (N_FEATURES,):
+        raise ValueError(f"obs must be the {N_FEATURES}-feature observation of docs/envs.md, "
+                         f"got shape {a.shape}")  # fmt: skip
     return a
 
 
@@ -379,11 +380,13 @@ class PolicyController:
 
     @classmethod
     def load(cls, path: str | Path, *, vecnormalize: str | Path | None = None,
-             deterministic: bool = True, name: str | None = None) -> PolicyController:  # fmt: skip
+             action_repeat: int | None = None, deterministic: bool = True,
+             name: str | None = None) -> PolicyController:  # fmt: skip
         """A model zip. Its VecNormalize statistics: ``vecnormalize``, else ``vecnormalize.pkl``
         beside the zip (``truckgym train``) or in the folder named like the zip (RL Zoo's
         ``<env>.zip`` + ``<env>/vecnormalize.pkl``); ``config.yaml`` beside it gives the
-        algorithm and action mode. ``ValueError`` naming a missing or unreadable file."""
+        algorithm, the action mode and the action repeat (``action_repeat`` overrides it).
+        ``ValueError`` naming a missing or unreadable file."""
         from truckgym.agents.train import algo_class
 
         path = Path(path)
@@ -412,6 +415,8 @@ class PolicyController:
             doc = yaml.safe_load(cfg.read_text()) or {}
             mode = (doc.get("env_kwargs") or {}).get("action_mode", "pedal")
             repeat = int(doc.get("action_repeat", 1))
+        if action_repeat is not None:
+            repeat = action_repeat
         return cls(model, vn if vn.is_file() else None, action_mode=mode, action_repeat=repeat,
                    deterministic=deterministic, name=name or f"sb3:{path}")  # fmt: skip
 

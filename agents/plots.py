@@ -8,15 +8,23 @@ from pathlib import Path
 import numpy as np
 
 
-def read_monitor(monitor_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """(cumulative env steps at each episode end, episode return) over every SB3 Monitor CSV of
-    ``monitor_dir``, merged in wall-clock order."""
+def _monitor_rows(monitor_dir: Path) -> list[tuple[float, float, int]]:
     rows = []
-    for path in sorted(Path(monitor_dir).glob("*.monitor.csv")):
+    for path in sorted(monitor_dir.glob("*.monitor.csv")):
         with path.open() as fh:
             fh.readline()  # the JSON header line
             rows += [(float(r["t"]), float(r["r"]), int(r["l"])) for r in csv.DictReader(fh)]
-    rows.sort()
+    return sorted(rows)  # wall-clock order over the envs
+
+
+def read_monitor(monitor_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """(cumulative env steps at each episode end, episode return) over every SB3 Monitor CSV of
+    ``monitor_dir``, merged in wall-clock order. A resumed run's earlier parts
+    (``monitor_until_{n}`` beside it, renamed by ``--resume``) come first."""
+    monitor_dir = Path(monitor_dir)
+    parts = sorted(monitor_dir.parent.glob(f"{monitor_dir.name}_until_*"),
+                   key=lambda p: int(p.name.rsplit("_", 1)[1]))  # fmt: skip
+    rows = [row for d in [*parts, monitor_dir] for row in _monitor_rows(d)]
     if not rows:
         return np.zeros(0), np.zeros(0)
     _, r, length = np.array(rows).T
@@ -24,7 +32,8 @@ def read_monitor(monitor_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None,
-                        window: int = 20, repeat: int = 1) -> Path:  # fmt: skip
+                        window: int = 20, repeat: int = 1,
+                        title: str | None = None) -> Path:  # fmt: skip
     """``learning_curve.png`` of a ``truckgym train`` output directory: training episode
     returns (and their running mean over ``window`` episodes) and the seeded evaluations'
     mean return with its spread, against env steps (``repeat``: env steps per agent step, for
@@ -36,8 +45,10 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None,
 
     run_dir = Path(run_dir)
     steps, returns = read_monitor(run_dir / "monitor")
-    ev = run_dir / "eval" / "evaluations.npz"
-    if steps.size == 0 and not ev.is_file():
+    evals = sorted(run_dir.glob("eval/evaluations_until_*.npz"),
+                   key=lambda p: int(p.stem.rsplit("_", 1)[1]))  # fmt: skip
+    evals += [p for p in [run_dir / "eval" / "evaluations.npz"] if p.is_file()]
+    if steps.size == 0 and not evals:
         raise ValueError(f"no finished episode in {str(run_dir)!r}")
     fig, ax = plt.subplots(figsize=(7.0, 4.0), dpi=110)
     if steps.size:
@@ -45,16 +56,17 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None,
         w = min(window, steps.size)
         run = np.convolve(returns, np.ones(w) / w, mode="valid")
         ax.plot(steps[w - 1:], run, color="C0", label=f"training, mean of {w}")
-    if ev.is_file():
-        d = np.load(ev)
-        res = np.asarray(d["results"], dtype=float)
+    if evals:
+        loaded = [np.load(p) for p in evals]
+        ts = np.concatenate([np.asarray(d["timesteps"]) for d in loaded])
+        res = np.concatenate([np.asarray(d["results"], dtype=float) for d in loaded])
         mean, std = res.mean(axis=1), res.std(axis=1)
         label = f"evaluation ({res.shape[1]} seeded episodes, deterministic)"
-        ax.errorbar(np.asarray(d["timesteps"]) * repeat, mean, yerr=std, fmt="o-", color="C3",
+        ax.errorbar(ts * repeat, mean, yerr=std, fmt="o-", color="C3",
                     capsize=3, label=label)
     ax.set_xlabel("env steps")
     ax.set_ylabel("episode return")
-    ax.set_title(run_dir.name)
+    ax.set_title(run_dir.name if title is None else title)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()

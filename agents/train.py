@@ -210,6 +210,12 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", timesteps: int
     _check_env(cfg)
     torch.set_num_threads(cfg.torch_threads)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if start is not None:  # keep the logs of the earlier part (SB3 would overwrite them)
+        for name in ("monitor", "progress.csv", "eval/evaluations.npz"):
+            old = out_dir / name
+            if old.exists():
+                stem, dot, ext = name.partition(".")
+                old.rename(out_dir / f"{stem}_until_{start[2]}{dot}{ext}")  # eval/evaluations_..
     cfg.save(out_dir / "config.yaml", versions=_versions())
     venv = make_env(cfg, cfg.n_envs, cfg.seed, out_dir / "monitor")
     eval_env = None

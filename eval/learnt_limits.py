@@ -44,7 +44,7 @@ log = logging.getLogger(__name__)
 
 ALGOS = ("ppo", "a2c", "sac", "td3", "ddpg")
 DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
-DEFAULT_MAX_TIME = 400.0  # [s] the registered time limit of LongDownhill-v0 (4000 steps, 10 Hz)
+DEFAULT_MAX_TIME = 600.0  # [s] the registered time limit of LongDownhill-v0 (6000 steps, 10 Hz)
 #: env arguments taken from a training config.yaml (the rest of the scenario is ours)
 ENV_KEYS = ("action_mode", "control_hz", "physics_hz", "tire_model")
 RUN_COLUMNS = ("slope_pct", "seed", "outcome", "reason", "settled_speed_kmh",
@@ -64,6 +64,7 @@ class Policy:
     vecnormalize: str | None  # path of vecnormalize.pkl, or None
     env_kwargs: tuple  # ((key, value), ...) from config.yaml
     deterministic: bool = True
+    action_repeat: int = 1  # env steps each action is held (config.yaml; the trained policy's)
 
 
 def _reference_model() -> Path:
@@ -106,8 +107,12 @@ def resolve_policy(model: str | None, algo: str | None, deterministic: bool = Tr
     env = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in ENV_KEYS}
     m = re.fullmatch(r"model_(\d+)_steps\.zip", path.name)
     vn = path.with_name(f"vecnormalize_{m.group(1)}_steps.pkl" if m else "vecnormalize.pkl")
+    repeat = cfg.get("action_repeat", 1)
+    if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
+        raise ValueError(f"action_repeat in the config.yaml beside {str(path)!r} must be an "
+                         f"integer >= 1, got {repeat!r}")  # fmt: skip
     return Policy(str(path), name.lower(), str(vn) if vn.is_file() else None,
-                  tuple(sorted(env.items())), bool(deterministic))  # fmt: skip
+                  tuple(sorted(env.items())), bool(deterministic), repeat)  # fmt: skip
 
 
 _LOADED: dict = {}
@@ -131,7 +136,7 @@ def with_action_mode(policy: Policy) -> Policy:
                              "not one of the truckgym envs' (target_speed (1,), pedal (2,))")
         env["action_mode"] = modes[shape]
     return Policy(policy.path, policy.algo, policy.vecnormalize, tuple(sorted(env.items())),
-                  policy.deterministic)  # fmt: skip
+                  policy.deterministic, policy.action_repeat)  # fmt: skip
 
 
 def load(policy: Policy):
@@ -190,11 +195,13 @@ def run_policy(task: PolicyRun) -> dict:
         mid = 0.5 * (descent["start"] + descent["end"])
         settled = []
         reason = "timeout"
-        for _ in range(math.ceil(task.max_time * env.control_hz)):
-            o = norm.normalize_obs(obs[None, :]) if norm is not None else obs[None, :]
-            action, _ = model.predict(o, deterministic=task.policy.deterministic)
-            action = np.clip(np.asarray(action, dtype=np.float32).reshape(env.action_space.shape),
-                             -1.0, 1.0)  # fmt: skip
+        for k in range(math.ceil(task.max_time * env.control_hz)):
+            if k % task.policy.action_repeat == 0:  # held as in training (ActionRepeat)
+                o = norm.normalize_obs(obs[None, :]) if norm is not None else obs[None, :]
+                action, _ = model.predict(o, deterministic=task.policy.deterministic)
+                action = np.clip(
+                    np.asarray(action, dtype=np.float32).reshape(env.action_space.shape),
+                    -1.0, 1.0)  # fmt: skip
             obs, _, terminated, _, info = env.step(action)
             if mid <= info["station"] <= descent["end"]:
                 settled.append(3.6 * info["speed"])
@@ -268,7 +275,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speed-tolerance", type=float, default=2.0,
                         help="a policy holds V if its median settled speed >= V - this [km/h]")
     parser.add_argument("--max-time", type=float, default=DEFAULT_MAX_TIME,
-                        help="time limit per episode [s] (default 400, the registered one)")
+                        help="time limit per episode [s] (default 600, the registered one)")
     parser.add_argument("--stochastic", action="store_true",
                         help="sample the policy's actions (default: deterministic)")  # fmt: skip
     parser.add_argument("--sweep", default=None,

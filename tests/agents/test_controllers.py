@@ -17,6 +17,7 @@ from truckgym.agents.controllers import (
     make_controller,
     target_action,
 )
+from truckgym.envs.observation import N_FEATURES
 
 SPECS = ("cruise:60", "cruise_pedal:50", "jtg", "gsrs", "truckgym.agents.controllers:Cruise:45")
 
@@ -47,7 +48,7 @@ def test_controllers_respect_the_action_space(spec, envs):
 
 def test_cruise_is_a_constant_target_and_the_pedal_pi_tracks_it(envs):
     c = make_controller("cruise:60")
-    assert c.act(np.zeros(35), {}) == pytest.approx(target_action(60.0))
+    assert c.act(np.zeros(N_FEATURES), {}) == pytest.approx(target_action(60.0))
     assert target_action(60.0)[0] == pytest.approx(0.0)  # 10 + 50 (a + 1) km/h
     assert target_action(200.0)[0] == 1.0 and target_action(0.0)[0] == -1.0
     env = envs["pedal"]
@@ -70,7 +71,7 @@ def test_jtg_design_speeds_follow_the_tables():
     assert j.design_speed(0.0, 1 / 250.0) == 60.0  # general radius 200 <= 250 < 400
     assert j.design_speed(0.0, -1 / 500.0) == 80.0
     assert JTGRule(general_radius=False).design_speed(0.0, 1 / 130.0) == 60.0  # limit 125 m
-    obs = np.zeros(35)
+    obs = np.zeros(N_FEATURES)
     obs[3:9] = [0.0, 0.0, 0.0, 0.0, 0.0, -0.08]  # an 8 % descent 400 m ahead
     v = 10.0 + 50.0 * (j.act(obs, {})[0] + 1.0)
     assert v == pytest.approx(braking_curve([30.0], [400.0], 0.5), abs=1e-3)
@@ -91,7 +92,7 @@ def test_gsrs_plans_slower_with_hot_brakes():
     assert g.safe_speed(0.09, 2000.0, 300.0) == g.params.min_speed  # already past the limit
     assert g.safe_speed(0.0, 2000.0, 20.0) == g.params.max_speed
     # before the descent: the braking curve to the planned speed at its start
-    obs = np.zeros(35)
+    obs = np.zeros(N_FEATURES)
     obs[21:24] = 20.0
     info = {"descent": {"start": 1000.0, "end": 3000.0, "grade": -0.09}, "station": 500.0}
     g.reset()
@@ -125,5 +126,5 @@ def test_bad_parameters_are_named():
         GSRSRule(retarder=2.0)
     with pytest.raises(ValueError, match=r"JTGParams\.min_speed must be <= max_speed"):
         JTGRule(min_speed=90.0)
-    with pytest.raises(ValueError, match="obs must be the 35-feature observation"):
+    with pytest.raises(ValueError, match="obs must be the 36-feature observation"):
         JTGRule().act(np.zeros(3), {})

@@ -80,6 +80,13 @@ def test_resume_continues_from_the_newest_checkpoint(tiny_run, tmp_path):
     assert summary["timesteps"] == 256
     model = PPO.load(run / "model.zip", device="cpu")
     assert model.num_timesteps == 256
+    # the first part's logs are kept beside the new ones, and the curve shows both
+    assert (run / "progress_until_128.csv").is_file() and (run / "monitor_until_128").is_dir()
+    assert (run / "eval" / "evaluations_until_128.npz").is_file()
+    from truckgym.agents.plots import read_monitor
+
+    steps, _ = read_monitor(run / "monitor")
+    assert len(steps) == 4 and steps[-1] == 160  # one 40-step episode per env and part
     with pytest.raises(ValueError, match="resume: env_kwargs"):
         train.run(out=str(run), resume=True, **{**TINY, "timesteps": 300,
                                                 "env_kwargs": ["max_episode_steps=41"]})
@@ -105,7 +112,7 @@ def test_a_model_for_another_observation_space_is_refused(tmp_path):
     try:
         with pytest.raises(ValueError, match=r"pendulum\.zip.*observation space "
                                              r"Box\(shape=\(3,\)\).*observation space "
-                                             r"Box\(shape=\(35,\)\)"):
+                                             r"Box\(shape=\(36,\)\)"):
             ctrl.check_spaces(env.observation_space, env.action_space)
         obs, info = env.reset(seed=0)
         with pytest.raises(ValueError, match=r"expects observation space shape \(3,\)"):

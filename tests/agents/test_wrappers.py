@@ -10,6 +10,7 @@ import pytest
 import truckgym  # noqa: F401
 from truckgym.agents.controllers import PolicyController
 from truckgym.agents.wrappers import ActionRepeat
+from truckgym.envs.observation import N_FEATURES
 
 
 def test_action_repeat_sums_rewards_and_terms():
@@ -53,7 +54,7 @@ def test_the_adapter_holds_its_action(tiny_run):
         return predict(obs, deterministic=deterministic)
 
     ctrl.model.predict = counting
-    obs = np.zeros(35, dtype=np.float32)
+    obs = np.zeros(N_FEATURES, dtype=np.float32)
     actions = [ctrl.act(obs, {}) for _ in range(7)]
     assert len(calls) == 3 and all(np.array_equal(x, actions[0]) for x in actions)
     ctrl.reset(0)

@@ -6,6 +6,8 @@ from __future__ import annotations
 import csv
 import math
 
+import gymnasium
+import numpy as np
 import pytest
 
 from truckgym.eval import learnt_limits as ll
@@ -52,6 +54,32 @@ def test_policy_arguments_are_checked(tmp_path):
         ll.run(model=str(tmp_path), seeds=0, out=str(tmp_path / "o"))
     with pytest.raises(ValueError, match="sweep"):
         ll.run(model=str(tmp_path), sweep=str(tmp_path / "missing.csv"), out=str(tmp_path / "o"))
+
+
+def test_the_policy_holds_its_action_as_in_training(tmp_path):
+    (tmp_path / "model.zip").write_bytes(b"stand-in")
+    (tmp_path / "config.yaml").write_text(
+        "algo: ppo\naction_repeat: 10\nenv_kwargs:\n  action_mode: target_speed\n")
+    p = ll.resolve_policy(str(tmp_path), None)
+    assert p.action_repeat == 10
+
+    class Counting:  # stands in for the SB3 model: counts its calls
+        action_space = gymnasium.spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
+        calls = 0
+
+        def predict(self, obs, deterministic=True):
+            Counting.calls += 1
+            return np.array([[-0.2]], dtype=np.float32), None  # 50 km/h
+
+    ll._LOADED[(p.path, p.algo, p.vecnormalize)] = (Counting(), None)
+    try:
+        row = ll.run_policy(ll.PolicyRun(p, 6.0, 0, "B", "dry_asphalt", 2.0, None))
+    finally:
+        ll._LOADED.pop((p.path, p.algo, p.vecnormalize))
+    assert Counting.calls == 2 and row["reason"] == "timeout"  # 20 env steps, 2 actions
+    (tmp_path / "config.yaml").write_text("algo: ppo\naction_repeat: 0\n")
+    with pytest.raises(ValueError, match=r"action_repeat .* must be an integer >= 1, got 0"):
+        ll.resolve_policy(str(tmp_path), None)
 
 
 def _sweep_csv(path):

@@ -5,7 +5,7 @@
 # <this file>`. The `truckgym` section is read by `truckgym train` only. docs/agents.md.
 truckgym/LongDownhill-v0:
   n_envs: 2                            # SubprocVecEnv workers (2-core machine)
-  n_timesteps: 50000                   # [agent steps] x action_repeat 10 = 500k env steps, 14 h of driving
+  n_timesteps: 80000                   # [agent steps] x action_repeat 10 = 800k env steps, 22 h of driving
   policy: MlpPolicy
   # observations span 1e-3 (grades) to 1e4 (distance to go): normalise them; the returns too
   normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
@@ -18,8 +18,10 @@ truckgym/LongDownhill-v0:
   # so 0.1 s actions move the speed too little for the learner to see (agents/wrappers.py)
   env_wrapper:
     - truckgym.agents.wrappers.ActionRepeat: {repeat: 10}
-  n_steps: 128                         # per env: 256 agent steps (2560 env steps) per update
-  batch_size: 64
+  # per env: 1024 agent steps per update, about four episodes of different roads; with 128
+  # (one episode per update) each update chased the road class it had just seen
+  n_steps: 512
+  batch_size: 128
   n_epochs: 10
   gamma: 0.99                          # per 1 s agent step: a 100 s horizon
   gae_lambda: 0.95

@@ -1,14 +1,21 @@
+# The reference PPO policy's training run (truckgym train; docs/agents.md), in two parts:
+#   truckgym train --algo ppo --env truckgym/LongDownhill-v0 --seed 0 --out out/ref
+#     (the packaged ppo_LongDownhill-v0.yaml: 80,896 agent steps = 808,960 env steps in 1678 s,
+#     482 env steps/s, 2 SubprocVecEnv workers)
+#   truckgym train --algo ppo --env truckgym/LongDownhill-v0 --seed 0 --out out/ref --resume --timesteps 140000
+#     (from the 80,000-step checkpoint: the `result` below is this part's)
+# Together: 140,416 agent steps = 1,404,160 env steps (39 h of driving) in 2796 s of training.
 algo: ppo
 env: truckgym/LongDownhill-v0
-timesteps: 500000
+timesteps: 140000
 seed: 0
 n_envs: 2
 policy: MlpPolicy
 hyperparams:
-  n_steps: 1024
+  n_steps: 512
   batch_size: 128
   n_epochs: 10
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
@@ -19,7 +26,7 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    log_std_init: -1.0
+    log_std_init: -0.5
 env_kwargs:
   action_mode: target_speed
   slope_range:
@@ -36,11 +43,12 @@ normalize:
   norm_obs: true
   norm_reward: true
   clip_obs: 10.0
-eval_freq: 100000
+eval_freq: 10000
 eval_episodes: 5
-checkpoint_freq: 100000
+checkpoint_freq: 10000
 vec_env: subproc
 torch_threads: 1
+action_repeat: 10
 source: truckgym.assets/agents/hyperparams/ppo_LongDownhill-v0.yaml
 versions:
   truckgym: 0.1.0
@@ -49,24 +57,26 @@ versions:
   torch: 2.13.0+cpu
   python: 3.11.7
 result:
-  model: /tmp/ref_ppo/model.zip
-  vecnormalize: /tmp/ref_ppo/vecnormalize.pkl
-  timesteps: 501760
-  wall_time_s: 2023.265520248
-  steps_per_s: 247.99513211617287
-  episodes: 214
-  last_eval_mean_return: 158.0119996
+  model: model.zip
+  vecnormalize: vecnormalize.pkl
+  timesteps: 140416
+  env_steps: 1404160
+  wall_time_s: 1117.7235254070001
+  steps_per_s: 54.05272290211529
+  env_steps_per_s: 540.527229021153
+  episodes: 227
+  last_eval_mean_return: 124.85359779999999
   last_eval_metrics:
-    a_v: 0.2781029251320073
-    a_w_z: 0.25680954423915503
+    a_v: 0.3648210524120258
+    a_w_z: 0.360021229048638
     completed: 1.0
-    distance: 3678.111763707181
+    distance: 3678.4886017660783
     failed: 0.0
-    max_brake_temperature: 30.276999467623455
-    max_ltr: 0.1835073667295017
-    max_ltr_axle: 0.1835073667295017
-    max_sideslip_deg: 0.4584246812058189
-    max_speed_kmh: 91.34447251244214
-    mean_downhill_speed_kmh: 58.89973629458088
-    mean_speed_kmh: 52.965096871068454
+    max_brake_temperature: 22.031946367269047
+    max_ltr: 0.254503926690279
+    max_ltr_axle: 0.254503926690279
+    max_sideslip_deg: 0.5598466864536805
+    max_speed_kmh: 110.56559085241744
+    mean_downhill_speed_kmh: 100.08504054615707
+    mean_speed_kmh: 88.75082065469192
     truncated: 0.0
