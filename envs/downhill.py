@@ -20,10 +20,16 @@ from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ
 
 class LongDownhillEnv(TruckEnv):
     """``truckgym/LongDownhill-v0``: the seed paper's road (160 m lead-in, 1100 m S-curve of
-    R 500 / 528 m, 160 m exit, 2000 m descent of ``slope``, 300 m run-out); see
-    :class:`TruckEnv` for spaces, rewards, episode end and the arguments."""
+    R 500 / 528 m, 160 m exit, a descent of ``slope``, 300 m run-out); see :class:`TruckEnv`
+    for spaces, rewards, episode end and the arguments.
 
-    def __init__(self, *, slope: float = 0.06, roughness_class: str | None = "B",
+    ``descent_length`` [m]: the descent, in [500, 40000]; None is the paper road's 2000 m. The
+    registered time limit (6000 steps, 600 s at 10 Hz) is made for the 3.7 km road: for a longer
+    descent pass ``max_episode_steps`` to ``gymnasium.make``; the same mean of 22 km/h is about
+    1.6 steps per metre of road at 10 Hz (the road is 1720 m plus the descent)."""
+
+    def __init__(self, *, slope: float = 0.06, descent_length: float | None = None,
+                 roughness_class: str | None = "B",
                  adhesion: str | float = "dry_asphalt",
                  slope_range: tuple[float, float] | None = None,
                  roughness_classes: tuple[str | None, ...] | None = None,
@@ -37,7 +43,7 @@ class LongDownhillEnv(TruckEnv):
         kw = _arguments(locals())
         scen = ScenarioParams(slope, roughness_class, adhesion, slope_range, roughness_classes,
                               adhesion_choices, initial_speed_range, brake_temperature_range)
-        super().__init__(LongDownhill(scen), scen, **_split(kw))
+        super().__init__(LongDownhill(scen, descent_length), scen, **_split(kw))
         EzPickle.__init__(self, **kw)
 
 
@@ -90,9 +96,9 @@ def _arguments(names: dict) -> dict:
 
 def _split(kw: dict) -> dict:
     """The keyword arguments the base class takes (the common ones and any unknown ones)."""
-    scenario = {"slope", "roughness_class", "adhesion", "slope_range", "roughness_classes",
-                "adhesion_choices", "initial_speed_range", "brake_temperature_range",
-                "road_spec"}  # fmt: skip
+    scenario = {"slope", "descent_length", "roughness_class", "adhesion", "slope_range",
+                "roughness_classes", "adhesion_choices", "initial_speed_range",
+                "brake_temperature_range", "road_spec"}  # fmt: skip
     return {k: v for k, v in kw.items() if k not in scenario}
 
 

@@ -132,21 +132,30 @@ class ScenarioParams:
         return slope, rc, adh
 
 
+#: [m] allowed descent lengths: from one that still holds the JTG vertical curves of a 12 %
+#: grade change (about 360 m at 80 km/h) to 40 km, the longest mountain descents of Chinese
+#: highways (the whole road then stays inside the observation's 50 km distance bound)
+DESCENT_LENGTH_RANGE = (500.0, 40000.0)
+
+
 class LongDownhill:
     """The seed paper's road with the scenario's slope, roughness class and adhesion."""
 
     name = "paper road"
 
-    def __init__(self, params: ScenarioParams):
+    def __init__(self, params: ScenarioParams, descent_length: float | None = None):
         if params.slope is None and params.slope_range is None:
             raise ValueError("slope must be a grade in (0, 0.12] for LongDownhill, got None")
         self.params = params
+        # [m] None: the paper road's own (2000 m, assets/roads/paper_road.toml)
+        self.descent_length = None if descent_length is None else scalar_in_range(
+            "descent_length", descent_length, *DESCENT_LENGTH_RANGE)  # fmt: skip
         self._fixed = None if params.randomised else self._spec(
             params.slope, params.roughness_class, params.adhesion)  # fmt: skip
 
-    @staticmethod
-    def _spec(slope, road_class, adhesion) -> RoadSpec:
-        return paper_road(slope=slope, road_class=road_class, adhesion=adhesion)
+    def _spec(self, slope, road_class, adhesion) -> RoadSpec:
+        return paper_road(slope=slope, road_class=road_class, adhesion=adhesion,
+                          downhill_length=self.descent_length)  # fmt: skip
 
     def draw(self, rng: np.random.Generator) -> RoadSpec:
         if self._fixed is not None:

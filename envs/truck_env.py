@@ -128,6 +128,7 @@ class TruckEnv(gym.Env, EzPickle):
     | argument | default | meaning |
     |---|---|---|
     | ``slope`` | 0.06; None (RandomHighway) | descent grade in (0, 0.12]; RandomHighway: cap |
+    | ``descent_length`` | None (2000 m) | LongDownhill only: the descent [m], in [500, 40000] |
     | ``roughness_class`` | "B" | ISO 8608 class A-H, or None (smooth) |
     | ``adhesion`` | "dry_asphalt" | surface condition name or theta in (0, 1.2] |
     | ``slope_range`` | None | (lo, hi): slope drawn uniformly every episode |
@@ -148,7 +149,8 @@ class TruckEnv(gym.Env, EzPickle):
       (0.2 per second) joined the reward, so that a fixed-length road's return ranks speeds as
       the per-second rates do; the time limits grew from 4000 / 5000 to 6000 / 7500 steps; the
       observation gained the roughness ahead (feature 35), without which a policy could only
-      guess the road's ISO 8608 class from the speed-dependent seat vibration.
+      guess the road's ISO 8608 class from the speed-dependent seat vibration; LongDownhill
+      takes ``descent_length``.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array"],

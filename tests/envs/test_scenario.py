@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from truckgym.envs.downhill import LongDownhillEnv
 from truckgym.envs.scenario import (
     FixedRoad,
     LongDownhill,
@@ -19,6 +21,20 @@ def test_long_downhill_uses_the_arguments_and_is_fixed_without_ranges():
     assert a is b  # nothing drawn: the same spec, so the road is reused
     assert min(g.grade for g in a.vertical) == -0.08
     assert a.roughness.road_class == "C" and a.surface == "wet_asphalt"
+
+
+def test_the_descent_length_is_an_argument(make):
+    p = ScenarioParams(slope=0.08)
+    paper = LongDownhill(p).draw(np.random.default_rng(0))
+    long = LongDownhill(p, descent_length=12000.0).draw(np.random.default_rng(0))
+    down = [g for g in long.vertical if g.grade < 0.0]
+    assert [g.length for g in down] == [12000.0] and long.length == paper.length + 10000.0
+    assert [g.length for g in paper.vertical if g.grade < 0.0] == [2000.0]  # the paper's
+    env = make(LongDownhillEnv, slope=0.08, descent_length=12000.0)
+    _, info = env.reset(seed=0)
+    d = info["descent"]  # what a brake-aware controller plans with
+    assert d["end"] - d["start"] == 12000.0 and d["grade"] == pytest.approx(-0.08, abs=5e-3)
+    assert env.road.length == long.length
 
 
 def test_ranges_and_choices_are_drawn_uniformly_from_the_generator():
