@@ -175,6 +175,7 @@ class PolicyRun:
 
 def run_policy(task: PolicyRun) -> dict:
     """One episode of the policy on the slope; the run's row (``RUN_COLUMNS``)."""
+    from truckgym.agents.controllers import PolicyController
     from truckgym.envs.downhill import LongDownhillEnv
 
     model, norm = load(task.policy)
@@ -190,19 +191,19 @@ def run_policy(task: PolicyRun) -> dict:
                 f"{env.action_space.shape} (action_mode {env.action_mode!r}); the model's "
                 "config.yaml should name its action_mode"
             )
+        # the benchmark's SB3 adapter: the frozen observation statistics, the action held for
+        # the trained action_repeat, the action clipped to the model's space
+        ctrl = PolicyController(model, norm, action_mode=env.action_mode,
+                                action_repeat=task.policy.action_repeat,
+                                deterministic=task.policy.deterministic, name=task.policy.path)
         obs, info = env.reset(seed=task.seed)
+        ctrl.reset(task.seed)
         descent = info["descent"]
         mid = 0.5 * (descent["start"] + descent["end"])
         settled = []
         reason = "timeout"
-        for k in range(math.ceil(task.max_time * env.control_hz)):
-            if k % task.policy.action_repeat == 0:  # held as in training (ActionRepeat)
-                o = norm.normalize_obs(obs[None, :]) if norm is not None else obs[None, :]
-                action, _ = model.predict(o, deterministic=task.policy.deterministic)
-                action = np.clip(
-                    np.asarray(action, dtype=np.float32).reshape(env.action_space.shape),
-                    -1.0, 1.0)  # fmt: skip
-            obs, _, terminated, _, info = env.step(action)
+        for _ in range(math.ceil(task.max_time * env.control_hz)):
+            obs, _, terminated, _, info = env.step(ctrl.act(obs, info))
             if mid <= info["station"] <= descent["end"]:
                 settled.append(3.6 * info["speed"])
             if terminated:

@@ -10,6 +10,7 @@ import gymnasium
 import numpy as np
 import pytest
 
+from truckgym.envs.observation import N_FEATURES
 from truckgym.eval import learnt_limits as ll
 from truckgym.eval import report as rp
 from truckgym.eval import tables
@@ -65,11 +66,12 @@ def test_the_policy_holds_its_action_as_in_training(tmp_path):
 
     class Counting:  # stands in for the SB3 model: counts its calls
         action_space = gymnasium.spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
+        observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (N_FEATURES,), np.float32)
         calls = 0
 
         def predict(self, obs, deterministic=True):
             Counting.calls += 1
-            return np.array([[-0.2]], dtype=np.float32), None  # 50 km/h
+            return np.array([-0.2], dtype=np.float32), None  # 50 km/h
 
     ll._LOADED[(p.path, p.algo, p.vecnormalize)] = (Counting(), None)
     try:
