@@ -32,7 +32,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     ),
     "urdf": (
         "truckgym.envs.vehicle.urdf",
-        "regenerate the truck URDF from assets/vehicle/truck.toml",
+        "write the URDF generated for a vehicle (preset or TOML) at a payload",
     ),
     "metric-plots": (
         "truckgym.envs.metrics.plots",
@@ -61,6 +61,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "learnt-limits": (
         "truckgym.eval.learnt_limits",
         "the speed a policy settles at on each slope, against JTG D20 and the sweep",
+    ),
+    "gsrs": (
+        "truckgym.eval.gsrs",
+        "FHWA GSRS peer model: weight-specific safe descent speeds of a downgrade (US units)",
     ),
     "train": (
         "truckgym.agents.train",

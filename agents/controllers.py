@@ -139,14 +139,13 @@ class GSRSParams:
     min_speed: float = field(metadata=unit("km/h", "never slower"))
     deceleration: float = field(metadata=unit("m/s^2", "braking curve to the descent speed"))
     temperature_limit: float = field(metadata=unit("degC", "hottest drum at the bottom"))
-    mass: float = field(metadata=unit("kg", "vehicle mass of the prediction"))
     retarder: float = field(metadata=unit("-", "retarder fill of the prediction, 0-1"))
     replan_distance: float = field(metadata=unit("m", "replan every this far"))
     resolution: float = field(metadata=unit("km/h", "speed grid of the search"))
 
     def __post_init__(self) -> None:
         _speed_range(self, "min_speed", "max_speed")
-        check_positive(self, "deceleration", "temperature_limit", "mass", "replan_distance",
+        check_positive(self, "deceleration", "temperature_limit", "replan_distance",
                        "resolution")  # fmt: skip
         if not 0.0 <= self.retarder <= 1.0:
             raise ValueError(f"GSRSParams.retarder must be in [0, 1], got {self.retarder!r}")
@@ -259,17 +258,33 @@ class GSRSRule:
     :func:`~truckgym.envs.vehicle.brakes.safe_descent_speed` with the driveline's hold-gear
     engine braking and the retarder. Before the descent the target is the braking curve to that
     speed at its start, on it the speed is replanned every ``replan_distance``, after it the
-    target is ``max_speed``. Brake temperature only: curves and comfort are not its business."""
+    target is ``max_speed``. Brake temperature only: curves and comfort are not its business.
+
+    The prediction is made for the episode's vehicle: its config comes with the reset's
+    ``info["vehicle"]["config"]`` (gross mass, brakes, driveline, endurance brake, road loads);
+    without one, the environments' default vehicle."""
 
     action_mode = "target_speed"
 
     def __init__(self, **overrides):
-        from truckgym.envs.vehicle.brakes import BrakeParams
-
         self.params = GSRSParams.from_asset(**overrides)
-        self._ambient = BrakeParams.from_asset().ambient_temperature  # [C]
         self.name = "gsrs"
+        self._vehicle = self._driveline = None
+        self._use_vehicle(None)
         self.reset()
+
+    def _use_vehicle(self, config) -> None:
+        from truckgym.envs.vehicle.config import default_config
+        from truckgym.envs.vehicle.driveline import Driveline
+
+        config = default_config() if config is None else config
+        if config == self._vehicle:
+            return
+        self._vehicle = config
+        # the driveline's long-downgrade gear choice with the wheel asset's rolling radius
+        self._driveline = Driveline(config.driveline, wheel_radius=config.wheel.radius,
+                                    endurance=config.endurance)  # fmt: skip
+        self._ambient = config.brakes.ambient_temperature  # [C]
 
     def reset(self, seed: int | None = None) -> None:
         self._plan: tuple[float, float] | None = None  # (station planned at [m], speed [km/h])
@@ -287,10 +302,12 @@ class GSRSRule:
         if temperature >= p.temperature_limit:
             return p.min_speed
         self.plans += 1
+        c = self._vehicle
         v = safe_descent_speed(
-            min(downgrade, 0.12), length, p.mass, temperature_limit=p.temperature_limit,
+            min(downgrade, 0.12), length, c.gross_mass, temperature_limit=p.temperature_limit,
             retarder=p.retarder, initial_temperature=temperature,
-            ambient_temperature=self._ambient,
+            ambient_temperature=self._ambient, brakes=c.brakes, driveline=self._driveline,
+            road=c.road_loads,
             speed_range=(p.min_speed / 3.6, p.max_speed / 3.6), resolution=p.resolution / 3.6,
         )  # fmt: skip
         return min(max(v * 3.6, p.min_speed), p.max_speed)
@@ -298,6 +315,9 @@ class GSRSRule:
     def act(self, obs, info) -> np.ndarray:
         o = _check_obs(obs)
         p = self.params
+        vehicle = (info or {}).get("vehicle") or {}
+        if "config" in vehicle:  # the reset's info
+            self._use_vehicle(vehicle["config"])
         descent, station = (info or {}).get("descent"), (info or {}).get("station")
         if descent is None or station is None:
             return target_action(p.max_speed)

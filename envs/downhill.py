@@ -15,6 +15,7 @@ from gymnasium.utils import EzPickle
 from truckgym.envs.reward import RewardWeights
 from truckgym.envs.scenario import FixedRoad, LongDownhill, RandomHighway, ScenarioParams
 from truckgym.envs.truck_env import DEFAULT_CONTROL_HZ, TruckEnv
+from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
 from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ
 
 
@@ -39,7 +40,11 @@ class LongDownhillEnv(TruckEnv):
                  tire_model: str = "lugre", control_hz: float = DEFAULT_CONTROL_HZ,
                  physics_hz: float = DEFAULT_PHYSICS_HZ, action_mode: str = "pedal",
                  reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None, **unknown) -> None:  # fmt: skip
+                 render_mode: str | None = None,
+                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
+                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+                 payload_range: tuple[float, float] | None = None,
+                 **unknown) -> None:  # fmt: skip
         kw = _arguments(locals())
         scen = ScenarioParams(slope, roughness_class, adhesion, slope_range, roughness_classes,
                               adhesion_choices, initial_speed_range, brake_temperature_range)
@@ -62,7 +67,11 @@ class RandomHighwayEnv(TruckEnv):
                  tire_model: str = "lugre", control_hz: float = DEFAULT_CONTROL_HZ,
                  physics_hz: float = DEFAULT_PHYSICS_HZ, action_mode: str = "pedal",
                  reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None, **unknown) -> None:  # fmt: skip
+                 render_mode: str | None = None,
+                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
+                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+                 payload_range: tuple[float, float] | None = None,
+                 **unknown) -> None:  # fmt: skip
         kw = _arguments(locals())
         scen = ScenarioParams(slope, roughness_class, adhesion, slope_range, roughness_classes,
                               adhesion_choices, initial_speed_range, brake_temperature_range)
@@ -79,7 +88,11 @@ class CustomRoadEnv(TruckEnv):
                  tire_model: str = "lugre", control_hz: float = DEFAULT_CONTROL_HZ,
                  physics_hz: float = DEFAULT_PHYSICS_HZ, action_mode: str = "pedal",
                  reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None, **unknown) -> None:  # fmt: skip
+                 render_mode: str | None = None,
+                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
+                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+                 payload_range: tuple[float, float] | None = None,
+                 **unknown) -> None:  # fmt: skip
         kw = _arguments(locals())
         scen = ScenarioParams(None, None, "dry_asphalt", initial_speed_range=initial_speed_range,
                               brake_temperature_range=brake_temperature_range)  # fmt: skip

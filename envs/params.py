@@ -39,30 +39,42 @@ def from_asset(cls: type[T], relative_path: str, table: str = "params", **overri
         entries = doc[table]
     except KeyError as exc:
         raise ValueError(f"{relative_path}: no [{table}] table") from exc
+    return from_table(cls, entries, relative_path, table, **overrides)
+
+
+def from_table(cls: type[T], entries: dict, where: str, table: str = "params",
+               **overrides: Any) -> T:  # fmt: skip
+    """Build ``cls`` from a parsed ``{field: {value, unit, source}}`` table read from ``where``
+    (a packaged asset or a user's file; named in the errors). ``overrides`` are plain values."""
     units = field_units(cls)
     unknown = sorted(set(entries) - set(units))
     if unknown:
-        raise ValueError(f"{relative_path}: unknown fields {unknown} for {cls.__name__}")
+        raise ValueError(f"{where}: unknown fields {unknown} for {cls.__name__}")
     kwargs: dict[str, Any] = {}
     for f in dataclasses.fields(cls):
+        if f.name in overrides:
+            continue
         if f.name not in entries:
             has_default = (
                 f.default is not dataclasses.MISSING or f.default_factory is not dataclasses.MISSING
             )
             if has_default:
                 continue
-            raise ValueError(f"{relative_path}: [{table}.{f.name}] is missing")
+            raise ValueError(f"{where}: [{table}.{f.name}] is missing")
         entry = entries[f.name]
         if not isinstance(entry, dict) or "value" not in entry:
-            raise ValueError(f"{relative_path}: [{table}.{f.name}] needs a 'value'")
-        file_unit = entry.get("unit", "-")
+            raise ValueError(f"{where}: [{table}.{f.name}] needs a 'value'")
+        if "unit" not in entry:
+            raise ValueError(f"{where}: [{table}.{f.name}] has no 'unit' (expected "
+                             f"{units[f.name]!r})")  # fmt: skip
+        file_unit = entry["unit"]
         if file_unit != units[f.name]:
             raise ValueError(
-                f"{relative_path}: {f.name} is given in {file_unit!r} but {cls.__name__} "
+                f"{where}: {f.name} is given in {file_unit!r} but {cls.__name__} "
                 f"expects {units[f.name]!r}"
             )
         if not entry.get("source"):
-            raise ValueError(f"{relative_path}: [{table}.{f.name}] has no 'source'")
+            raise ValueError(f"{where}: [{table}.{f.name}] has no 'source'")
         kwargs[f.name] = entry["value"]
     kwargs.update(overrides)
     return cls(**kwargs)

@@ -30,11 +30,13 @@ from truckgym.envs.reward import TERMS, RewardWeights, reward_terms, total
 from truckgym.envs.roads import Road
 from truckgym.envs.scenario import ScenarioParams, draw_initial_state
 from truckgym.envs.validation import scalar_in_range
+from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
 from truckgym.envs.vehicle.driver import PathFollower, RateLimiter, SpeedController
 from truckgym.envs.vehicle.ground import PlaneGround
 from truckgym.envs.vehicle.params import G
 from truckgym.envs.vehicle.truck import ALL_TIRE_MODELS, DEFAULT_PHYSICS_HZ
 from truckgym.envs.vehicle.vehicle import Controls, Vehicle
+from truckgym.envs.vehicle_draw import VehicleDraw
 
 log = logging.getLogger(__name__)
 
@@ -49,7 +51,7 @@ def _copy(d: dict | None) -> dict | None:
 
 
 class TruckEnv(gym.Env, EzPickle):
-    """Throttle, service brake and retarder of a loaded 25 t 6x4 truck on long downhill roads.
+    """Throttle, service brake and endurance brake of a heavy truck on long downhill roads.
 
     ## Description
     A PyBullet truck with LuGre dynamic-friction tires (``truckgym.envs.vehicle``) drives a
@@ -65,7 +67,9 @@ class TruckEnv(gym.Env, EzPickle):
     ## Action Space
     ``action_mode="pedal"`` (default): ``Box(-1, 1, (2,), float32)``. ``a[0]`` is the pedal:
     ``a[0] > 0`` throttle = ``a[0]``, ``a[0] < 0`` service brake = ``-a[0]`` (never both);
-    ``a[1]`` the retarder lever, level ``(a[1] + 1) / 2`` (-1 off, +1 full).
+    ``a[1]`` the endurance-brake lever, level ``(a[1] + 1) / 2`` (-1 off, +1 full): the fill of
+    a hydrodynamic retarder, or an on/off exhaust brake (on above level 0.5); nothing for a
+    vehicle without one. The action's shape is the same for every vehicle.
     ``action_mode="target_speed"``: ``Box(-1, 1, (1,), float32)``, the speed limit for the road
     ahead, ``10 + 50 (a + 1)`` km/h (10-110 km/h); the cruise controller (PI with gravity
     feed-forward, retarder before service brake) tracks it. Actions are held for the control
@@ -87,7 +91,7 @@ class TruckEnv(gym.Env, EzPickle):
     | 15 | adhesion theta under the tires (mean) | - | [0, 1.2] |
     | 16-20 | theta of the lane 25 ... 400 m ahead (road-condition report) | - | [0, 1.2] |
     | 21-23 | brake temperature, hotter drum of front / middle / rear axle | C | [-40, 700] / 1000 |
-    | 24 | retarder power | kW | [0, 500] / 600 |
+    | 24 | endurance-brake power (retarder or exhaust brake) | kW | [0, 500] / 600 |
     | 25 | gear | - | [1, 12] |
     | 26 | engine speed | rpm | [0, 3000] / 4000 |
     | 27 | whole-vehicle LTR (end of step) | - | [-1, 1] |
@@ -96,7 +100,7 @@ class TruckEnv(gym.Env, EzPickle):
     | 30 | seat a_v of the episode so far (ISO 2631-1) | m/s^2 | [0, 4] / 6 |
     | 31 | seat a_w, running 1 s r.m.s. (total value) | m/s^2 | [0, 4] / 6 |
     | 32 | distance to go (front axle) | m | [0, 50000] / [-100, 50100] |
-    | 33, 34 | applied pedal (throttle - brake), retarder level | - | [-1, 1], [0, 1] |
+    | 33, 34 | applied pedal (throttle - brake), endurance-brake lever | - | [-1, 1], [0, 1] |
     | 35 | r.m.s. profile slope over the next 100 m (ISO 8608 roughness) | mm/m | [0, 1000] / 2000 |
 
     ## Rewards
@@ -135,6 +139,10 @@ class TruckEnv(gym.Env, EzPickle):
     | ``roughness_classes``, ``adhesion_choices`` | None | drawn uniformly every episode |
     | ``initial_speed_range`` | (40, 60) | km/h, within [0, 110] |
     | ``brake_temperature_range`` | None | C, within [-40, 455): hot brakes at the start |
+    | ``vehicle`` | "rigid_6x4_retarder" | preset (``VehicleConfig.presets()``), TOML or config |
+    | ``payload`` | None (1.0) | fraction of the rated payload in [0, 1.5] |
+    | ``vehicle_choices`` | None | vehicles drawn uniformly every episode (one gear count) |
+    | ``payload_range`` | None | (lo, hi) in [0, 1.5]: payload drawn uniformly every episode |
     | ``tire_model`` | "lugre" | "lugre", "lugre_lumped", "magic_formula", "bullet" |
     | ``control_hz`` | 10 | agent rate; must divide ``physics_hz`` |
     | ``physics_hz`` | ``DEFAULT_PHYSICS_HZ`` | physics rate (truck.py's time-step study) |
@@ -143,6 +151,10 @@ class TruckEnv(gym.Env, EzPickle):
     | ``render_mode`` | None | None, "rgb_array" (chase camera, headless), "human" (GUI) |
 
     Unknown arguments and out-of-range values raise ``ValueError`` naming the argument.
+
+    ``info["vehicle"]`` (reset and every step): ``name``, ``payload`` [-], ``gross_mass`` [kg],
+    ``axle_loads`` [kg], ``endurance_brake`` (kind), ``endurance_brake_max_power`` [W],
+    ``power_to_weight`` [kW/t]; the reset's also holds the ``config`` itself.
 
     ## Version History
     * v0: initial version (issue 6). Before the first release (issue 7): a ``time`` term
@@ -160,7 +172,11 @@ class TruckEnv(gym.Env, EzPickle):
                  control_hz: float = DEFAULT_CONTROL_HZ, physics_hz: float = DEFAULT_PHYSICS_HZ,
                  action_mode: str = "pedal",
                  reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None, **unknown) -> None:  # fmt: skip
+                 render_mode: str | None = None,
+                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
+                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+                 payload_range: tuple[float, float] | None = None,
+                 **unknown) -> None:  # fmt: skip
         if unknown:
             raise ValueError(f"unknown argument(s) {sorted(unknown)} for {type(self).__name__}")
         if tire_model not in ALL_TIRE_MODELS:
@@ -180,10 +196,13 @@ class TruckEnv(gym.Env, EzPickle):
                 f"got {render_mode!r}"
             )
         self._weights = RewardWeights.coerce(reward_weights)
+        self._fleet = VehicleDraw(vehicle, payload, vehicle_choices, payload_range)
         # the subclasses record their own arguments instead (they are what pickling rebuilds)
         EzPickle.__init__(self, source, scenario, tire_model=tire_model, control_hz=control_hz,
                           physics_hz=physics_hz, action_mode=action_mode,
-                          reward_weights=reward_weights, render_mode=render_mode)  # fmt: skip
+                          reward_weights=reward_weights, render_mode=render_mode,
+                          vehicle=vehicle, payload=payload, vehicle_choices=vehicle_choices,
+                          payload_range=payload_range)  # fmt: skip
         self._source, self._scenario = source, scenario
         self.render_mode, self.action_mode, self.tire_model = render_mode, action_mode, tire_model
         self.control_hz, self.physics_hz = control_hz, physics_hz
@@ -195,24 +214,19 @@ class TruckEnv(gym.Env, EzPickle):
         self._cid = render.connect(render_mode)
         try:
             pb.setGravity(0.0, 0.0, -G, physicsClientId=self._cid)
-            # built once per env on a placeholder ground; each road is set with set_ground
-            self.vehicle = Vehicle(self._cid, PlaneGround(), tire_model=tire_model,
-                                   dt=1.0 / physics_hz)  # fmt: skip
+            # built once per vehicle on a placeholder ground; each road is set with set_ground
+            self.vehicle = None
+            self._build_vehicle(self._fleet.default)
             self._camera = render.ChaseCamera(self._cid) if render_mode == "rgb_array" else None
         except Exception:
             pb.disconnect(physicsClientId=self._cid)
             raise
-        self._tandem_x = self.vehicle.truck.p.tandem_x  # [m] follower reference, < 0
-        self._wheelbase = -self._tandem_x  # [m] front axle to the tandem centre
         self._limiter = RateLimiter.for_steering()
-        self._cruise = SpeedController()
         self._meter = ComfortMeter(physics_hz)
         self._k2 = (self._meter.factors**2).tolist()
         self._ring = deque(maxlen=max(1, round(evaluation_params().mtvv_window * control_hz)))
         self._brake_limit = safety_params().brake_temperature_limit  # [C]
-        self._brake_fail = self.vehicle.brakes.params.failure_temperature  # [C]
-        dl = self.vehicle.driveline
-        self._obs = Observation(dl.params.n_gears)
+        self._obs = Observation(self._fleet.n_gears)
         self.observation_space = self._obs.space
         self.action_space = spaces.Box(-1.0, 1.0, (2 if action_mode == "pedal" else 1,),
                                        dtype=np.float32)  # fmt: skip
@@ -226,6 +240,30 @@ class TruckEnv(gym.Env, EzPickle):
         self._terrain = self._terrain_key = self.road = self._road_key = None
         self._warned = False  # about PyBullet's mesh memory (once per env)
         self._last_obs = None
+
+    # ------------------------------------------------------------------ vehicle
+    def _build_vehicle(self, config: VehicleConfig) -> None:
+        """Put ``config``'s truck in the client (replacing the last one) on the current road."""
+        if self.vehicle is not None:
+            if self.vehicle.config == config:
+                return
+            pb.removeBody(self.vehicle.truck.body, physicsClientId=self._cid)
+            self.vehicle = None
+        vehicle = Vehicle(self._cid, PlaneGround(), tire_model=self.tire_model,
+                          dt=1.0 / self.physics_hz, config=config)  # fmt: skip
+        if getattr(self, "road", None) is not None:
+            vehicle.set_ground(self.road)
+        self.vehicle = vehicle
+        self._tandem_x = vehicle.truck.p.tandem_x  # [m] follower reference, < 0
+        self._wheelbase = -self._tandem_x  # [m] front axle to the tandem centre
+        self._cruise = SpeedController(config.driver)
+        self._brake_fail = vehicle.brakes.params.failure_temperature  # [C]
+        self._vehicle_info = config.info()
+
+    @property
+    def vehicle_config(self) -> VehicleConfig:
+        """The vehicle of the current episode."""
+        return self.vehicle.config
 
     # ------------------------------------------------------------------ road
     def _load_road(self, spec, road_seed: int) -> None:
@@ -263,6 +301,7 @@ class TruckEnv(gym.Env, EzPickle):
         road_seed = int(rng.integers(2**63 - 1))
         spec = self._source.draw(rng)
         speed, brake_t = draw_initial_state(self._scenario, rng)
+        self._build_vehicle(self._fleet.draw(rng))  # draws only when randomised
         key = self._road_key
         # reuse the road while the spec stays the same; a seeded reset gets the road of its seed
         if key is None or spec != key[0] or (seed is not None and road_seed != key[1]):
@@ -304,7 +343,8 @@ class TruckEnv(gym.Env, EzPickle):
             self.render()
         return obs, {"metrics": self.episode_metrics(), "termination": None,
                      "station": self._station, "speed": self._speed,
-                     "descent": _copy(self._descent)}  # fmt: skip
+                     "descent": _copy(self._descent),
+                     "vehicle": {**self._vehicle_info, "config": self.vehicle.config}}  # fmt: skip
 
     def _tandem(self, pos, yaw: float, cos_pitch: float) -> tuple[float, float]:
         """World (x, y) [m] of the follower's reference, the tandem centre behind the front
@@ -459,6 +499,7 @@ class TruckEnv(gym.Env, EzPickle):
             "station": self._station,  # [m] front axle
             "speed": self._speed,  # [m/s]
             "descent": _copy(self._descent),  # the longest descent: stations [m], mean grade
+            "vehicle": dict(self._vehicle_info),
         }
         if self.render_mode == "human":
             self.render()

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import tables
 from truckgym.eval.backend import BACKENDS, run_tasks
@@ -49,7 +50,7 @@ CELL_COLUMNS = (
     "a_w_x", "a_w_y", "a_w_z", "a_v", "l_aw_db", "comfort_label",
     "max_ltr", "max_sideslip_deg", "max_brake_temperature_c",
     "mean_downhill_speed_kmh", "mean_speed_kmh", "sim_time_s", "wall_time_s", "cpu_time_s",
-    "roughness_class", "adhesion", "tire_model", "load",
+    "roughness_class", "adhesion", "tire_model", "vehicle", "payload",
 )  # fmt: skip
 #: columns of slope_table_runs.csv (one row per run)
 RUN_COLUMNS = (
@@ -74,6 +75,8 @@ class CellRun:
     tire_model: str
     control_hz: float  # [Hz]
     physics_hz: float  # [Hz]
+    vehicle: str = "rigid_6x4_exhaust"  # preset name or vehicle TOML path
+    payload: float = 1.0  # [-]
 
 
 def speed_action(speed_kmh: float) -> float:
@@ -94,6 +97,7 @@ def run_cell(task: CellRun) -> dict:
         slope=task.slope_pct / 100.0, roughness_class=task.roughness_class,
         adhesion=task.adhesion, initial_speed_range=(v, v), tire_model=task.tire_model,
         control_hz=task.control_hz, physics_hz=task.physics_hz, action_mode="target_speed",
+        vehicle=task.vehicle, payload=task.payload,
     )  # fmt: skip
     try:
         _, info = env.reset(seed=task.seed)
@@ -184,7 +188,8 @@ def aggregate(runs: list[dict], cfg: SweepConfig) -> list[dict]:
                 "roughness_class": cfg.roughness_class or "smooth",
                 "adhesion": cfg.adhesion,
                 "tire_model": cfg.tire_model,
-                "load": cfg.load,
+                "vehicle": cfg.vehicle_config.name,
+                "payload": cfg.payload,
             })  # fmt: skip
     return rows
 
@@ -291,7 +296,7 @@ def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.Sl
     L += [
         f"Road: `LongDownhillEnv`, the seed paper's road (160 m lead-in, 1100 m S-curve of "
         f"R 500 / 528 m, 160 m exit, 2000 m descent of the cell's slope, 300 m run-out), "
-        f"{cfg.road_text}; truck: 25 t 6x4, {cfg.load} load, `{cfg.tire_model}` tires; "
+        f"{cfg.road_text}; truck: {cfg.vehicle_text}, `{cfg.tire_model}` tires; "
         f"{len(cfg.slopes)} slopes x {len(cfg.speeds)} speeds x {cfg.seeds} seed(s) "
         f"(env seeds {', '.join(map(str, cfg.seed_list))}); control {cfg.control_hz:g} Hz, "
         f"physics {cfg.physics_hz:g} Hz; wall time {wall_time:.0f} s ({jobs_text}; the runs' "
@@ -542,7 +547,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tire-model", default="lugre",
                         help="lugre, lugre_lumped, magic_formula or bullet (the last three are "
                              "10-20x slower)")  # fmt: skip
-    parser.add_argument("--load", default="full", help="vehicle load (only 'full' is modelled)")
+    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
+                        help="vehicle preset or TOML (default %(default)s, the paper's kind)")
+    parser.add_argument("--payload", type=float, default=1.0,
+                        help="fraction of the rated payload, 0-1.5 (default 1)")
     parser.add_argument("--seeds", type=int, default=1, help="runs per cell (road seeds)")
     parser.add_argument("--seed", type=int, default=0, help="first env seed")
     parser.add_argument("--control-hz", type=float, default=5.0,
@@ -572,7 +580,8 @@ def make_config(quick: bool, slopes, speeds, **kw) -> SweepConfig:
 
 def run(out: str = "out/slope-table", quick: bool = False, slopes=None, speeds=None,
         roughness_class: str | None = "B", adhesion: str | float = "dry_asphalt",
-        tire_model: str = "lugre", load: str = "full", seeds: int = 1, seed: int = 0,
+        tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE, payload: float = 1.0,
+        seeds: int = 1, seed: int = 0,
         control_hz: float = 5.0, comfort_limit=DEFAULT_COMFORT_LIMIT, jobs: int | None = None,
         backend: str = "local", address: str | None = None) -> dict:  # fmt: skip
     """Run the sweep and write the CSVs, the report and the figures to ``out``. Returns the
@@ -580,13 +589,14 @@ def run(out: str = "out/slope-table", quick: bool = False, slopes=None, speeds=N
     from truckgym.eval.backend import check_backend
 
     cfg = make_config(quick, slopes, speeds, roughness_class=roughness_class, adhesion=adhesion,
-                      tire_model=tire_model, load=load, seeds=seeds, seed=seed,
+                      tire_model=tire_model, vehicle=vehicle, payload=payload, seeds=seeds,
+                      seed=seed,
                       control_hz=control_hz)  # fmt: skip
     rule = tables.SlopeRule.named(comfort_limit)
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     tasks = [CellRun(s, v, k, cfg.roughness_class, cfg.adhesion, cfg.tire_model, cfg.control_hz,
-                     cfg.physics_hz)
+                     cfg.physics_hz, cfg.vehicle, cfg.payload)
              for v in cfg.speeds for s in cfg.slopes for k in cfg.seed_list]  # fmt: skip
     # slowest first (the time of a run goes with 1 / speed), so the pool's tail is short
     order = sorted(range(len(tasks)), key=lambda i: tasks[i].speed_kmh)

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 SPEED_RANGE = (10.0, 110.0)
 #: [%] steepest descent the roads library builds (envs.roads.alignment.MAX_GRADE = 0.12)
 MAX_SLOPE_PCT = 12.0
-LOADS = ("full",)
 
 
 def values(name: str, v, lo: float, hi: float, *, lo_open: bool = False,
@@ -94,7 +93,8 @@ class SweepConfig:
     roughness_class: str | None = "B"  # ISO 8608 class, None = smooth
     adhesion: str | float = "dry_asphalt"  # condition name or theta [-]
     tire_model: str = "lugre"
-    load: str = "full"
+    vehicle: str = "rigid_6x4_exhaust"  # preset name or vehicle TOML path (the paper's truck)
+    payload: float = 1.0  # [-] fraction of the rated payload
     seeds: int = 1  # runs per cell (env seeds seed, seed + 1, ...)
     seed: int = 0
     control_hz: float = 5.0  # [Hz] env control rate (the action is constant)
@@ -111,11 +111,8 @@ class SweepConfig:
         put("roughness_class", roughness("roughness_class", self.roughness_class))
         put("adhesion", adhesion("adhesion", self.adhesion))
         put("tire_model", tire_model("tire_model", self.tire_model))
-        if self.load not in LOADS:
-            raise ValueError(
-                f"load must be one of {LOADS}, got {self.load!r}: the truck is modelled fully "
-                "loaded (assets/vehicle/truck.toml) and the environments take no load argument"
-            )
+        # validated here (names the field), built again in each worker from the name
+        put("payload", self.vehicle_config.payload)
         put("seeds", positive_int("seeds", self.seeds))
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
@@ -132,6 +129,18 @@ class SweepConfig:
         put("control_hz", rate("control_hz", self.control_hz, phys))
 
     @property
+    def vehicle_config(self):
+        from truckgym.envs.vehicle.config import VehicleConfig
+
+        return VehicleConfig.coerce(self.vehicle, self.payload)
+
+    @property
+    def vehicle_text(self) -> str:
+        c = self.vehicle_config
+        return (f"`{c.name}` ({c.gross_mass / 1000:.1f} t at payload {c.payload:g}, "
+                f"{c.endurance_brake_kind} endurance brake)")  # fmt: skip
+
+    @property
     def seed_list(self) -> tuple[int, ...]:
         return tuple(range(self.seed, self.seed + self.seeds))
 
@@ -141,4 +150,4 @@ class SweepConfig:
         return f"{rc}, adhesion {self.adhesion}"
 
 
-__all__ = ["LOADS", "MAX_SLOPE_PCT", "SPEED_RANGE", "SweepConfig", "values"]
+__all__ = ["MAX_SLOPE_PCT", "SPEED_RANGE", "SweepConfig", "values"]

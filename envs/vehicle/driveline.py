@@ -1,5 +1,6 @@
 """Truck driveline: diesel engine maps, 12-speed AMT with automatic shifting, tandem drive axle
-and a secondary hydrodynamic retarder. Pure Python floats: :meth:`Driveline.step` runs once per
+and the vehicle's endurance brake (a hydrodynamic retarder, an exhaust brake or none;
+:mod:`truckgym.envs.vehicle.endurance`). Pure Python floats: :meth:`Driveline.step` runs once per
 physics step (100-240 Hz) and costs a few microseconds.
 
 Model (docs/vehicle_driveline.md has the equations, values and validation numbers):
@@ -27,11 +28,14 @@ Model (docs/vehicle_driveline.md has the equations, values and validation number
   gearbox downshifts (skipping gears if needed) to keep the engine between
   ``engine_brake_min_speed`` and ``engine_brake_max_speed``: the long-downgrade driver's low
   gear;
-* retarder on the prop shaft (after the gearbox, so it keeps braking during shifts):
-  T_r = f min(T_max, T_max (omega_p / omega_knee)^2, P_max / omega_p), omega_p = omega_w i_0,
-  f the chamber fill following the lever with a first-order lag. Its power heats the retarder
-  oil (carried to the engine cooling), never the brakes. No thermal derate is modelled: real
-  retarders cut torque when the coolant overheats (see docs).
+* endurance brake, commanded by one lever in [0, 1]. A retarder on the prop shaft (after the
+  gearbox, so it keeps braking during shifts): T_r = f min(T_max, T_max (omega_p /
+  omega_knee)^2, P_max / omega_p), omega_p = omega_w i_0, f the chamber fill following the
+  lever with a first-order lag. An exhaust brake: on above the lever's threshold, its table
+  torque added to the motoring drag at the flywheel (clutch closed, throttle 0), the valve's
+  effect following with a first-order lag. Their power leaves by the retarder oil or the
+  exhaust, never the brakes. No thermal derate is modelled: real retarders cut torque when the
+  coolant overheats (see docs).
 
 Sign conventions: torques at the wheels are positive when driving the truck forward; engine
 braking and retarder torques are negative. Speeds in rad/s unless a name says rpm.
@@ -47,6 +51,7 @@ from typing import NamedTuple
 
 from truckgym.envs.params import check_fields_finite, from_asset, unit
 from truckgym.envs.validation import scalar_in_range
+from truckgym.envs.vehicle.endurance import EnduranceBrake, RetarderParams, lag
 
 __all__ = ["RPM", "Driveline", "DrivelineParams", "DrivelineState"]
 
@@ -81,10 +86,6 @@ class DrivelineParams:
     shift_time: float = field(metadata=unit("s", "torque interruption per shift"))
     min_shift_interval: float = field(metadata=unit("s", "minimum time between shifts"))
     reversal_delay: float = field(metadata=unit("s", "minimum time before a reverse shift"))
-    retarder_max_torque: float = field(metadata=unit("N m", "retarder torque at the prop shaft"))
-    retarder_max_power: float = field(metadata=unit("W", "retarder power limit"))
-    retarder_knee_speed: float = field(metadata=unit("rpm", "shaft speed of full torque"))
-    retarder_time_constant: float = field(metadata=unit("s", "retarder fill lag"))
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -162,12 +163,9 @@ class DrivelineParams:
         if not 1 <= self.driven_wheels <= 6:
             raise ValueError(f"{name}.driven_wheels must be in [1, 6], got {self.driven_wheels}")
         for f in ("engine_inertia", "prop_shaft_inertia", "shift_time", "min_shift_interval",
-                  "reversal_delay", "retarder_max_torque", "retarder_max_power",
-                  "retarder_time_constant"):
+                  "reversal_delay"):
             if getattr(self, f) < 0.0:
                 raise ValueError(f"{name}.{f} must be >= 0, got {getattr(self, f)!r}")
-        if self.retarder_knee_speed <= 0.0:
-            raise ValueError(f"{name}.retarder_knee_speed must be > 0 rpm")
         if self.min_shift_interval < self.shift_time:
             raise ValueError(f"{name}.min_shift_interval must be >= shift_time")
 
@@ -183,12 +181,12 @@ class DrivelineParams:
 class DrivelineState(NamedTuple):
     """Output of one :meth:`Driveline.step` (a NamedTuple: cheap to build every step)."""
 
-    wheel_torque: float  #: [N m] per driven wheel: engine + retarder (> 0 drives)
+    wheel_torque: float  #: [N m] per driven wheel: engine + endurance brake (> 0 drives)
     engine_speed: float  #: [rad/s]
     engine_torque: float  #: [N m] at the flywheel (clutch torque while slipping)
     gear: int  #: engaged (or, while shifting, target) gear, 1 = lowest
-    retarder_torque: float  #: [N m] retarder share of wheel_torque per driven wheel (<= 0)
-    retarder_power: float  #: [W] absorbed by the retarder (>= 0), heats its oil
+    retarder_torque: float  #: [N m] prop-shaft retarder share of wheel_torque per wheel (<= 0)
+    retarder_power: float  #: [W] absorbed by the endurance brake (>= 0): oil or exhaust heat
     engine_power: float  #: [W] at the flywheel (< 0 when engine braking)
     shifting: bool  #: clutch open for a gear change
     clutch_slipping: bool  #: launch / low-speed clutch slip or open
@@ -213,10 +211,22 @@ def _bad(name: str, value, lo: float, hi: float, **kw) -> None:
 
 
 class Driveline:
-    """Engine + AMT + drive axle + retarder, stepped once per physics step."""
+    """Engine + AMT + drive axle + endurance brake, stepped once per physics step.
 
-    def __init__(self, params: DrivelineParams | None = None, wheel_radius: float | None = None):
+    ``endurance``: the endurance brake's parameters (:class:`RetarderParams`,
+    :class:`ExhaustBrakeParams`) or ``None`` for none; by default the hydrodynamic retarder of
+    the default vehicle (``endurance/hydrodynamic_retarder.toml``)."""
+
+    def __init__(self, params: DrivelineParams | None = None, wheel_radius: float | None = None,
+                 endurance: EnduranceBrake | str | None = "default"):  # fmt: skip
         self.params = DrivelineParams.from_asset() if params is None else params
+        if isinstance(endurance, str):
+            if endurance != "default":
+                raise ValueError(f"endurance must be brake parameters or None, got {endurance!r}")
+            endurance = RetarderParams.from_asset()
+        self.endurance = endurance
+        self._ret = endurance if endurance is not None and endurance.kind == "retarder" else None
+        self._exh = endurance if endurance is not None and endurance.kind == "exhaust" else None
         if wheel_radius is None:
             from truckgym.envs.tires import WheelParams
 
@@ -241,7 +251,7 @@ class Driveline:
         self._w_over = p.overspeed_limit * RPM
         self._w_eb_min = p.engine_brake_min_speed * RPM
         self._w_eb_max = p.engine_brake_max_speed * RPM
-        self._w_knee = p.retarder_knee_speed * RPM
+        self._w_knee = self._ret.knee_speed * RPM if self._ret is not None else 1.0
         self._j_prop = p.prop_shaft_inertia * p.final_drive_ratio**2 / self._n  # [kg m^2]
         self._j_locked = tuple(
             (p.engine_inertia * r * r + p.prop_shaft_inertia * p.final_drive_ratio**2) / self._n
@@ -269,20 +279,26 @@ class Driveline:
         """Steady retarder braking torque at the prop shaft [N m] (>= 0) at fill ``level``.
 
         T = level * min(T_max, T_max (omega / omega_knee)^2, P_max / omega); 0 at or below
-        zero shaft speed [rad/s] (the retarder only brakes forward rotation here).
+        zero shaft speed [rad/s] (the retarder only brakes forward rotation here), and 0 for a
+        vehicle without a hydrodynamic retarder.
         """
         if not 0.0 <= level <= 1.0:
             _bad("level", level, 0.0, 1.0)
-        if not shaft_speed > 0.0:
-            if not math.isfinite(shaft_speed):
-                _bad("shaft_speed", shaft_speed, -math.inf, math.inf)
+        if not math.isfinite(shaft_speed):
+            _bad("shaft_speed", shaft_speed, -math.inf, math.inf)
+        if self._ret is None:
             return 0.0
-        p = self.params
-        x = shaft_speed / self._w_knee
-        t = min(p.retarder_max_torque, p.retarder_max_torque * x * x)
-        if p.retarder_max_power < t * shaft_speed:
-            t = p.retarder_max_power / shaft_speed
-        return level * t
+        return self._ret.shaft_torque(shaft_speed, level)
+
+    def exhaust_brake_torque(self, engine_speed: float, level: float = 1.0) -> float:
+        """Steady exhaust-brake torque at the flywheel [N m] (>= 0) for lever ``level`` (on
+        above the threshold) at ``engine_speed`` [rad/s]; 0 without an exhaust brake."""
+        if not 0.0 <= level <= 1.0:
+            _bad("level", level, 0.0, 1.0)
+        e = self._exh
+        if e is None or level <= e.on_threshold:
+            return 0.0
+        return e.engine_torque(engine_speed)
 
     def overall_ratio(self, gear: int) -> float:
         """i_g i_0 of ``gear`` (1-based) [-]."""
@@ -293,7 +309,8 @@ class Driveline:
 
         The long-downgrade driver's choice: the lowest gear whose engine speed stays at or
         below ``engine_brake_max_speed`` (the most engine braking; the top gear if every gear
-        would exceed it), clutch closed, throttle 0, plus the retarder at fill ``retarder``.
+        would exceed it), clutch closed, throttle 0, plus the endurance brake at lever
+        ``retarder`` (retarder fill, or the exhaust brake on above its threshold).
         No clutch (and so no engine braking) below ``launch_speed``. The basis of
         ``brakes.safe_descent_speed``.
         """
@@ -309,7 +326,8 @@ class Driveline:
         w_e = w_wheel * r
         t_wheel = 0.0  # [N m] summed over the driven wheels, braking > 0
         if w_e >= self._w_launch:
-            t_wheel = -_interp(w_e, self._w_pts, self._t_mot) * r / self._eta[gear - 1]
+            t_eng = _interp(w_e, self._w_pts, self._t_mot) - self.exhaust_brake_torque(w_e, level)
+            t_wheel = -t_eng * r / self._eta[gear - 1]
         t_wheel += self.retarder_shaft_torque(w_wheel * self._i0, level) * self._i0 / self._eta0
         return t_wheel / self.wheel_radius, gear
 
@@ -323,7 +341,7 @@ class Driveline:
         self._shift_left = 0.0  # [s] remaining clutch-open time of the current shift
         self._since_shift = math.inf  # [s] since the last shift started
         self._last_dir = 0  # +1 last shift was up, -1 down
-        self._fill = 0.0  # retarder chamber fill [-]
+        self._fill = 0.0  # retarder chamber fill or exhaust-valve effect [-]
         self._state = None
 
     @property
@@ -412,11 +430,16 @@ class Driveline:
             _bad("vehicle_speed", vehicle_speed, -60.0, 60.0)
         p = self.params
 
-        # Retarder chamber fill: exact first-order update (dt-independent).
-        tau = p.retarder_time_constant
-        fill = self._fill
-        fill = retarder if tau <= 0.0 else fill + (retarder - fill) * (1.0 - math.exp(-dt / tau))
-        self._fill = fill
+        # Endurance brake: retarder chamber fill (proportional) or exhaust valve (on/off),
+        # exact first-order update (dt-independent).
+        ret, exh = self._ret, self._exh
+        if ret is not None:
+            self._fill = fill = lag(self._fill, retarder, dt, ret.time_constant)
+        elif exh is not None:
+            on = 1.0 if retarder > exh.on_threshold else 0.0
+            self._fill = fill = lag(self._fill, on, dt, exh.time_constant)
+        else:
+            fill = 0.0
 
         # Shift schedule (only when no shift is in progress).
         self._since_shift += dt
@@ -441,6 +464,7 @@ class Driveline:
         ratio = self._ratios[g - 1]
         w_kin = wheel_omega * ratio  # [rad/s] engine speed if the clutch were closed
         slipping = False
+        p_exh = 0.0  # [W] exhaust-brake power
         if self._shift_left > 0.0:
             # Clutch open: the engine is being synchronised to the new gear; no torque passes.
             self._shift_left -= dt
@@ -462,6 +486,11 @@ class Driveline:
             w_e = w_kin
             t_mot = _interp(w_e, self._w_pts, self._t_mot)
             t_e = t_mot + throttle * (_interp(w_e, self._w_pts, self._t_full) - t_mot)
+            if exh is not None and fill > 0.0 and throttle == 0.0:
+                # the valve raises the pumping loss; an opened accelerator releases it
+                t_x = fill * exh.engine_torque(w_e)  # [N m] at the flywheel
+                t_e -= t_x
+                p_exh = t_x * w_e
             eta = self._eta[g - 1]
             # Losses always take power out: multiply when driving, divide when overrunning.
             t_wheel = t_e * ratio * (eta if t_e >= 0.0 else 1.0 / eta) / self._n
@@ -470,12 +499,12 @@ class Driveline:
         # Secondary retarder on the prop shaft (after the gearbox: works while shifting).
         w_p = wheel_omega * self._i0  # [rad/s]
         t_ret = 0.0
-        p_ret = 0.0
-        if fill > 0.0 and w_p > 0.0:
+        p_ret = p_exh
+        if ret is not None and fill > 0.0 and w_p > 0.0:
             x = w_p / self._w_knee
-            t_sh = min(p.retarder_max_torque, p.retarder_max_torque * x * x)
-            if p.retarder_max_power < t_sh * w_p:
-                t_sh = p.retarder_max_power / w_p
+            t_sh = min(ret.max_torque, ret.max_torque * x * x)
+            if ret.max_power < t_sh * w_p:
+                t_sh = ret.max_power / w_p
             t_sh *= fill
             p_ret = t_sh * w_p
             t_ret = -t_sh * self._i0 / self._eta0 / self._n

@@ -52,6 +52,13 @@ def _finite(name: str, value) -> float:
     return x
 
 
+#: the design capacities a vehicle config gives its driver (its [driver] table)
+DESIGN_FIELDS = ("drive_force_max", "drive_power_max", "retarder_force_max", "brake_force_max")
+#: what a vehicle config derives for its driver: the gross mass and the wheelbase (front axle
+#: to the tandem centre, the equivalent rear axle of low-speed kinematics)
+DERIVED_FIELDS = ("mass", "wheelbase")
+
+
 # ----------------------------------------------------------------------------- parameters
 @dataclass(frozen=True)
 class DriverParams:
@@ -117,6 +124,16 @@ class DriverParams:
 
     @classmethod
     def from_asset(cls, relative_path: str = "vehicle/driver.toml", **overrides) -> DriverParams:
+        """The driver calibration; its design model of the truck (``mass`` and the
+        :data:`DESIGN_FIELDS` capacities, the :data:`DERIVED_FIELDS`) comes from the default
+        vehicle unless given: a vehicle
+        config (:class:`~truckgym.envs.vehicle.config.VehicleConfig`) sets them for its own."""
+        missing = [k for k in (*DERIVED_FIELDS, *DESIGN_FIELDS) if k not in overrides]
+        if missing:
+            from truckgym.envs.vehicle.config import default_config
+
+            d = default_config().driver
+            overrides = {**{k: getattr(d, k) for k in missing}, **overrides}
         return from_asset(cls, relative_path, **overrides)
 
     @property

@@ -20,6 +20,8 @@ import numpy as np
 from truckgym.envs.params import check_fields_finite, check_positive, from_asset, unit
 
 G = 9.81  # [m/s^2] standard gravity, as used in the design axle loads
+#: payload fraction range [-]: empty to 50 % overloaded (seen on Chinese long downgrades)
+PAYLOAD_RANGE = (0.0, 1.5)
 
 
 def _vec(n: int):
@@ -97,6 +99,8 @@ class TruckParams:
     steer_servo: tuple = field(metadata=unit("Hz, -"))
     payload_box: tuple = field(metadata=unit("m"))
     payload_height: float = field(metadata=unit("m"))
+    #: fraction of the rated payload (not in truck.toml: a vehicle config sets it)
+    payload_fraction: float = field(default=1.0, metadata=unit("-", "0 empty, 1 rated"))
 
     def __post_init__(self) -> None:
         for name, n in _SHAPES.items():
@@ -121,10 +125,16 @@ class TruckParams:
                 "TruckParams.axle_loads: a balanced tandem carries equal loads on its two axles, "
                 f"got {self.axle_loads[1:]}"
             )
-        if self.payload_mass <= 0:
+        lo, hi = PAYLOAD_RANGE
+        if isinstance(self.payload_fraction, bool) or not lo <= self.payload_fraction <= hi:
+            raise ValueError(
+                f"TruckParams.payload_fraction must be in [{lo:g}, {hi:g}], got "
+                f"{self.payload_fraction!r}"
+            )
+        if self.rated_payload_mass <= 0:
             raise ValueError(
                 "TruckParams: the design axle loads leave no payload (curb mass "
-                f"{self.gross_mass - self.payload_mass:.0f} kg >= gross {self.gross_mass:.0f} kg)"
+                f"{self.curb_mass:.0f} kg >= gross {sum(self.axle_loads):.0f} kg)"
             )
         if not 0 < self.max_steer < 1.2:
             raise ValueError(f"TruckParams.max_steer must be in (0, 1.2) rad, got {self.max_steer}")
@@ -140,10 +150,8 @@ class TruckParams:
         return from_asset(cls, name, **overrides)
 
     # --- derived quantities ------------------------------------------------------------------
-    @property
-    def gross_mass(self) -> float:
-        return float(sum(self.axle_loads))  # [kg]
-
+    # ``axle_loads`` are the design loads at the rated payload; they fix the rated payload's mass
+    # and position. Another payload fraction scales that mass in place (lever rule below).
     @property
     def front_unsprung(self) -> float:
         return self.front_axle_mass + 2 * (self.knuckle_mass + self.wheel_mass)  # [kg]
@@ -153,16 +161,8 @@ class TruckParams:
         return 2 * (self.rear_axle_mass + 2 * self.wheel_mass)  # [kg] both tandem axles
 
     @property
-    def sprung_mass(self) -> float:
-        return self.gross_mass - self.front_unsprung - self.rear_unsprung  # [kg]
-
-    @property
-    def sprung_front(self) -> float:
-        return self.axle_loads[0] - self.front_unsprung  # [kg] carried by the front springs
-
-    @property
-    def sprung_rear(self) -> float:
-        return self.sprung_mass - self.sprung_front  # [kg] carried by the tandem springs
+    def curb_mass(self) -> float:
+        return self.frame_mass + self.cab_mass + self.front_unsprung + self.rear_unsprung  # [kg]
 
     @property
     def tandem_x(self) -> float:
@@ -173,30 +173,60 @@ class TruckParams:
         return 0.5 * (self.axle_x[1] - self.axle_x[2])  # [m]
 
     @property
-    def sprung_cg_x(self) -> float:
-        """[m] longitudinal CG of frame + cab + payload that gives the design axle loads."""
+    def rated_sprung_mass(self) -> float:
+        """[kg] frame + cab + rated payload: the design axle loads less the unsprung masses."""
+        return float(sum(self.axle_loads)) - self.front_unsprung - self.rear_unsprung
+
+    @property
+    def rated_sprung_cg_x(self) -> float:
+        """[m] longitudinal CG of frame + cab + rated payload that gives the design axle loads
+        (static equilibrium on the front springs and the balanced tandem)."""
         x_front = self.axle_x[0]
-        return x_front + (self.tandem_x - x_front) * self.sprung_rear / self.sprung_mass
+        sprung_rear = self.rated_sprung_mass - (self.axle_loads[0] - self.front_unsprung)
+        return x_front + (self.tandem_x - x_front) * sprung_rear / self.rated_sprung_mass
+
+    @property
+    def rated_payload_mass(self) -> float:
+        return self.rated_sprung_mass - self.frame_mass - self.cab_mass  # [kg]
 
     @property
     def payload_mass(self) -> float:
-        return self.sprung_mass - self.frame_mass - self.cab_mass  # [kg]
+        return self.payload_fraction * self.rated_payload_mass  # [kg]
 
     @property
     def payload_cg(self) -> tuple[float, float]:
-        """[m] (x, z) of the payload block."""
-        m_p = self.payload_mass
+        """[m] (x, z) of the payload block (the rated payload's place at every fraction)."""
+        m_p = self.rated_payload_mass
         x = (
-            self.sprung_mass * self.sprung_cg_x
+            self.rated_sprung_mass * self.rated_sprung_cg_x
             - self.frame_mass * self.frame_cg[0]
             - self.cab_mass * self.cab_cg[0]
         ) / m_p
         z = self.payload_box[2] + 0.5 * self.payload_height
         return x, z
 
+    @property
+    def static_axle_loads(self) -> tuple[float, float, float]:
+        """[kg] static axle loads at this payload: the design loads plus the payload change
+        split by the lever rule between the front axle and the tandem (equal on its axles)."""
+        dm = (self.payload_fraction - 1.0) * self.rated_payload_mass  # [kg] 0 at rated
+        x_f, x_t = self.axle_x[0], self.tandem_x
+        front = dm * (self.payload_cg[0] - x_t) / (x_f - x_t)
+        rear = 0.5 * (dm - front)
+        a = self.axle_loads
+        return (a[0] + front, a[1] + rear, a[2] + rear)
+
+    @property
+    def gross_mass(self) -> float:
+        return float(sum(self.static_axle_loads))  # [kg]
+
+    @property
+    def sprung_mass(self) -> float:
+        return self.gross_mass - self.front_unsprung - self.rear_unsprung  # [kg]
+
     def static_wheel_load(self, axle: int) -> float:
         """[N] static normal load of one wheel of ``axle`` (0 front, 1 middle, 2 rear)."""
-        return 0.5 * self.axle_loads[axle] * G
+        return 0.5 * self.static_axle_loads[axle] * G
 
     def static_deflection(self, axle: int) -> float:
         return self.static_wheel_load(axle) / self.tire_vertical[0]  # [m]

@@ -27,7 +27,6 @@ joint forces. Every PyBullet call names its ``physicsClientId``.
 from __future__ import annotations
 
 import math
-from importlib.resources import files
 
 import numpy as np
 import pybullet as pb
@@ -44,7 +43,7 @@ from truckgym.envs.vehicle._contact import (
 )
 from truckgym.envs.vehicle.ground import PlaneGround
 from truckgym.envs.vehicle.params import G, TruckParams
-from truckgym.envs.vehicle.urdf import SHIPPED, WHEELS
+from truckgym.envs.vehicle.urdf import WHEELS, urdf_file
 
 ALL_TIRE_MODELS = (*TIRE_MODELS, "bullet")
 SUSPENSION_JOINTS = (
@@ -182,7 +181,7 @@ class Truck:
 
         cid = self.cid
         pb.setTimeStep(self.dt, physicsClientId=cid)
-        path = urdf_path or str(files("truckgym.assets") / SHIPPED)
+        path = urdf_path or urdf_file(self.p)
         self.body = pb.loadURDF(path, [0, 0, 0], physicsClientId=cid)
         self._index_links(path)
         self._com_offset = np.array(pb.getDynamicsInfo(self.body, -1, physicsClientId=cid)[3])

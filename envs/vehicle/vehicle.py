@@ -33,6 +33,7 @@ from truckgym.envs.vehicle._step import (
     chassis_record,
 )
 from truckgym.envs.vehicle.brakes import BrakeSystem
+from truckgym.envs.vehicle.config import VehicleConfig, default_config
 from truckgym.envs.vehicle.driveline import Driveline
 from truckgym.envs.vehicle.resistance import RoadLoadParams
 from truckgym.envs.vehicle.truck import (
@@ -100,7 +101,11 @@ THERMAL_PERIOD = 0.1  # [s] brake heat balance update period (drum time constant
 
 
 class Vehicle:
-    """Truck body + driveline + brakes + aerodynamic drag in one PyBullet client."""
+    """Truck body + driveline + brakes + aerodynamic drag in one PyBullet client.
+
+    ``config`` is the vehicle (:class:`~truckgym.envs.vehicle.config.VehicleConfig`; default
+    the environments' default preset at rated payload); ``truck``, ``driveline``, ``brakes`` and
+    ``road_loads`` replace single parts (tests)."""
 
     def __init__(
         self,
@@ -109,21 +114,28 @@ class Vehicle:
         *,
         tire_model: str = "lugre",
         dt: float = 1.0 / DEFAULT_PHYSICS_HZ,
+        config: VehicleConfig | None = None,
         truck: Truck | None = None,
         driveline: Driveline | None = None,
         brakes: BrakeSystem | None = None,
         road_loads: RoadLoadParams | None = None,
         **truck_kwargs,
     ):
+        self.config = c = default_config() if config is None else config
+        if not isinstance(c, VehicleConfig):
+            raise ValueError(f"config must be a VehicleConfig, got {type(c).__name__}")
+        truck_kwargs.setdefault("params", c.body)
+        truck_kwargs.setdefault("wheel", c.wheel)
         self.truck = truck or Truck(client_id, ground, tire_model=tire_model, dt=dt, **truck_kwargs)
         self.dt = self.truck.dt
         self.cid = self.truck.cid
         radius = float(
             np.mean(self.truck.r0 - self.truck.design_wheel_load / self.truck.k_tire / 3)
         )
-        self.driveline = driveline or Driveline(wheel_radius=radius)
-        self.brakes = brakes or BrakeSystem()
-        self.road_loads = road_loads or RoadLoadParams.from_asset()
+        self.driveline = driveline or Driveline(c.driveline, wheel_radius=radius,
+                                                endurance=c.endurance)  # fmt: skip
+        self.brakes = brakes or BrakeSystem(c.brakes)
+        self.road_loads = road_loads or c.road_loads
         self._seat_local = None
         self._cab = self.truck._links["cab"]
         self._com_offset = np.ascontiguousarray(self.truck._com_offset, dtype=float)

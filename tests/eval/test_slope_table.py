@@ -46,7 +46,9 @@ def test_one_cell_end_to_end(one_cell):
     rows = _check_outputs(one_cell, 1)
     r = rows[0]
     assert (float(r["slope_pct"]), float(r["speed_kmh"])) == (6.0, 100.0)
-    assert r["tire_model"] == "lugre" and r["roughness_class"] == "B" and r["load"] == "full"
+    assert r["tire_model"] == "lugre" and r["roughness_class"] == "B"
+    # the seed paper's kind of truck by default, at rated payload
+    assert r["vehicle"] == "rigid_6x4_exhaust" and float(r["payload"]) == 1.0
     # the cruise holds the cell's speed on the descent
     assert float(r["mean_downhill_speed_kmh"]) == pytest.approx(100.0, abs=3.0)
 
@@ -116,7 +118,9 @@ def test_speed_action_asks_for_the_speed():
         ({"adhesion": "lava"}, "adhesion"),
         ({"adhesion": 2.0}, "adhesion"),
         ({"tire_model": "slick"}, "tire_model"),
-        ({"load": "half"}, "load"),
+        ({"vehicle": "rigid_8x4"}, "vehicle"),
+        ({"payload": 1.6}, "payload"),
+        ({"payload": float("nan")}, "payload"),
         ({"seeds": 0}, "seeds"),
         ({"seed": -1}, "seed"),
         ({"control_hz": 7.0}, "control_hz"),

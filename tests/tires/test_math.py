@@ -25,7 +25,8 @@ def test_phi_functions_match_direct_formulas_where_those_are_accurate():
     # (with expm1) are still accurate to ~1e-13: the two branches join without a step.
     x = np.r_[X[(X > 0.05) & (X < 600)], 0.009, 0.0099999, 0.01]
     np.testing.assert_allclose(phi1(x), (1 - np.exp(-x)) / x, rtol=1e-13)
-    np.testing.assert_allclose(phi2(x), (x - 1 + np.exp(-x)) / x**2, rtol=1e-12)
+    # x + expm1(-x), not x - 1 + exp(-x): the oracle itself must not cancel near x = 0.01
+    np.testing.assert_allclose(phi2(x), (x + np.expm1(-x)) / x**2, rtol=1e-12)
     np.testing.assert_allclose(bernoulli_b(x), x / np.expm1(x), rtol=1e-13)
     np.testing.assert_allclose(fitted_weight(x), 1 / x - 1 / np.expm1(x), rtol=1e-12)
 

@@ -11,8 +11,11 @@ import pytest
 
 from truckgym.envs.vehicle import resistance as res
 from truckgym.envs.vehicle.driveline import RPM, Driveline, DrivelineParams
+from truckgym.envs.vehicle.endurance import ExhaustBrakeParams, RetarderParams
 
 P = DrivelineParams.from_asset()
+RET = RetarderParams.from_asset()
+EXH = ExhaustBrakeParams.from_asset()
 R = 0.536  # [m] rolling radius of the tire asset (the Driveline's default)
 DT = 1.0 / 240.0  # [s] the vehicle's physics step
 
@@ -43,7 +46,7 @@ def test_asset_loads_with_units_and_sources():
         ({"idle_speed": 1000.0}, "idle_speed < launch_speed"),
         ({"final_drive_efficiency": 1.2}, "final_drive_efficiency"),
         ({"driven_wheels": 2.5}, "driven_wheels must be an integer"),
-        ({"retarder_max_power": -1.0}, "retarder_max_power must be >= 0"),
+        ({"shift_time": -1.0}, "shift_time must be >= 0"),
         ({"shift_time": float("inf")}, "shift_time must be finite"),
     ],
 )
@@ -212,7 +215,7 @@ def test_engine_braking_and_retarder_are_negative_and_bounded():
     i0, eta0 = P.final_drive_ratio, P.final_drive_efficiency
     bound = (
         max(-t for t in P.motoring_torque) * P.gear_ratios[0] * i0 / (0.96 * eta0)
-        + P.retarder_max_torque * i0 / eta0
+        + RET.max_torque * i0 / eta0
     ) / 4
     for gear in range(1, 13):
         for rpm in (P.launch_speed + 1, 1200.0, 1800.0, 2400.0):
@@ -227,7 +230,7 @@ def test_engine_braking_and_retarder_are_negative_and_bounded():
 
 def test_retarder_characteristic():
     d = Driveline()
-    t_max, p_max, knee = P.retarder_max_torque, P.retarder_max_power, P.retarder_knee_speed
+    t_max, p_max, knee = RET.max_torque, RET.max_power, RET.knee_speed
     # Quadratic below the knee, the torque plateau, then the power limit.
     assert d.retarder_shaft_torque(500 * RPM) == pytest.approx(t_max * 0.25, rel=1e-12)
     assert d.retarder_shaft_torque(knee * RPM) == pytest.approx(t_max, rel=1e-12)
@@ -243,7 +246,7 @@ def test_retarder_characteristic():
     # In the step: torque at the wheels and absorbed power, after the fill lag.
     v = 60 / 3.6
     d.reset(v)
-    s = d.step(P.retarder_time_constant, 0.0, 1.0, v / R, v)
+    s = d.step(RET.time_constant, 0.0, 1.0, v / R, v)
     fill = 1.0 - math.exp(-1.0)  # one time constant of the first-order fill
     w_p = v / R * P.final_drive_ratio
     t_sh = d.retarder_shaft_torque(w_p) * fill
@@ -327,3 +330,70 @@ def test_deterministic():
     b = _full_throttle_run(40.0)
     assert a[0] == b[0] and a[1] == b[1]
     np.testing.assert_array_equal(a[2], b[2])
+
+
+# ------------------------------------------------------------------------- exhaust brake
+def test_exhaust_brake_torque_is_the_pumping_work_against_its_back_pressure():
+    """T = p_b V_d / (4 pi) for a four-stroke engine: 4.0 bar in 7.7 l at and above 1800 rpm,
+    p_b ~ n^2 below (the derivation in exhaust_brake.toml), checked at the table's points."""
+    full = 4.0e5 * 7.7e-3 / (4.0 * math.pi)  # [N m]
+    for n in EXH.engine_speed_points:
+        expect = full * min(1.0, (n / 1800.0) ** 2)
+        assert EXH.engine_torque(n * RPM) == pytest.approx(expect, abs=0.05)  # table: 0.1 N m
+    assert EXH.engine_torque(0.0) == EXH.torque[0]
+    assert EXH.engine_torque(5000 * RPM) == EXH.torque[-1]
+
+
+def _settled(d, gear, rpm, level, throttle=0.0):
+    w = omega_for(gear, rpm)
+    d.reset(w * R, gear=gear)
+    for _ in range(100):  # 5 s: the valve lag (0.3 s) settled
+        s = d.step(0.05, throttle, level, w, w * R, hold_gear=True)
+    return s
+
+
+def test_exhaust_brake_is_on_off_and_adds_to_the_motoring_drag():
+    d = Driveline(endurance=EXH)
+    bare = Driveline(endurance=None)
+    gear, rpm = 8, 1900.0
+    ratio = P.gear_ratios[gear - 1] * P.final_drive_ratio
+    eta = 0.96 * P.final_drive_efficiency
+    off = _settled(bare, gear, rpm, 1.0)
+    for level in (0.0, 0.3, 0.5):  # at or below the 0.5 threshold: off
+        s = _settled(d, gear, rpm, level)
+        assert s.wheel_torque == pytest.approx(off.wheel_torque, rel=1e-12)
+        assert s.retarder_power == 0.0
+    for level in (0.51, 1.0):  # on: the table's torque at the flywheel, through the gearbox
+        s = _settled(d, gear, rpm, level)
+        t_x = EXH.engine_torque(s.engine_speed)
+        # 1e-6: the valve is within exp(-5 s / 0.3 s) = 6e-8 of fully on after 5 s
+        assert s.wheel_torque - off.wheel_torque == pytest.approx(-t_x * ratio / eta / 4, rel=1e-6)
+        assert s.retarder_power == pytest.approx(t_x * s.engine_speed, rel=1e-6)
+        assert s.retarder_torque == 0.0  # no prop-shaft retarder on this truck
+    # the accelerator releases it; a vehicle without an endurance brake has none to give
+    assert _settled(d, gear, rpm, 1.0, throttle=0.2).retarder_power == 0.0
+    assert off.retarder_power == 0.0 and bare.retarder_shaft_torque(2000 * RPM) == 0.0
+
+
+def test_exhaust_valve_follows_its_first_order_lag():
+    d = Driveline(endurance=EXH)
+    w = omega_for(8, 1900.0)
+    d.reset(w * R, gear=8)
+    s = d.step(EXH.time_constant, 0.0, 1.0, w, w * R, hold_gear=True)
+    assert s.retarder_power == pytest.approx(
+        (1.0 - math.exp(-1.0)) * EXH.engine_torque(w * P.gear_ratios[7] * P.final_drive_ratio)
+        * s.engine_speed, rel=1e-9)  # fmt: skip
+
+
+def test_max_retarding_force_counts_the_exhaust_brake_above_its_threshold():
+    d = Driveline(endurance=EXH, wheel_radius=R)
+    bare = Driveline(endurance=None, wheel_radius=R)
+    v = 30 / 3.6
+    f0, g0 = bare.max_retarding_force(v, 1.0)
+    f_off, _ = d.max_retarding_force(v, 0.5)
+    f_on, g = d.max_retarding_force(v, 1.0)
+    assert f_off == pytest.approx(f0) and g == g0
+    ratio = P.gear_ratios[g - 1] * P.final_drive_ratio
+    w_e = v / R * ratio
+    eta = P.gear_efficiencies[g - 1] * P.final_drive_efficiency
+    assert f_on - f0 == pytest.approx(EXH.engine_torque(w_e) * ratio / eta / R, rel=1e-9)

@@ -118,9 +118,12 @@ def circle_road(radius, turn="left"):
 # ----------------------------------------------------------------------------- parameters
 def test_asset_loads_with_units_and_sources():
     from truckgym.assets import load_toml
+    from truckgym.envs.vehicle.driver import DERIVED_FIELDS, DESIGN_FIELDS
 
     doc = load_toml("vehicle/driver.toml")
-    assert set(doc["params"]) == {f.name for f in dataclasses.fields(DriverParams)}
+    # the design model of the truck (mass, wheelbase, capacities) is the vehicle config's
+    assert set(doc["params"]) == {f.name for f in dataclasses.fields(DriverParams)} - {
+        *DERIVED_FIELDS, *DESIGN_FIELDS}
     for entry in doc["params"].values():
         assert entry["unit"] and entry["source"]
     p = DriverParams.from_asset()

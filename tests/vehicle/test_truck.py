@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from importlib.resources import files
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,15 +10,20 @@ import pytest
 from truckgym.envs.vehicle.ground import PlaneGround
 from truckgym.envs.vehicle.params import G, TruckParams
 from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ, Truck
-from truckgym.envs.vehicle.urdf import SHIPPED, build_urdf
+from truckgym.envs.vehicle.urdf import build_urdf
 
 HZ = DEFAULT_PHYSICS_HZ
 
 
-def test_shipped_urdf_is_generated_from_the_parameter_file():
-    shipped = (files("truckgym.assets") / SHIPPED).read_text()
-    assert shipped == build_urdf(), "run `python -m truckgym.envs.vehicle.urdf` to regenerate"
+def test_urdf_is_generated_from_the_config_and_cached_per_text(tmp_path):
+    from truckgym.envs.vehicle.config import VehicleConfig
+    from truckgym.envs.vehicle.urdf import urdf_file
 
+    cfg = VehicleConfig.from_preset("rigid_6x4_retarder")
+    path = urdf_file(cfg.body)
+    assert Path(path).read_text() == cfg.urdf() == build_urdf(cfg.body)
+    assert urdf_file(cfg.body) == path  # one file per distinct text
+    assert urdf_file(cfg.with_payload(0.5).body) != path
 
 def test_full_load_mass_distribution_is_derived_from_the_axle_loads():
     p = TruckParams.from_asset()

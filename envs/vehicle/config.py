@@ -1,0 +1,520 @@
+"""A vehicle as data: :class:`VehicleConfig`, composed from part files and validated.
+
+A vehicle TOML (``assets/vehicle/presets/*.toml``, or a user's own file) names its parts, each a
+parameter file in the project's format (a unit and a source on every value):
+
+.. code-block:: toml
+
+    [vehicle]
+    name = "rigid_6x4_retarder"
+    description = "..."
+    layout = "rigid_6x4"            # the multibody template the body is assembled on
+
+    [parts]
+    body = "vehicle/truck.toml"      # masses, geometry, suspension, payload box
+    brakes = "vehicle/brakes.toml"
+    driveline = "vehicle/driveline.toml"
+    endurance_brake = "vehicle/endurance/hydrodynamic_retarder.toml"   # or "none"
+    driver = "vehicle/driver.toml"
+    wheel = "tires/truck_315_80R22.5_wheel.toml"
+    road_loads = "vehicle/resistance.toml"
+
+    [endurance_brake]
+    kind = "retarder"                # retarder | exhaust | none
+
+    [[axles]]                        # front to rear
+    name = "front"
+    unit = "truck"
+    tires = "single"                 # single | dual
+    steered = true
+    driven = false
+    braked = true
+    suspension = "solid_axle_leaf"
+
+    [params.rated_gross_mass]        # closes the mass books of the body's design axle loads
+    value = 25000.0
+    unit = "kg"
+    source = "..."
+
+    [driver.retarder_force_max]      # the cruise controller's design capacities
+    value = 17000.0
+    unit = "N"
+    source = "..."
+
+A part reference is a packaged asset path (``vehicle/truck.toml``) or, in a user's file, a path
+relative to that file (``./my_body.toml``). ``[overrides.<part>.<field>]`` tables change single
+values of a part (value, unit, source, as in the part file). Everything derived (masses, axle
+loads, CG, the URDF, the driver's design mass) comes from here and nowhere else.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib.resources import files
+from pathlib import Path
+from typing import Any
+
+from truckgym.assets import load_toml
+from truckgym.envs.params import from_table
+from truckgym.envs.tires import WheelParams
+from truckgym.envs.vehicle.brakes import BrakeParams
+from truckgym.envs.vehicle.driveline import RPM, DrivelineParams
+from truckgym.envs.vehicle.driver import DESIGN_FIELDS, DriverParams
+from truckgym.envs.vehicle.endurance import ENDURANCE_KINDS, EnduranceBrake
+from truckgym.envs.vehicle.params import PAYLOAD_RANGE, G, TruckParams
+from truckgym.envs.vehicle.resistance import RoadLoadParams
+
+PRESET_DIR = "vehicle/presets"
+#: the vehicle of the environments when none is given
+DEFAULT_VEHICLE = "rigid_6x4_retarder"
+#: the seed paper's kind of truck (a Chinese 3-axle rigid, no retarder): its reproduction's default
+PAPER_VEHICLE = "rigid_6x4_exhaust"
+#: multibody templates and their axle topology (steered, driven per axle)
+LAYOUTS: dict[str, tuple[tuple[bool, bool], ...]] = {
+    "rigid_6x4": ((True, False), (False, True), (False, True)),
+}
+TIRES = ("single", "dual")
+SUSPENSIONS = ("solid_axle_leaf", "tandem_bogie_leaf")
+_PARTS = {
+    "body": TruckParams,
+    "brakes": BrakeParams,
+    "driveline": DrivelineParams,
+    "driver": DriverParams,
+    "wheel": WheelParams,
+    "road_loads": RoadLoadParams,
+}
+_AXLE_KEYS = {"name", "unit", "tires", "steered", "driven", "braked", "suspension"}
+_TOP_KEYS = {"vehicle", "parts", "endurance_brake", "axles", "params", "driver", "overrides"}
+_MASS_CLOSURE = 1e-3  # [-] relative: rated_gross_mass against the body's design axle loads
+
+
+@dataclass(frozen=True)
+class AxleConfig:
+    """One axle: where it is, what it carries and what it does."""
+
+    name: str
+    unit: str  # the vehicle unit it belongs to ("truck", "tractor", "trailer")
+    x: float  # [m] along the unit, x = 0 at its front axle, forward positive
+    track: float  # [m]
+    tires: str  # single | dual
+    steered: bool
+    driven: bool
+    braked: bool
+    suspension: str
+
+    @property
+    def n_tires(self) -> int:
+        return 2 if self.tires == "single" else 4
+
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    """A validated vehicle: its parts, its axles and its payload fraction.
+
+    ``payload`` is the fraction of the rated payload in [0, 1.5]: 0 empty, 1 rated, above 1
+    overloaded (common on Chinese long downgrades; studied, not refused). The payload keeps the
+    rated block's geometry and position (a denser or lighter cargo): its mass scales, so the
+    static axle loads change by the lever rule and nothing else does.
+    """
+
+    name: str
+    description: str
+    layout: str
+    body: TruckParams
+    brakes: BrakeParams
+    driveline: DrivelineParams
+    endurance: EnduranceBrake | None
+    driver: DriverParams
+    wheel: WheelParams
+    road_loads: RoadLoadParams
+    axles: tuple[AxleConfig, ...]
+    rated_gross_mass: float  # [kg]
+    sources: tuple[tuple[str, str], ...] = ()  # (part, where it was read)
+
+    def __post_init__(self) -> None:
+        topo = LAYOUTS.get(self.layout)
+        if topo is None:
+            raise ValueError(
+                f"vehicle.layout must be one of {sorted(LAYOUTS)}, got {self.layout!r}"
+            )
+        if len(self.axles) != len(topo):
+            raise ValueError(
+                f"axles: layout {self.layout!r} has {len(topo)} axles, the file gives "
+                f"{len(self.axles)}"
+            )
+        for k, (ax, (steered, driven)) in enumerate(zip(self.axles, topo, strict=True)):
+            if (ax.steered, ax.driven) != (steered, driven):
+                raise ValueError(
+                    f"axles[{k}] ({ax.name}): layout {self.layout!r} has steered={steered}, "
+                    f"driven={driven} there, got steered={ax.steered}, driven={ax.driven}"
+                )
+            if ax.tires != "single":
+                raise ValueError(
+                    f"axles[{k}].tires: layout {self.layout!r} carries single tires, got "
+                    f"{ax.tires!r}"
+                )
+            if not ax.braked:
+                raise ValueError(f"axles[{k}].braked: every axle of {self.layout!r} is braked")
+        n_driven = sum(a.n_tires for a in self.axles if a.driven)
+        if self.driveline.driven_wheels != n_driven:
+            raise ValueError(
+                f"driveline.driven_wheels is {self.driveline.driven_wheels}, the axles drive "
+                f"{n_driven} wheels"
+            )
+        if not math.isfinite(self.rated_gross_mass) or self.rated_gross_mass <= 0.0:
+            raise ValueError(f"params.rated_gross_mass must be > 0 kg, got {self.rated_gross_mass}")
+        design = float(sum(self.body.axle_loads))
+        if abs(design - self.rated_gross_mass) > _MASS_CLOSURE * self.rated_gross_mass:
+            raise ValueError(
+                f"params.rated_gross_mass ({self.rated_gross_mass:g} kg) does not close with the "
+                f"body's design axle loads ({design:g} kg; tolerance {_MASS_CLOSURE:.1%})"
+            )
+        if self.driver.mass != self.gross_mass:
+            raise ValueError(
+                f"driver.mass ({self.driver.mass:g} kg) must be the gross mass "
+                f"({self.gross_mass:g} kg): it is derived, not set"
+            )
+        wheelbase = self.body.axle_x[0] - self.body.tandem_x  # [m]
+        if self.driver.wheelbase != wheelbase:
+            raise ValueError(
+                f"driver.wheelbase ({self.driver.wheelbase:g} m) must be the front axle to "
+                f"tandem centre distance ({wheelbase:g} m): it is derived, not set"
+            )
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def presets(cls) -> tuple[str, ...]:
+        """The names of the packaged vehicles."""
+        folder = files("truckgym.assets") / "vehicle" / "presets"
+        return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml")))
+
+    @classmethod
+    def from_preset(cls, name: str, payload: float = 1.0) -> VehicleConfig:
+        """A packaged vehicle at ``payload`` (fraction of the rated payload, [0, 1.5])."""
+        names = cls.presets()
+        if name not in names:
+            raise ValueError(f"vehicle must be one of {list(names)}, got {name!r}")
+        return _preset(name, _payload(payload))
+
+    @classmethod
+    def from_toml(cls, path: str | Path, payload: float = 1.0) -> VehicleConfig:
+        """A vehicle from a user's TOML file; part paths starting with ``./`` or ``../`` are
+        relative to that file."""
+        p = Path(path)
+        try:
+            doc = tomllib.loads(p.read_text())
+        except FileNotFoundError as exc:
+            raise ValueError(f"vehicle TOML {str(p)!r} does not exist") from exc
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"vehicle TOML {str(p)!r} is not valid TOML: {exc}") from exc
+        return _build(doc, str(p), p.parent, _payload(payload))
+
+    @classmethod
+    def coerce(cls, vehicle: str | VehicleConfig, payload: float | None = None) -> VehicleConfig:
+        """``vehicle`` (a preset name, a TOML path or a config) at ``payload`` (None: the
+        config's own, or 1.0 for a name)."""
+        if isinstance(vehicle, VehicleConfig):
+            return vehicle if payload is None else vehicle.with_payload(payload)
+        if not isinstance(vehicle, str):
+            raise ValueError(
+                f"vehicle must be a preset name, a TOML path or a VehicleConfig, got {vehicle!r}"
+            )
+        f = 1.0 if payload is None else payload
+        if vehicle.endswith(".toml"):
+            return cls.from_toml(vehicle, f)
+        return cls.from_preset(vehicle, f)
+
+    def with_payload(self, payload: float) -> VehicleConfig:
+        """The same vehicle at another payload fraction."""
+        f = _payload(payload)
+        if f == self.payload:
+            return self
+        body = dataclasses.replace(self.body, payload_fraction=f)
+        driver = dataclasses.replace(self.driver, mass=body.gross_mass)
+        return dataclasses.replace(self, body=body, driver=driver)
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def payload(self) -> float:
+        """[-] fraction of the rated payload."""
+        return self.body.payload_fraction
+
+    @property
+    def gross_mass(self) -> float:
+        """[kg] at this payload."""
+        return self.body.gross_mass
+
+    @property
+    def axle_loads(self) -> tuple[float, ...]:
+        """[kg] static load of each axle, front to rear, at this payload."""
+        return self.body.static_axle_loads
+
+    @property
+    def rated_payload_mass(self) -> float:
+        return self.body.rated_payload_mass  # [kg]
+
+    @property
+    def payload_mass(self) -> float:
+        return self.body.payload_mass  # [kg]
+
+    @property
+    def curb_mass(self) -> float:
+        return self.gross_mass - self.payload_mass  # [kg]
+
+    @property
+    def engine_power(self) -> float:
+        """[W] rated: the largest full-load torque x speed on the engine map."""
+        d = self.driveline
+        return max(t * w * RPM for t, w in zip(d.full_load_torque, d.engine_speed_points,
+                                                 strict=True))  # fmt: skip
+
+    @property
+    def power_to_weight(self) -> float:
+        """[kW/t] rated engine power over the gross mass."""
+        return self.engine_power / self.gross_mass  # W/kg = kW/t
+
+    @property
+    def endurance_brake_kind(self) -> str:
+        return "none" if self.endurance is None else self.endurance.kind
+
+    @property
+    def endurance_brake_max_power(self) -> float:
+        """[W] largest retarding power of the endurance brake alone (not the engine's drag)."""
+        e = self.endurance
+        if e is None:
+            return 0.0
+        if e.kind == "retarder":
+            return float(e.max_power)
+        top = self.driveline.max_engine_speed * RPM
+        pts = [min(x * RPM, top) for x in e.engine_speed_points]
+        return float(max(e.engine_torque(w) * w for w in pts))
+
+    @property
+    def wheels(self) -> tuple[str, ...]:
+        """Wheel names, front to rear, left before right (the order of every wheel array)."""
+        out = []
+        for ax in self.axles:
+            out += [f"{ax.name}_l", f"{ax.name}_r"]
+        return tuple(out)
+
+    def static_stability_factor(self) -> float:
+        """T / (2 h) [g]: the rigid-vehicle rollover threshold."""
+        return self.body.static_stability_factor()
+
+    def urdf(self) -> str:
+        """The multibody of this vehicle as URDF text (generated, never read from a file)."""
+        from truckgym.envs.vehicle.urdf import build_urdf
+
+        return build_urdf(self.body)
+
+    def info(self) -> dict[str, Any]:
+        """What ``info["vehicle"]`` reports."""
+        return {
+            "name": self.name,
+            "payload": self.payload,  # [-]
+            "gross_mass": self.gross_mass,  # [kg]
+            "axle_loads": list(self.axle_loads),  # [kg]
+            "endurance_brake": self.endurance_brake_kind,
+            "endurance_brake_max_power": self.endurance_brake_max_power,  # [W]
+            "power_to_weight": self.power_to_weight,  # [kW/t]
+        }
+
+    def static_wheel_loads(self) -> tuple[float, ...]:
+        """[N] per wheel, in the order of :attr:`wheels`."""
+        out = []
+        for m in self.axle_loads:
+            out += [0.5 * m * G] * 2
+        return tuple(out)
+
+
+# ---------------------------------------------------------------------- building
+def _payload(payload) -> float:
+    try:
+        f = float(payload)
+    except (TypeError, ValueError):
+        f = math.nan
+    lo, hi = PAYLOAD_RANGE
+    if isinstance(payload, bool) or not lo <= f <= hi:
+        raise ValueError(
+            f"payload must be a fraction of the rated payload in [{lo:g}, {hi:g}], got {payload!r}"
+        )
+    return f
+
+
+@lru_cache(maxsize=32)
+def _preset(name: str, payload: float) -> VehicleConfig:
+    rel = f"{PRESET_DIR}/{name}.toml"
+    return _build(load_toml(rel), rel, None, payload)
+
+
+def _read_part(ref: str, where: str, base: Path | None) -> tuple[dict, str]:
+    if not isinstance(ref, str) or not ref:
+        raise ValueError(f"{where}: a part must be a file name, got {ref!r}")
+    if ref.startswith(("./", "../")) or Path(ref).is_absolute():
+        if base is None:
+            raise ValueError(f"{where}: packaged presets name packaged parts, got {ref!r}")
+        path = (base / ref).resolve() if not Path(ref).is_absolute() else Path(ref)
+        try:
+            return tomllib.loads(path.read_text()), str(path)
+        except FileNotFoundError as exc:
+            raise ValueError(f"{where}: no part file {str(path)!r}") from exc
+    try:
+        return load_toml(ref), ref
+    except FileNotFoundError as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+
+
+def _value(entry, where: str, want_unit: str) -> float:
+    if not isinstance(entry, dict) or "value" not in entry:
+        raise ValueError(f"{where} needs a 'value'")
+    if "unit" not in entry:
+        raise ValueError(f"{where} has no 'unit' (expected {want_unit!r})")
+    if entry["unit"] != want_unit:
+        raise ValueError(f"{where} is given in {entry['unit']!r}, expected {want_unit!r}")
+    if not entry.get("source"):
+        raise ValueError(f"{where} has no 'source'")
+    return entry["value"]
+
+
+def _build(doc: dict, where: str, base: Path | None, payload: float) -> VehicleConfig:
+    unknown = sorted(set(doc) - _TOP_KEYS)
+    if unknown:
+        raise ValueError(f"{where}: unknown table(s) {unknown}; allowed {sorted(_TOP_KEYS)}")
+    head = doc.get("vehicle") or {}
+    for key in ("name", "layout"):
+        if not isinstance(head.get(key), str):
+            raise ValueError(f"{where}: [vehicle].{key} is missing")
+    unknown = sorted(set(head) - {"name", "description", "layout"})
+    if unknown:
+        raise ValueError(f"{where}: unknown field(s) {unknown} in [vehicle]")
+    parts = doc.get("parts") or {}
+    allowed = {*_PARTS, "endurance_brake"}
+    unknown, missing = sorted(set(parts) - allowed), sorted(allowed - set(parts))
+    if unknown:
+        raise ValueError(
+            f"{where}: unknown part(s) {unknown} in [parts]; allowed {sorted(allowed)}"
+        )
+    if missing:
+        raise ValueError(f"{where}: [parts] lacks {missing}")
+    overrides = doc.get("overrides") or {}
+    bad = sorted(set(overrides) - allowed)
+    if bad:
+        raise ValueError(f"{where}: [overrides] names unknown part(s) {bad}")
+    sources = []
+
+    def part(name: str, cls, **extra):
+        text, src = _read_part(parts[name], f"{where}: [parts].{name}", base)
+        sources.append((name, src))
+        entries = dict(text.get("params", {}))
+        for key, entry in (overrides.get(name) or {}).items():
+            if key not in entries and key not in {f.name for f in dataclasses.fields(cls)}:
+                raise ValueError(f"{where}: [overrides.{name}.{key}] is no field of {cls.__name__}")
+            entries[key] = entry
+        return from_table(cls, entries, f"{src} ([parts].{name})", **extra)
+
+    body = part("body", TruckParams, payload_fraction=payload)
+    brakes = part("brakes", BrakeParams)
+    driveline = part("driveline", DrivelineParams)
+    wheel = part("wheel", WheelParams)
+    road_loads = part("road_loads", RoadLoadParams)
+
+    kind_table = doc.get("endurance_brake") or {}
+    kind = kind_table.get("kind")
+    if kind not in (*ENDURANCE_KINDS, "none"):
+        raise ValueError(
+            f"{where}: [endurance_brake].kind must be one of {[*ENDURANCE_KINDS, 'none']}, "
+            f"got {kind!r}"
+        )
+    if sorted(set(kind_table) - {"kind"}):
+        raise ValueError(f"{where}: [endurance_brake] takes only 'kind'")
+    if kind == "none":
+        if parts["endurance_brake"] != "none":
+            raise ValueError(f"{where}: [parts].endurance_brake must be 'none' for kind 'none'")
+        endurance = None
+    else:
+        endurance = part("endurance_brake", ENDURANCE_KINDS[kind])
+
+    axles = _axles(doc.get("axles"), where, body)
+    params = doc.get("params") or {}
+    unknown = sorted(set(params) - {"rated_gross_mass"})
+    if unknown:
+        raise ValueError(f"{where}: unknown field(s) {unknown} in [params]")
+    if "rated_gross_mass" not in params:
+        raise ValueError(f"{where}: [params.rated_gross_mass] is missing")
+    rated = float(_value(params["rated_gross_mass"], f"{where}: [params.rated_gross_mass]", "kg"))
+
+    design = doc.get("driver") or {}
+    units = {f.name: f.metadata.get("unit") for f in dataclasses.fields(DriverParams)}
+    unknown, missing = sorted(set(design) - set(DESIGN_FIELDS)), sorted(
+        set(DESIGN_FIELDS) - set(design))  # fmt: skip
+    if unknown:
+        raise ValueError(
+            f"{where}: unknown field(s) {unknown} in [driver]; allowed {list(DESIGN_FIELDS)} "
+            "(the driver's design mass is the gross mass, derived)"
+        )
+    if missing:
+        raise ValueError(f"{where}: [driver] lacks {missing}")
+    caps = {k: _value(v, f"{where}: [driver.{k}]", units[k]) for k, v in design.items()}
+    driver = part("driver", DriverParams, mass=body.gross_mass,
+                  wheelbase=body.axle_x[0] - body.tandem_x, **caps)  # fmt: skip
+    return VehicleConfig(
+        name=head["name"], description=str(head.get("description", "")), layout=head["layout"],
+        body=body, brakes=brakes, driveline=driveline, endurance=endurance, driver=driver,
+        wheel=wheel, road_loads=road_loads, axles=axles, rated_gross_mass=rated,
+        sources=tuple(sources),
+    )  # fmt: skip
+
+
+def _axles(table, where: str, body: TruckParams) -> tuple[AxleConfig, ...]:
+    if not isinstance(table, list) or not table:
+        raise ValueError(f"{where}: [[axles]] is missing (one table per axle, front to rear)")
+    if len(table) != len(body.axle_x):
+        raise ValueError(
+            f"{where}: [[axles]] lists {len(table)} axles, the body places {len(body.axle_x)}"
+        )
+    out = []
+    for k, ax in enumerate(table):
+        w = f"{where}: axles[{k}]"
+        unknown, missing = sorted(set(ax) - _AXLE_KEYS), sorted(_AXLE_KEYS - set(ax))
+        if unknown:
+            raise ValueError(f"{w}: unknown field(s) {unknown}; allowed {sorted(_AXLE_KEYS)}")
+        if missing:
+            raise ValueError(f"{w}: lacks {missing}")
+        if ax["tires"] not in TIRES:
+            raise ValueError(f"{w}.tires must be one of {list(TIRES)} (an axle has tires), "
+                             f"got {ax['tires']!r}")  # fmt: skip
+        if ax["suspension"] not in SUSPENSIONS:
+            raise ValueError(
+                f"{w}.suspension must be one of {list(SUSPENSIONS)}, got {ax['suspension']!r}"
+            )
+        for flag in ("steered", "driven", "braked"):
+            if not isinstance(ax[flag], bool):
+                raise ValueError(f"{w}.{flag} must be true or false, got {ax[flag]!r}")
+        out.append(AxleConfig(
+            name=str(ax["name"]), unit=str(ax["unit"]), x=float(body.axle_x[k]),
+            track=float(body.track), tires=ax["tires"], steered=ax["steered"],
+            driven=ax["driven"], braked=ax["braked"], suspension=ax["suspension"],
+        ))  # fmt: skip
+    names = [a.name for a in out]
+    if len(set(names)) != len(names):
+        raise ValueError(f"{where}: axle names must be unique, got {names}")
+    return tuple(out)
+
+
+def default_config() -> VehicleConfig:
+    """The environments' default vehicle at rated payload."""
+    return VehicleConfig.from_preset(DEFAULT_VEHICLE)
+
+
+__all__ = [
+    "DEFAULT_VEHICLE",
+    "LAYOUTS",
+    "PAPER_VEHICLE",
+    "AxleConfig",
+    "VehicleConfig",
+    "default_config",
+]
