@@ -77,6 +77,10 @@ PAPER_VEHICLE = "rigid_6x4_exhaust"
 LAYOUTS: dict[str, tuple[tuple[bool, bool], ...]] = {
     "rigid_6x4": ((True, False), (False, True), (False, True)),
 }
+#: the axle names of the three observation groups of each layout
+LAYOUT_GROUPS: dict[str, tuple[tuple[str, ...], ...]] = {
+    "rigid_6x4": (("front",), ("middle",), ("rear",)),
+}
 TIRES = ("single", "dual")
 SUSPENSIONS = ("solid_axle_leaf", "tandem_bogie_leaf")
 _PARTS = {
@@ -159,6 +163,12 @@ class VehicleConfig:
                 )
             if not ax.braked:
                 raise ValueError(f"axles[{k}].braked: every axle of {self.layout!r} is braked")
+        want = [n for group in LAYOUT_GROUPS[self.layout] for n in group]
+        if [a.name for a in self.axles] != want:
+            raise ValueError(
+                f"axles: layout {self.layout!r} names its axles {want} (front to rear), got "
+                f"{[a.name for a in self.axles]}"
+            )
         n_driven = sum(a.n_tires for a in self.axles if a.driven)
         if self.driveline.driven_wheels != n_driven:
             raise ValueError(
@@ -300,6 +310,20 @@ class VehicleConfig:
         for ax in self.axles:
             out += [f"{ax.name}_l", f"{ax.name}_r"]
         return tuple(out)
+
+    @property
+    def axle_groups(self) -> tuple[tuple[int, ...], ...]:
+        """The axles (indices) of the three groups the observation reports, front to rear:
+        the steer axle, then the next axle or tandem, then the rearmost axle or group (a rigid
+        6x4: front, middle, rear; a tractor-semitrailer: steer, drive tandem, trailer)."""
+        names = [ax.name for ax in self.axles]
+        return tuple(tuple(names.index(n) for n in group) for group in LAYOUT_GROUPS[self.layout])
+
+    @property
+    def wheel_groups(self) -> tuple[tuple[int, ...], ...]:
+        """The wheels (indices into every wheel array) of each of :attr:`axle_groups`."""
+        return tuple(tuple(i for a in group for i in (2 * a, 2 * a + 1))
+                     for group in self.axle_groups)  # fmt: skip
 
     def static_stability_factor(self) -> float:
         """T / (2 h) [g]: the rigid-vehicle rollover threshold."""

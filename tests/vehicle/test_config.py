@@ -201,3 +201,15 @@ def test_missing_and_invalid_files():
         VehicleConfig.from_toml("/nonexistent/vehicle.toml")
     with pytest.raises(ValueError, match="vehicle must be a preset name"):
         VehicleConfig.coerce(3)
+
+
+def test_axle_groups_of_the_rigid_truck():
+    c = VehicleConfig.from_preset("rigid_6x4_retarder")
+    assert c.axle_groups == ((0,), (1,), (2,))
+    assert c.wheel_groups == ((0, 1), (2, 3), (4, 5))
+    assert c.wheels == ("front_l", "front_r", "middle_l", "middle_r", "rear_l", "rear_r")
+
+
+def test_axle_names_follow_the_layout(tmp_path):
+    with pytest.raises(ValueError, match=r"layout 'rigid_6x4' names its axles"):
+        VehicleConfig.from_toml(_edited(tmp_path, 'name = "middle"', 'name = "drive1"'))
