@@ -90,7 +90,7 @@ class TruckEnv(gym.Env, EzPickle):
     | 10-14 | curvature 25 ... 400 m ahead | 1/m | [-0.1, 0.1] |
     | 15 | adhesion theta under the tires (mean) | - | [0, 1.2] |
     | 16-20 | theta of the lane 25 ... 400 m ahead (road-condition report) | - | [0, 1.2] |
-    | 21-23 | brake temperature, hotter drum of front / middle / rear axle | C | [-40, 700] / 1000 |
+    | 21-23 | hottest drum of the front / middle / rear axle group | C | [-40, 700] / 1000 |
     | 24 | endurance-brake power (retarder or exhaust brake) | kW | [0, 500] / 600 |
     | 25 | gear | - | [1, 12] |
     | 26 | engine speed | rpm | [0, 3000] / 4000 |
@@ -259,6 +259,7 @@ class TruckEnv(gym.Env, EzPickle):
         self._cruise = SpeedController(config.driver)
         self._brake_fail = vehicle.brakes.params.failure_temperature  # [C]
         self._vehicle_info = config.info()
+        self._wheel_groups = config.wheel_groups
 
     @property
     def vehicle_config(self) -> VehicleConfig:
@@ -365,7 +366,9 @@ class TruckEnv(gym.Env, EzPickle):
         self._tables.preview(self._station, raw, slice(3, 9), slice(9, 15), slice(16, 21))
         raw[15] = theta
         t = brake_t.tolist()
-        raw[21], raw[22], raw[23] = max(t[0], t[1]), max(t[2], t[3]), max(t[4], t[5])
+        g0, g1, g2 = self._wheel_groups  # the hottest drum of each axle group
+        raw[21], raw[22], raw[23] = (max(t[i] for i in g0), max(t[i] for i in g1),
+                                     max(t[i] for i in g2))  # fmt: skip
         raw[24], raw[25], raw[26] = retarder_w / 1000.0, gear, rpm
         raw[27], raw[28], raw[29] = ltr, ltr_axle, offset
         raw[30], raw[31] = self._a_v, a_w
