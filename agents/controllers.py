@@ -16,7 +16,7 @@ A controller drives one episode at a time: ``reset(seed)`` at the start of an ep
   curve;
 * :class:`GSRSRule` (``gsrs``) - the largest constant speed whose predicted drum temperature at
   the bottom of the road's longest descent stays below the limit
-  (:func:`~truckgym.envs.vehicle.brakes.safe_descent_speed`, the GSRS idea on our brake model),
+  (:func:`~truckgym.envs.vehicle.descent.safe_descent_speed`, the GSRS idea on our brake model),
   replanned with the current drum temperature as the truck goes down;
 * :class:`PolicyController` (``ppo`` = the shipped reference policy, ``sb3:<model.zip>``) - an
   SB3 model, with the VecNormalize statistics it was trained with applied to the observation.
@@ -255,7 +255,7 @@ class GSRSRule:
     """The largest constant speed whose predicted hottest-drum temperature at the bottom of the
     road's longest descent (``info["descent"]``: start, end, mean grade) stays at or below the
     limit, from the current drum temperature (observation) and station (``info["station"]``);
-    :func:`~truckgym.envs.vehicle.brakes.safe_descent_speed` with the driveline's hold-gear
+    :func:`~truckgym.envs.vehicle.descent.safe_descent_speed` with the driveline's hold-gear
     engine braking and the retarder. Before the descent the target is the braking curve to that
     speed at its start, on it the speed is replanned every ``replan_distance``, after it the
     target is ``max_speed``. Brake temperature only: curves and comfort are not its business.
@@ -294,7 +294,7 @@ class GSRSRule:
     def safe_speed(self, downgrade: float, length: float, temperature: float) -> float:
         """[km/h] the safe constant speed for ``length`` [m] of ``downgrade`` from drums at
         ``temperature`` [C]."""
-        from truckgym.envs.vehicle.brakes import safe_descent_speed
+        from truckgym.envs.vehicle.descent import safe_descent_speed
 
         p = self.params
         if downgrade <= 0.0 or length <= 1.0:

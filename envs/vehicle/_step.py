@@ -263,10 +263,14 @@ def steer_servo(angle, rate, target, w, omega_s, zeta, dt):
     return -(k * (angle - target + dt * rate) + c * rate) / (1.0 + dt * w * (c + dt * k))
 
 
-#: entries of :func:`chassis_record`'s output vector
+#: entries of :func:`chassis_record`'s output vector; the axles' LTRs follow from C_LTR_AXLE
 (C_X, C_Y, C_Z, C_ROLL, C_PITCH, C_YAW, C_SPEED, C_AX, C_AY, C_YAW_RATE, C_SIDESLIP,
- C_SEAT_X, C_SEAT_Y, C_SEAT_Z, C_LTR_F, C_LTR_M, C_LTR_R, C_LTR) = range(18)  # fmt: skip
-N_CHASSIS = 18
+ C_SEAT_X, C_SEAT_Y, C_SEAT_Z, C_LTR, C_LTR_AXLE) = range(16)  # fmt: skip
+
+
+def n_chassis(n_axles: int) -> int:
+    """Length of :func:`chassis_record`'s output for ``n_axles`` axles (two wheels each)."""
+    return C_LTR_AXLE + n_axles
 
 
 @njit(cache=True)
@@ -278,7 +282,8 @@ def chassis_record(
     ``b``, ``cab`` (13,): chassis and cab CG position [m], quaternion, velocity [m/s],
     angular velocity [rad/s] (world), as ``Truck.state``. ``prev`` (7,): a flag (1 when it holds
     the last step's velocities), the chassis CG and seat velocities [m/s] of the last step;
-    updated in place. ``fz`` (6,) [N] wheel loads. Fills ``out`` (N_CHASSIS,): see the C_
+    updated in place. ``fz`` (n,) [N] wheel loads, left and right of each axle in turn. Fills
+    ``out`` (``n_chassis(n // 2)``,): see the C_
     indices; accelerations are finite differences of the velocities over ``dt`` (seat: in cab
     axes, without gravity, as ISO 2631 wants the accelerometer's motion).
 
@@ -333,9 +338,9 @@ def chassis_record(
     # (right - left) / (right + left), as truckgym.envs.metrics.safety (0 for a lifted axle)
     sl = 0.0
     sr = 0.0
-    for a in range(3):
+    for a in range(fz.shape[0] // 2):
         left, right = fz[2 * a], fz[2 * a + 1]
         sl += left
         sr += right
-        out[C_LTR_F + a] = (right - left) / (right + left) if right + left > 0.0 else 0.0
+        out[C_LTR_AXLE + a] = (right - left) / (right + left) if right + left > 0.0 else 0.0
     out[C_LTR] = (sr - sl) / (sr + sl) if sr + sl > 0.0 else 0.0

@@ -312,7 +312,7 @@ class Driveline:
         would exceed it), clutch closed, throttle 0, plus the endurance brake at lever
         ``retarder`` (retarder fill, or the exhaust brake on above its threshold).
         No clutch (and so no engine braking) below ``launch_speed``. The basis of
-        ``brakes.safe_descent_speed``.
+        ``descent.safe_descent_speed``.
         """
         v = scalar_in_range("vehicle_speed", vehicle_speed, 0.0, 60.0)
         level = scalar_in_range("retarder", retarder, 0.0, 1.0)

@@ -17,8 +17,7 @@ from truckgym.envs.vehicle._step import (
     C_AX,
     C_AY,
     C_LTR,
-    C_LTR_F,
-    C_LTR_R,
+    C_LTR_AXLE,
     C_PITCH,
     C_ROLL,
     C_SEAT_X,
@@ -29,8 +28,8 @@ from truckgym.envs.vehicle._step import (
     C_YAW,
     C_YAW_RATE,
     C_Z,
-    N_CHASSIS,
     chassis_record,
+    n_chassis,
 )
 from truckgym.envs.vehicle.brakes import BrakeSystem
 from truckgym.envs.vehicle.config import VehicleConfig, default_config
@@ -67,7 +66,7 @@ class Controls:
 
 @dataclass(slots=True)
 class VehicleState:
-    """The per-step record (SI units; wheel arrays in the order of ``urdf.WHEELS``).
+    """The per-step record (SI units; wheel arrays in the order of ``VehicleConfig.wheels``).
 
     A plain slotted dataclass (not frozen): one is built every physics step."""
 
@@ -82,7 +81,7 @@ class VehicleState:
     yaw_rate: float  # [rad/s]
     sideslip: float  # [rad] atan2(v_left, v_forward) at the CG
     seat_accel: np.ndarray  # [m/s^2] (x, y, z) at the seat point, cab axes (no gravity)
-    ltr_axle: np.ndarray  # [-] load transfer ratio per axle (front, middle, rear)
+    ltr_axle: np.ndarray  # [-] load transfer ratio per axle, front to rear
     ltr: float  # [-] whole vehicle
     tires: TruckStep
     brake_temperature: np.ndarray  # [C]
@@ -95,8 +94,6 @@ class VehicleState:
     aero_force: float  # [N]
 
 
-_ZERO6 = np.zeros(6)
-_ZERO6.flags.writeable = False
 THERMAL_PERIOD = 0.1  # [s] brake heat balance update period (drum time constants: minutes)
 
 
@@ -144,7 +141,14 @@ class Vehicle:
         self._drag_coefficient = 0.5 * rl.air_density * rl.drag_area  # [kg/m], resistance.py
         self._prev = np.zeros(7)  # record kernel's memory of the last step (flag, velocities)
         self._speed = None  # [m/s] forward speed of the CG after the last step
-        self._heat = np.zeros(6)  # [J] brake heat not yet given to the thermal model
+        n = len(c.wheels)
+        driven = np.array([ax.driven for ax in c.axles for _ in range(2)])
+        self._driven = tuple(np.flatnonzero(driven).tolist())  # the driven wheels
+        self._inv_driven = 1.0 / len(self._driven)
+        self._zero = np.zeros(n)
+        self._zero.flags.writeable = False
+        self._n_chassis = n_chassis(n // 2)
+        self._heat = np.zeros(n)  # [J] brake heat not yet given to the thermal model
         self._heat_speed = 0.0  # [m] distance over the same interval
         self._heat_time = 0.0  # [s]
 
@@ -198,19 +202,25 @@ class Vehicle:
         # the chassis state at the end of the last step is this step's start: no second query
         speed = self._speed  # [m/s] forward speed of the chassis CG
         if controls.neutral:
-            drive = _ZERO6
+            drive = self._zero
             extra = None
             gear, w_engine, p_ret = self.driveline.gear, 0.0, 0.0
         else:
-            omega = truck.wheels.omega if truck.wheels is not None else _ZERO6
-            w_drive = 0.25 * (omega[2] + omega[3] + omega[4] + omega[5])  # [rad/s] DRIVEN
+            omega = truck.wheels.omega if truck.wheels is not None else self._zero
+            driven = self._driven
+            w_sum = 0.0
+            for i in driven:
+                w_sum += omega[i]
+            w_drive = self._inv_driven * w_sum  # [rad/s] mean spin of the driven wheels
             dl = self.driveline.step(
                 self.dt, controls.throttle, controls.retarder, float(w_drive), speed,
                 hold_gear=controls.hold_gear,
             )  # fmt: skip
             t, j = dl.wheel_torque, dl.reflected_inertia
-            drive = np.array((0.0, 0.0, t, t, t, t))  # [N m] the tandem drives
-            extra = np.array((0.0, 0.0, j, j, j, j))  # [kg m^2]
+            drive = self._zero.copy()  # [N m] on the driven wheels
+            extra = self._zero.copy()  # [kg m^2]
+            drive[list(driven)] = t
+            extra[list(driven)] = j
             gear, w_engine, p_ret = dl.gear, dl.engine_speed, dl.retarder_power
         brake_cap = self.brakes.torque_capacity(self.dt, controls.brake, controls.park)
         drag = self._drag_coefficient * speed * abs(speed)  # [N] (no wind), resistance.py
@@ -222,8 +232,8 @@ class Vehicle:
     def _record(self, step, brake_cap, gear, w_engine, p_ret, drag) -> VehicleState:
         truck = self.truck
         flat = truck.state()
-        out = np.empty(N_CHASSIS)  # this step's record: the state's arrays are views into it
-        power = np.empty(6)
+        out = np.empty(self._n_chassis)  # this step's record: the state's arrays view into it
+        power = np.empty(self._zero.shape[0])
         chassis_record(
             flat[:S_CARRIERS], flat[S_CAB:S_Q], self._com_offset, self._seat_local, self._prev,
             self.dt, step.fz, brake_cap, step.friction_torque, step.omega, self._rr_r0,
@@ -248,7 +258,7 @@ class Vehicle:
             yaw_rate=c[C_YAW_RATE],
             sideslip=c[C_SIDESLIP],
             seat_accel=out[C_SEAT_X:C_SEAT_Z + 1],
-            ltr_axle=out[C_LTR_F:C_LTR_R + 1],
+            ltr_axle=out[C_LTR_AXLE:],
             ltr=c[C_LTR],
             tires=step,
             brake_temperature=self._temperature,

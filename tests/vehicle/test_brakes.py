@@ -13,7 +13,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from truckgym.envs.vehicle import brakes as br
-from truckgym.envs.vehicle.brakes import BrakeParams, BrakeSystem, GsrsParams
+from truckgym.envs.vehicle import descent as ds
+from truckgym.envs.vehicle.brakes import BrakeParams, BrakeSystem
+from truckgym.envs.vehicle.descent import GsrsParams
 
 P = BrakeParams.from_asset()
 G = 9.80665  # [m/s^2]
@@ -210,12 +212,12 @@ def test_gsrs_formula_and_our_integrator_agree_with_gsrs_constants():
     # drum temperature must equal GSRS's closed form (two independent codes; 1e-6 K).
     for kmh in (30.0, 48.3, 70.0):
         v = kmh / 3.6
-        t_gsrs = br.gsrs_bottom_temperature(0.06, 5000.0, v, 25000.0)
+        t_gsrs = ds.gsrs_bottom_temperature(0.06, 5000.0, v, 25000.0)
         lump = _gsrs_lumped(v)
         p6 = dataclasses.replace(
             lump, drum_mass=lump.drum_mass / 6, convection_still=lump.convection_still / 6
         )
-        t_ours = br.descent_temperatures(
+        t_ours = ds.descent_temperatures(
             0.06, 5000.0, v, 25000.0, retarding_force=73 * 745.69987 / v,
             initial_temperature=(150 - 32) * F_TO_C, brakes=p6, steps=50,
         )
@@ -233,8 +235,8 @@ def test_gsrs_comparison_physical_parameters():
     documented numbers (+-5 %) and the explanation.
     """
     v = 30 * 0.44704
-    t_gsrs = br.gsrs_bottom_temperature(0.06, 5000.0, v, 25000.0)
-    t_ours = br.descent_temperatures(
+    t_gsrs = ds.gsrs_bottom_temperature(0.06, 5000.0, v, 25000.0)
+    t_ours = ds.descent_temperatures(
         0.06, 5000.0, v, 25000.0, retarding_force=73 * 745.69987 / v,
         initial_temperature=(150 - 32) * F_TO_C, ambient_temperature=(90 - 32) * F_TO_C,
     )
@@ -246,7 +248,7 @@ def test_gsrs_comparison_physical_parameters():
 
 def test_descent_temperatures_match_stepping_the_brake_system():
     v, d, m, length = 12.0, 0.06, 25000.0, 4000.0
-    t_vec = br.descent_temperatures(d, length, v, m, retarding_force=4000.0,
+    t_vec = ds.descent_temperatures(d, length, v, m, retarding_force=4000.0,
                                     initial_temperature=50.0, steps=2000)
     from truckgym.envs.vehicle.resistance import steady_descent_brake_power
 
@@ -262,26 +264,26 @@ def test_descent_temperatures_match_stepping_the_brake_system():
 def test_safe_descent_speed_definition_and_trends():
     m, length = 25000.0, 5000.0
     limit = 260.0
-    v6 = br.safe_descent_speed(0.06, length, m)
-    t_at = br.descent_temperatures(0.06, length, v6, m, initial_temperature=(150 - 32) * F_TO_C,
+    v6 = ds.safe_descent_speed(0.06, length, m)
+    t_at = ds.descent_temperatures(0.06, length, v6, m, initial_temperature=(150 - 32) * F_TO_C,
                                    ambient_temperature=(90 - 32) * F_TO_C).max()
-    t_above = br.descent_temperatures(0.06, length, v6 + 0.01, m,
+    t_above = ds.descent_temperatures(0.06, length, v6 + 0.01, m,
                                       initial_temperature=(150 - 32) * F_TO_C,
                                       ambient_temperature=(90 - 32) * F_TO_C).max()
     assert t_at <= limit < t_above
-    speeds = [br.safe_descent_speed(g, length, m) for g in (0.05, 0.06, 0.07, 0.08, 0.09, 0.10)]
+    speeds = [ds.safe_descent_speed(g, length, m) for g in (0.05, 0.06, 0.07, 0.08, 0.09, 0.10)]
     assert all(b <= a for a, b in itertools.pairwise(speeds))
-    assert br.safe_descent_speed(0.06, length, 30000.0) < v6
-    assert br.safe_descent_speed(0.06, 2 * length, m) < v6
+    assert ds.safe_descent_speed(0.06, length, 30000.0) < v6
+    assert ds.safe_descent_speed(0.06, 2 * length, m) < v6
     # Gentle grade: no limit in range. Retarder: faster. GSRS's rule: at least as fast.
-    assert br.safe_descent_speed(0.03, length, m) == pytest.approx(100 / 3.6)
-    assert br.safe_descent_speed(0.08, length, m, retarder=1.0) > br.safe_descent_speed(
+    assert ds.safe_descent_speed(0.03, length, m) == pytest.approx(100 / 3.6)
+    assert ds.safe_descent_speed(0.08, length, m, retarder=1.0) > ds.safe_descent_speed(
         0.08, length, m
     )
-    assert br.safe_descent_speed(0.05, length, m, conservative=False) >= speeds[0]
+    assert ds.safe_descent_speed(0.05, length, m, conservative=False) >= speeds[0]
     # GSRS (transcribed constants) sets no limit for this truck on 6 % / 5 km.
-    assert br.gsrs_safe_descent_speed(0.06, length, m) == pytest.approx(100 / 3.6)
-    assert br.gsrs_safe_descent_speed(0.10, 20000.0, 36300.0) < 25 / 3.6
+    assert ds.gsrs_safe_descent_speed(0.06, length, m) == pytest.approx(100 / 3.6)
+    assert ds.gsrs_safe_descent_speed(0.10, 20000.0, 36300.0) < 25 / 3.6
 
 
 def test_bad_input_names_the_argument():
@@ -299,9 +301,9 @@ def test_bad_input_names_the_argument():
     with pytest.raises(ValueError, match="temperature"):
         b.reset(temperature=[20.0] * 5)
     with pytest.raises(ValueError, match="downgrade"):
-        br.safe_descent_speed(0.2, 5000.0, 25000.0)
+        ds.safe_descent_speed(0.2, 5000.0, 25000.0)
     with pytest.raises(ValueError, match="length"):
-        br.gsrs_bottom_temperature(0.06, 0.0, 10.0, 25000.0)
+        ds.gsrs_bottom_temperature(0.06, 0.0, 10.0, 25000.0)
 
 
 def test_deterministic():
