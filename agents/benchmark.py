@@ -13,6 +13,11 @@ with a progress bar. Written to ``DIR``:
   a_w and a_v, max LTR, max brake temperature, failures by reason and time-limit truncations;
 * ``benchmark.png`` - return, speed and brake temperature against the slope, a_v by class.
 
+``--vehicle`` (a preset or a vehicle TOML) and ``--payload`` (fraction of the rated payload)
+override every scenario's own vehicle and payload (a given vehicle replaces a scenario's
+``vehicle_choices``, a given payload its ``payload_range``); by default each scenario drives its
+own (the envs' default vehicle unless the suite names one).
+
 Controllers are specs (:func:`truckgym.agents.controllers.make_controller`): ``cruise:60``,
 ``cruise_pedal:60``, ``jtg``, ``gsrs``, ``ppo`` (the shipped reference policy),
 ``sb3:<model.zip>``, or any ``package.module:Class[:args]``.
@@ -37,6 +42,7 @@ import yaml
 from tqdm import tqdm
 
 from truckgym.envs.episode import FAILURES
+from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
 
 log = logging.getLogger(__name__)
 SUITES_ASSET = "agents/suites.yaml"
@@ -80,6 +86,20 @@ class Scenario:
             name = short.get(k, k)
             parts.append(f"{name} {v}" if name else str(v).replace("_asphalt", ""))
         return f"{self.env.split('/')[-1]} " + ", ".join(parts)
+
+
+def with_vehicle(sc: Scenario, vehicle: str | None = None,
+                 payload: float | None = None) -> Scenario:  # fmt: skip
+    """``sc`` driving ``vehicle`` at ``payload`` (None: the scenario's own); a given vehicle
+    replaces the scenario's ``vehicle_choices``, a given payload its ``payload_range``."""
+    kw = dict(sc.kwargs)
+    if vehicle is not None:
+        kw.pop("vehicle_choices", None)
+        kw["vehicle"] = vehicle
+    if payload is not None:
+        kw.pop("payload_range", None)
+        kw["payload"] = payload
+    return Scenario(sc.index, sc.env, kw, sc.seed)
 
 
 def load_suite(suite: str) -> list[Scenario]:
@@ -187,6 +207,8 @@ def run_episode(spec: str, sc: Scenario) -> dict:
         "slope": sc.kwargs.get("slope", ""),
         "roughness_class": sc.kwargs.get("roughness_class", ""),
         "adhesion": sc.kwargs.get("adhesion", ""),
+        "vehicle": info["vehicle"]["name"],
+        "payload": float(info["vehicle"]["payload"]),
         "seed": sc.seed,
         "return": ret,
         "steps": steps,
@@ -237,6 +259,16 @@ def summarise(rows: list[dict], controllers: list[str]) -> list[dict]:
             "time_limit": sum(r["end"] == "time_limit" for r in mine),
         })
     return out
+
+
+def _vehicles(rows: list[dict]) -> str:
+    """The vehicles the episodes drove, each with its payload (or payload range)."""
+    out = []
+    for name in sorted({r["vehicle"] for r in rows}):
+        f = [r["payload"] for r in rows if r["vehicle"] == name]
+        lo, hi = min(f), max(f)
+        out.append(f"`{name}` at payload {lo:g}" + (f"-{hi:g}" if hi > lo else ""))
+    return ", ".join(out)
 
 
 def format_row(row: dict) -> dict[str, str]:
@@ -308,6 +340,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help="the two-scenario 'quick' suite")
     parser.add_argument("--max-steps", type=int, default=None,
                         help="cap every episode at this many control steps")  # fmt: skip
+    parser.add_argument("--vehicle", default=None,
+                        help="vehicle preset or TOML for every scenario (default: each "
+                             "scenario's own)")  # fmt: skip
+    parser.add_argument("--payload", type=float, default=None,
+                        help="fraction of the rated payload, 0-1.5, for every scenario "
+                             "(default: each scenario's own)")  # fmt: skip
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (1: in process)")
     parser.add_argument("--out", default="out/benchmark", help="output directory")
     parser.add_argument("--no-progress", dest="progress", action="store_false",
@@ -316,7 +354,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standard",
         quick: bool = False, max_steps: int | None = None, jobs: int = 2,
-        out: str = "out/benchmark", progress: bool = True) -> dict:  # fmt: skip
+        out: str = "out/benchmark", progress: bool = True, vehicle: str | None = None,
+        payload: float | None = None) -> dict:  # fmt: skip
     """Run the benchmark; returns the summary rows and the paths written."""
     from truckgym.agents.controllers import make_controller
 
@@ -332,12 +371,24 @@ def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standa
     if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
                                   or max_steps < 1):  # fmt: skip
         raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
+    if vehicle is not None or payload is not None:  # fail early on a bad vehicle or payload
+        cfg = VehicleConfig.coerce(DEFAULT_VEHICLE if vehicle is None else vehicle, payload)
+        payload = None if payload is None else cfg.payload
     for s in specs:  # fail early, here, on unknown controllers or missing model files
         make_controller(s)
     scenarios = load_suite("quick" if quick else suite)
     if max_steps is not None:
         scenarios = [Scenario(s.index, s.env, {**s.kwargs, "max_episode_steps": max_steps},
                               s.seed) for s in scenarios]  # fmt: skip
+    if vehicle is not None or payload is not None:
+        scenarios = [with_vehicle(s, vehicle, payload) for s in scenarios]
+    # every scenario's vehicle at the payload it will drive, checked here rather than in a worker
+    checked = set()
+    for s in scenarios:
+        v, f = s.kwargs.get("vehicle", DEFAULT_VEHICLE), s.kwargs.get("payload")
+        if repr((v, f)) not in checked:
+            checked.add(repr((v, f)))
+            VehicleConfig.coerce(v, f)
     work = [(c, s) for s in scenarios for c in specs]
     log.info("%d controllers x %d scenarios = %d episodes on %d process(es)", len(specs),
              len(scenarios), len(work), jobs)  # fmt: skip
@@ -372,6 +423,7 @@ def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standa
     name = "quick" if quick else suite
     (out_dir / "summary.md").write_text(
         f"# Benchmark: suite `{name}`, {len(scenarios)} scenarios\n\n{table}\n"
+        f"Vehicles: {_vehicles(rows)}.\n"
         f"Mean over the suite's episodes; travel time over completed episodes; max LTR and max "
         f"brake temperature are the worst episode's. {len(work)} episodes in {wall:.0f} s on "
         f"{jobs} process(es).\n"

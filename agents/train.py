@@ -3,7 +3,9 @@
 Hyperparameters come from the YAML file shipped for the algorithm and env
 (``assets/agents/hyperparams``, :mod:`truckgym.agents.config`), overridable on the command line
 (``--hyperparams learning_rate=1e-4 n_steps=512``, ``--env-kwargs slope=0.08`` or
-``--env-kwargs '{slope_range: [0.02, 0.1]}'``). The run writes into ``--out``:
+``--env-kwargs '{slope_range: [0.02, 0.1]}'``); ``--vehicle`` and ``--payload`` set the env's
+``vehicle`` and ``payload`` (a given vehicle replaces ``vehicle_choices``, a given payload
+``payload_range``). The run writes into ``--out``:
 
 * ``config.yaml`` - the resolved configuration (and, at the end, versions, wall time, steps/s);
 * ``model.zip`` and ``vecnormalize.pkl`` - the final model and its observation statistics;
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import logging
 import platform
 import time
@@ -28,6 +31,7 @@ import numpy as np
 from truckgym.agents.config import (
     ALGOS,
     TrainConfig,
+    parse_overrides,
     plain_env_id,
     resolve_config,
     worker_env_id,
@@ -51,6 +55,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="override algorithm arguments (YAML values)")  # fmt: skip
     parser.add_argument("--env-kwargs", nargs="*", default=None, metavar="KEY=VALUE",
                         help="env arguments: key=value items or one YAML/JSON mapping")  # fmt: skip
+    parser.add_argument("--vehicle", default=None,
+                        help="vehicle preset or TOML of the envs (default: the config's, else "
+                             "the envs' default)")  # fmt: skip
+    parser.add_argument("--payload", type=float, default=None,
+                        help="fraction of the rated payload, 0-1.5 (default: the config's, else "
+                             "1)")  # fmt: skip
     parser.add_argument("--eval-freq", type=int, default=None, help="env steps between evals")
     parser.add_argument("--eval-episodes", type=int, default=None, help="episodes per eval")
     parser.add_argument("--checkpoint-freq", type=int, default=None,
@@ -131,6 +141,22 @@ def make_env(cfg: TrainConfig, n_envs: int, seed: int, monitor_dir: Path | None,
     )
 
 
+def _with_vehicle(env_kwargs, vehicle: str | None, payload: float | None):
+    """The ``--env-kwargs`` overrides with ``vehicle`` and ``payload`` merged in (None: not
+    given); both are checked here, before anything is built (``ValueError`` naming them)."""
+    if vehicle is None and payload is None:
+        return env_kwargs
+    from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
+
+    cfg = VehicleConfig.coerce(DEFAULT_VEHICLE if vehicle is None else vehicle, payload)
+    out = parse_overrides(env_kwargs, "env_kwargs")
+    if vehicle is not None:
+        out["vehicle"] = vehicle
+    if payload is not None:
+        out["payload"] = cfg.payload
+    return out
+
+
 def _check_env(cfg: TrainConfig) -> None:
     """Fail early (in this process, with the env's own message) on a bad id or argument."""
     import gymnasium as gym
@@ -173,7 +199,8 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", timesteps: int
         eval_freq: int | None = None, eval_episodes: int | None = None,
         checkpoint_freq: int | None = None, vec_env: str | None = None,
         action_repeat: int | None = None, resume: bool = False,
-        progress: bool = True) -> dict:  # fmt: skip
+        progress: bool = True, vehicle: str | None = None,
+        payload: float | None = None) -> dict:  # fmt: skip
     """Train and save; returns a summary dict (paths, timesteps, wall time, steps/s, the last
     evaluation)."""
     import torch
@@ -191,10 +218,18 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", timesteps: int
     from truckgym.agents.plots import plot_learning_curve
 
     out_dir = Path(out)
+    env_kwargs = _with_vehicle(env_kwargs, vehicle, payload)
     cfg = resolve_config(algo, env, config=config, timesteps=timesteps, seed=seed, n_envs=n_envs,
                          hyperparams=hyperparams, env_kwargs=env_kwargs, eval_freq=eval_freq,
                          eval_episodes=eval_episodes, checkpoint_freq=checkpoint_freq,
                          vec_env=vec_env, action_repeat=action_repeat)  # fmt: skip
+    if vehicle is not None or payload is not None:  # the flags replace the file's draws
+        ekw = dict(cfg.env_kwargs)
+        if vehicle is not None:
+            ekw.pop("vehicle_choices", None)
+        if payload is not None:
+            ekw.pop("payload_range", None)
+        cfg = dataclasses.replace(cfg, env_kwargs=ekw)
     start = None
     if resume:
         start = latest_checkpoint(out_dir / "checkpoints")

@@ -4,7 +4,8 @@ The truck drives the paper road with a level profile (``paper_road(slope=0)``) a
 speed (:mod:`truckgym.eval.drive`: the envs' path follower and cruise controller), from the
 lead-in through the S-curve; the ISO 2631-1 seat values (a_w per axis, total value a_v, L_aw)
 are taken over the S-curve (front axle from 160 m to 1260 m), for each speed and road class,
-beside the values the paper quotes (``assets/eval/paper_tables.toml`` [section5_1]).
+beside the values the paper quotes (``assets/eval/paper_tables.toml`` [section5_1]). The truck
+is ``--vehicle`` (default the seed paper's kind, ``rigid_6x4_exhaust``) at ``--payload``.
 
 Writes ``comfort.csv``, ``report.md``, ``comfort_a_v.png``, ``comfort_l_aw.png`` and
 ``comfort_axes.png`` to ``--out``.
@@ -19,11 +20,20 @@ import time
 
 import numpy as np
 
+from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval import tables
 from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
-from truckgym.eval.drive import DriveCase, RoadCase, drive, paper_sections, seat_values
+from truckgym.eval.drive import (
+    DriveCase,
+    RoadCase,
+    drive,
+    paper_sections,
+    seat_values,
+    vehicle_config,
+    vehicle_text,
+)
 
 log = logging.getLogger(__name__)
 
@@ -31,7 +41,7 @@ DEFAULT_SPEEDS = tuple(float(v) for v in range(20, 101, 10))  # [km/h]
 DEFAULT_CLASSES = ("B", "C")
 COLUMNS = ("road_class", "speed_kmh", "seed", "outcome", "reason", "a_w_x", "a_w_y", "a_w_z",
            "a_v", "l_aw_db", "comfort_label", "mean_speed_kmh", "paper_a_w",
-           "paper_l_aw_db")  # fmt: skip
+           "paper_l_aw_db", "vehicle", "payload")  # fmt: skip
 
 
 def run_case(case: DriveCase) -> dict:
@@ -41,7 +51,8 @@ def run_case(case: DriveCase) -> dict:
     m = rec.window(s0, s1)
     out = {**case.tag, "seed": case.road_seed, "speed_kmh": case.speed_kmh,
            "outcome": "completed" if rec.completed else "failed", "reason": rec.reason,
-           "mean_speed_kmh": 3.6 * float(rec.speed[m].mean()) if m.any() else math.nan}  # fmt: skip
+           "mean_speed_kmh": 3.6 * float(rec.speed[m].mean()) if m.any() else math.nan,
+           "vehicle": rec.vehicle["name"], "payload": rec.vehicle["payload"]}  # fmt: skip
     out.update(seat_values(rec, m))
     return out
 
@@ -82,14 +93,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=int, default=1, help="road seeds per case")
     parser.add_argument("--seed", type=int, default=0, help="first road seed")
     parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
+    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
+                        help="vehicle preset or TOML (default %(default)s, the paper's "
+                             "kind)")  # fmt: skip
+    parser.add_argument("--payload", type=float, default=1.0,
+                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
     parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
     parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
     parser.add_argument("--address", default=None, help="Ray cluster address")
 
 
 def run(out: str = "out/paper/comfort", speeds=None, classes=DEFAULT_CLASSES, seeds: int = 1,
-        seed: int = 0, tire_model: str = "lugre",
-        jobs: int | None = None, backend: str = "local",
+        seed: int = 0, tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE,
+        payload: float = 1.0, jobs: int | None = None, backend: str = "local",
         address: str | None = None) -> dict:  # fmt: skip
     """Run the speed sweep per class; write the CSV, report and figures. Returns the rows,
     the per-(class, speed) means and the paths."""
@@ -101,11 +117,13 @@ def run(out: str = "out/paper/comfort", speeds=None, classes=DEFAULT_CLASSES, se
     seeds = sw.positive_int("seeds", seeds)
     seed = sw.positive_int("seed", seed, 0)
     tm = sw.tire_model("tire_model", tire_model)
+    veh = vehicle_config(vehicle, payload)
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     s1 = paper_sections()["s_curve"][1]
     cases = [DriveCase(RoadCase("paper", 0.0, None if c == "smooth" else c, downhill_length=100.0),
-                       v, road_seed=k, stop_station=s1, tire_model=tm, tag={"road_class": c})
+                       v, road_seed=k, stop_station=s1, tire_model=tm, tag={"road_class": c},
+                       vehicle=vehicle, payload=veh.payload)
              for v in speeds for c in classes for k in range(seed, seed + seeds)]  # fmt: skip
     t0 = time.perf_counter()
     rows = run_tasks(run_case, cases, backend=backend, jobs=jobs, address=address,
@@ -125,7 +143,7 @@ def run(out: str = "out/paper/comfort", speeds=None, classes=DEFAULT_CLASSES, se
             mean[(c, v)]["failed"] = sum(r["outcome"] != "completed" for r in rs)
     csv_path = rp.write_csv(out_path / "comfort.csv", rows, COLUMNS)
     figs = _figures(out_path, mean, classes, speeds)
-    report = _report(out_path / "report.md", mean, classes, speeds, seeds, tm, wall, figs)
+    report = _report(out_path / "report.md", mean, classes, speeds, seeds, tm, veh, wall, figs)
     log.info("comfort vs speed: %d runs in %.0f s wall; report %s", len(rows), wall, report)
     return {"rows": rows, "mean": mean, "csv": csv_path, "report": report, "figures": figs,
             "wall_time_s": wall}  # fmt: skip
@@ -178,11 +196,12 @@ def _figures(out, mean, classes, speeds) -> dict:
     return figs
 
 
-def _report(path, mean, classes, speeds, seeds, tm, wall, figs):
+def _report(path, mean, classes, speeds, seeds, tm, veh, wall, figs):
     L = ["# Ride comfort vs speed, no slope (seed paper section 5.1)", ""]
     L += [
         f"Paper road with a level profile, S-curve window (front axle 160-1260 m), constant "
-        f"speed (envs' path follower and cruise controller), `{tm}` tires, {seeds} road "
+        f"speed (envs' path follower and cruise controller), truck {vehicle_text(veh)}, "
+        f"`{tm}` tires, {seeds} road "
         f"seed(s) per case, wall time {wall:.0f} s. Seat ISO 2631-1 values over the window "
         "(the whole record is weighted so the filters have settled); a_v = total value "
         "(k = 1, 1, 1), compared with the paper's 'a_w'; L_aw = 20 log10(a_v / 1e-6).",

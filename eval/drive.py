@@ -11,6 +11,11 @@ the grade feed-forward at the front axle, both at the episode's driver rate
 target speed and coasted through the placement transient (``settle_time``, 0.2 s) before the
 record starts. The run ends at ``stop_station`` (front axle) or on the envs' termination
 criteria (:func:`~truckgym.envs.episode.termination_reason`).
+
+The truck is ``DriveCase.vehicle`` (a preset name or a vehicle TOML,
+:class:`~truckgym.envs.vehicle.config.VehicleConfig`; default the seed paper's kind,
+``PAPER_VEHICLE``) at ``DriveCase.payload`` (fraction of the rated payload), with the cruise
+controller's design capacities of that vehicle (``config.driver``).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from truckgym.envs.vehicle.config import PAPER_VEHICLE, VehicleConfig
 from truckgym.eval.sweep import SPEED_RANGE, roughness, tire_model
 
 #: wheel names of the paper (L/R, 1 front, 2 middle, 3 rear) in the order of ``urdf.WHEELS``
@@ -73,8 +79,12 @@ class DriveCase:
     physics_hz: float | None = None  # [Hz] None = DEFAULT_PHYSICS_HZ
     hubs: bool = False  # record hub velocities and wheel inclinations (one extra query/step)
     tag: dict = field(default_factory=dict, compare=False)  # carried to the result
+    vehicle: str = PAPER_VEHICLE  # preset name or vehicle TOML path
+    payload: float = 1.0  # [-] fraction of the rated payload, [0, 1.5]
 
     def __post_init__(self) -> None:
+        # validated here (the error names the field); built again in the worker from the name
+        object.__setattr__(self, "payload", vehicle_config(self.vehicle, self.payload).payload)
         lo, hi = SPEED_RANGE
         if not (math.isfinite(self.speed_kmh) and lo <= self.speed_kmh <= hi):
             raise ValueError(f"speed_kmh must be in [{lo:g}, {hi:g}] km/h, got {self.speed_kmh!r}")
@@ -82,6 +92,29 @@ class DriveCase:
         if self.stop_station is not None and not self.stop_station > self.start_station:
             raise ValueError(f"stop_station must be beyond start_station = {self.start_station:g}"
                              f" m, got {self.stop_station!r}")  # fmt: skip
+
+    @property
+    def vehicle_config(self) -> VehicleConfig:
+        return vehicle_config(self.vehicle, self.payload)
+
+
+def vehicle_config(vehicle, payload: float = 1.0) -> VehicleConfig:
+    """``vehicle`` (a preset name or a vehicle TOML path) at ``payload``; ``ValueError`` naming
+    ``vehicle`` or ``payload``."""
+    try:
+        return VehicleConfig.coerce(vehicle, payload)
+    except ValueError as exc:
+        text = str(exc)
+        if text.startswith(("vehicle", "payload")):
+            raise
+        # a vehicle TOML that does not build: its errors name the file, not the argument
+        raise ValueError(f"vehicle {vehicle!r}: {text}") from exc
+
+
+def vehicle_text(config: VehicleConfig) -> str:
+    """A vehicle for a report: name, gross mass, payload fraction, endurance brake."""
+    return (f"`{config.name}` ({config.gross_mass / 1000:.1f} t at payload {config.payload:g}, "
+            f"{config.endurance_brake_kind} endurance brake)")  # fmt: skip
 
 
 @dataclass
@@ -106,6 +139,7 @@ class DriveRecord:
     hub_velocity: np.ndarray | None = None  # (n, 6, 3) [m/s] world
     lateral_axis: np.ndarray | None = None  # (n, 2) horizontal unit vector to the left
     wheel_inclination: np.ndarray | None = None  # (n, 6) [rad] spin axis to the horizontal
+    vehicle: dict = field(default_factory=dict)  # VehicleConfig.info() of the truck driven
 
     @property
     def completed(self) -> bool:
@@ -156,7 +190,8 @@ def drive(case: DriveCase) -> DriveRecord:
     cid = pb.connect(pb.DIRECT)
     try:
         pb.setGravity(0.0, 0.0, -G, physicsClientId=cid)
-        veh = Vehicle(cid, road, tire_model=case.tire_model, dt=dt)
+        cfg = case.vehicle_config
+        veh = Vehicle(cid, road, tire_model=case.tire_model, dt=dt, config=cfg)
         if case.tire_model == "bullet":
             from truckgym.envs.roads.terrain import load_terrain
 
@@ -164,7 +199,7 @@ def drive(case: DriveCase) -> DriveRecord:
         tandem_x = veh.truck.p.tandem_x  # [m] < 0
         wheelbase = -tandem_x
         follower, limiter = PathFollower(road), RateLimiter.for_steering()
-        cruise = SpeedController()
+        cruise = SpeedController(cfg.driver)
         k_drv = max(1, round(hz / ep.driver_rate))
         dt_drv = k_drv / hz
         pos, yaw = road.pose(case.start_station)
@@ -220,7 +255,9 @@ def drive(case: DriveCase) -> DriveRecord:
                 if station >= stop:
                     reason = "end"
                     break
-        return rec.record(case, hz, reason, i + 1)
+        out = rec.record(case, hz, reason, i + 1)
+        out.vehicle = cfg.info()
+        return out
     finally:
         pb.disconnect(physicsClientId=cid)
 
@@ -305,4 +342,4 @@ def paper_sections(downhill_length: float | None = None) -> dict[str, tuple[floa
 
 
 __all__ = ["PAPER_WHEELS", "DriveCase", "DriveRecord", "RoadCase", "drive", "paper_sections",
-           "seat_values"]  # fmt: skip
+           "seat_values", "vehicle_config", "vehicle_text"]  # fmt: skip

@@ -18,8 +18,14 @@ algorithm (``--algo``); a ``vecnormalize.pkl`` beside the zip (``vecnormalize_<n
 for a checkpoint ``model_<n>_steps.zip``) is applied to the observations, and a
 ``config.yaml`` beside it or one folder up (``truckgym train``'s record) gives the default
 algorithm and the env arguments the policy was trained with (action mode, control and physics
-rate, tire model); without a config the action mode follows the model's action space.
-Without ``--model`` the shipped reference policy under ``truckgym.assets/agents`` is used.
+rate, tire model, vehicle and payload or their per-episode draws); without a config the action
+mode follows the model's action space. Without ``--model`` the shipped reference policy under
+``truckgym.assets/agents`` is used.
+
+The truck: ``--vehicle`` (a preset or a vehicle TOML) and ``--payload`` (fraction of the rated
+payload) override the policy's own (``vehicle_choices`` and ``payload_range`` with them: the
+given value is driven in every run); without them the policy's config decides, else the env's
+default vehicle at rated payload.
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from truckgym.envs.vehicle.config import DEFAULT_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval import tables
@@ -46,10 +53,11 @@ ALGOS = ("ppo", "a2c", "sac", "td3", "ddpg")
 DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
 DEFAULT_MAX_TIME = 600.0  # [s] the registered time limit of LongDownhill-v0 (6000 steps, 10 Hz)
 #: env arguments taken from a training config.yaml (the rest of the scenario is ours)
-ENV_KEYS = ("action_mode", "control_hz", "physics_hz", "tire_model")
+ENV_KEYS = ("action_mode", "control_hz", "physics_hz", "tire_model", "vehicle", "payload",
+            "vehicle_choices", "payload_range")  # fmt: skip
 RUN_COLUMNS = ("slope_pct", "seed", "outcome", "reason", "settled_speed_kmh",
                "mean_downhill_speed_kmh", "a_v", "max_brake_temperature_c", "max_ltr",
-               "sim_time_s")  # fmt: skip
+               "sim_time_s", "vehicle", "payload")  # fmt: skip
 SLOPE_COLUMNS = ("slope_pct", "n_seeds", "failure_rate", "settled_median_kmh", "settled_p25_kmh",
                  "settled_p75_kmh", "settled_min_kmh", "settled_max_kmh")  # fmt: skip
 
@@ -62,7 +70,7 @@ class Policy:
     path: str  # the SB3 zip
     algo: str
     vecnormalize: str | None  # path of vecnormalize.pkl, or None
-    env_kwargs: tuple  # ((key, value), ...) from config.yaml
+    env_kwargs: tuple  # ((key, value), ...) from config.yaml (and --vehicle / --payload)
     deterministic: bool = True
     action_repeat: int = 1  # env steps each action is held (config.yaml; the trained policy's)
 
@@ -113,6 +121,39 @@ def resolve_policy(model: str | None, algo: str | None, deterministic: bool = Tr
                          f"integer >= 1, got {repeat!r}")  # fmt: skip
     return Policy(str(path), name.lower(), str(vn) if vn.is_file() else None,
                   tuple(sorted(env.items())), bool(deterministic), repeat)  # fmt: skip
+
+
+def with_vehicle(policy: Policy, vehicle: str | None = None,
+                 payload: float | None = None) -> Policy:  # fmt: skip
+    """``policy`` with the env's vehicle and payload set (None: the policy's own). A given
+    vehicle replaces ``vehicle_choices``, a given payload ``payload_range``; the result is
+    validated (``ValueError`` naming ``vehicle`` or ``payload``)."""
+    from truckgym.eval.drive import vehicle_config
+
+    env = dict(policy.env_kwargs)
+    if vehicle is not None:
+        env["vehicle"] = vehicle
+        env.pop("vehicle_choices", None)
+    if payload is not None:
+        env["payload"] = vehicle_config(DEFAULT_VEHICLE, payload).payload
+        env.pop("payload_range", None)
+    vehicle_config(env.get("vehicle", DEFAULT_VEHICLE), env.get("payload"))
+    return Policy(policy.path, policy.algo, policy.vecnormalize, tuple(sorted(env.items())),
+                  policy.deterministic, policy.action_repeat)  # fmt: skip
+
+
+def vehicle_note(env_kwargs) -> str:
+    """The truck of the runs, for the report."""
+    from truckgym.eval.drive import vehicle_config, vehicle_text
+
+    env = dict(env_kwargs)
+    text = vehicle_text(vehicle_config(env.get("vehicle", DEFAULT_VEHICLE), env.get("payload")))
+    draws = []
+    if env.get("vehicle_choices") is not None:
+        draws.append(f"the vehicle drawn per episode from {list(env['vehicle_choices'])}")
+    if env.get("payload_range") is not None:
+        draws.append(f"the payload drawn per episode from {list(env['payload_range'])}")
+    return text + (f" ({'; '.join(draws)})" if draws else "")
 
 
 _LOADED: dict = {}
@@ -213,6 +254,7 @@ def run_policy(task: PolicyRun) -> dict:
         env.close()
     m = info["metrics"]
     down = m["mean_downhill_speed"]
+    veh = info.get("vehicle") or {}
     return {
         "slope_pct": task.slope_pct,
         "seed": task.seed,
@@ -224,6 +266,8 @@ def run_policy(task: PolicyRun) -> dict:
         "max_brake_temperature_c": float(m["max_brake_temperature"]),
         "max_ltr": float(m["max_ltr"]),
         "sim_time_s": float(m["time"]),
+        "vehicle": veh.get("name", ""),
+        "payload": veh.get("payload", math.nan),
     }
 
 
@@ -277,6 +321,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a policy holds V if its median settled speed >= V - this [km/h]")
     parser.add_argument("--max-time", type=float, default=DEFAULT_MAX_TIME,
                         help="time limit per episode [s] (default 600, the registered one)")
+    parser.add_argument("--vehicle", default=None,
+                        help="vehicle preset or TOML (default: the policy's own, else the env's "
+                             "default)")  # fmt: skip
+    parser.add_argument("--payload", type=float, default=None,
+                        help="fraction of the rated payload, 0-1.5 (default: the policy's own, "
+                             "else 1)")  # fmt: skip
     parser.add_argument("--stochastic", action="store_true",
                         help="sample the policy's actions (default: deterministic)")  # fmt: skip
     parser.add_argument("--sweep", default=None,
@@ -293,7 +343,8 @@ def run(model: str | None = None, algo: str | None = None, out: str = "out/learn
         adhesion: str | float = "dry_asphalt", initial_speed_range=None,
         speed_tolerance: float = 2.0, max_time: float = DEFAULT_MAX_TIME,
         stochastic: bool = False, sweep: str | None = None,
-        comfort_limit="extremely uncomfortable", jobs: int | None = None,
+        comfort_limit="extremely uncomfortable", vehicle: str | None = None,
+        payload: float | None = None, jobs: int | None = None,
         backend: str = "local", address: str | None = None) -> dict:  # fmt: skip
     """Run the policy per slope and seed; write the CSVs, report.md and learnt_limits.png."""
     slopes = sw.values("slopes", DEFAULT_SLOPES if slopes is None else slopes, 0.0,
@@ -310,6 +361,11 @@ def run(model: str | None = None, algo: str | None = None, out: str = "out/learn
                         [initial_speed_range[0]], 0.0, 110.0, unit="km/h")  # fmt: skip
         initial_speed_range = (isr[0], isr[-1])
     rule = tables.SlopeRule.named(comfort_limit)
+    if vehicle is not None or payload is not None:  # fail before the model loads
+        from truckgym.eval.drive import vehicle_config
+
+        vehicle_config(DEFAULT_VEHICLE if vehicle is None else vehicle,
+                       1.0 if payload is None else payload)  # fmt: skip
     sweep_rows = None
     if sweep is not None:
         p = Path(sweep)
@@ -322,7 +378,9 @@ def run(model: str | None = None, algo: str | None = None, out: str = "out/learn
             raise ValueError(
                 f"sweep {sweep!r} is not a slope_table.csv (missing {sorted(missing)})"
             )
-    policy = with_action_mode(resolve_policy(model, algo, deterministic=not stochastic))
+    policy = with_vehicle(resolve_policy(model, algo, deterministic=not stochastic), vehicle,
+                          payload)  # fmt: skip
+    policy = with_action_mode(policy)
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     tasks = [PolicyRun(policy, s, k, rc, adh, max_time, initial_speed_range)
@@ -392,7 +450,9 @@ def _report(path, policy, slope_rows, limits, sweep_limits, rule, tol, rc, adh, 
     L += [f"Policy: `{policy.path}` ({policy.algo}, "
           f"{'deterministic' if policy.deterministic else 'stochastic'} actions, observation "
           f"normalisation: {'vecnormalize.pkl' if policy.vecnormalize else 'none'}; env "
-          f"arguments from its config: {dict(policy.env_kwargs) or 'none'}). Road: "
+          f"arguments from its config and `--vehicle` / `--payload`: "
+          f"{dict(policy.env_kwargs) or 'none'}). Truck: "
+          f"{vehicle_note(policy.env_kwargs)}. Road: "
           f"`LongDownhillEnv`, class {rc or 'smooth'}, adhesion {adh}; {seeds} seed(s) per "
           f"slope; wall time {wall:.0f} s.", "",
           "Settled speed of a run: the median speed over the second half of the descent "

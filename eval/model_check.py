@@ -15,8 +15,9 @@ perpendicular to the heading; vertical: world z - and process each signal alike:
 * dominant frequency: the peak of the Welch power spectral density (10 s Hann segments, 50 %
   overlap, 0.1 Hz resolution) between 0.5 and 50 Hz.
 
-Our truck is not the paper's (a Kraz-based 6x4 with leaf-spring tandem against the paper's
-unnamed heavy truck): the differences are reported, nothing is tuned to them.
+Our truck (``--vehicle``, default the seed paper's kind ``rigid_6x4_exhaust``, at ``--payload``,
+default 1: the paper's full load) is not the paper's (a Kraz-based 6x4 with leaf-spring tandem
+against the paper's unnamed heavy truck): the differences are reported, nothing is tuned to them.
 
 Writes ``model_check.csv``, ``report.md`` and ``model_check_psd.png`` to ``--out``.
 """
@@ -29,11 +30,12 @@ import time
 
 import numpy as np
 
+from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval import tables
 from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
-from truckgym.eval.drive import DriveCase, RoadCase, drive
+from truckgym.eval.drive import DriveCase, RoadCase, drive, vehicle_config, vehicle_text
 
 log = logging.getLogger(__name__)
 
@@ -50,7 +52,8 @@ POSITIONS = (
     ("middle lateral", 2, "lateral"), ("middle vertical", 2, "vertical"),
     ("rear lateral", 4, "lateral"), ("rear vertical", 4, "vertical"),
 )  # fmt: skip
-COLUMNS = ("position", "seed", "max_velocity_mm_s", "frequency_hz", "outcome", "reason")
+COLUMNS = ("position", "seed", "max_velocity_mm_s", "frequency_hz", "outcome", "reason",
+           "vehicle", "payload")  # fmt: skip
 
 
 def signals(rec) -> dict[str, np.ndarray]:
@@ -82,7 +85,8 @@ def run_case(case: DriveCase) -> dict:
     rec = drive(case)
     start, tail = round(SETTLE * rec.fs), round(TAIL * rec.fs)
     out = {"seed": case.road_seed, "outcome": "completed" if rec.completed else "failed",
-           "reason": rec.reason, "values": {}, "psd": {}}  # fmt: skip
+           "reason": rec.reason, "values": {}, "psd": {}, "vehicle": rec.vehicle["name"],
+           "payload": rec.vehicle["payload"]}  # fmt: skip
     for name, x in signals(rec).items():
         vmax, freq, f, p = analyse(x, rec.fs, start, tail)
         out["values"][name] = (vmax, freq)
@@ -98,18 +102,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, default=DURATION,
                         help="analysed time [s] (default 60)")  # fmt: skip
     parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
+    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
+                        help="vehicle preset or TOML (default %(default)s, the paper's "
+                             "kind)")  # fmt: skip
+    parser.add_argument("--payload", type=float, default=1.0,
+                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
     parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
     parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
     parser.add_argument("--address", default=None, help="Ray cluster address")
 
 
 def run(out: str = "out/paper/model-check", seeds: int = 3, seed: int = 0,
-        duration: float = DURATION, tire_model: str = "lugre", jobs: int | None = None,
-        backend: str = "local", address: str | None = None) -> dict:  # fmt: skip
+        duration: float = DURATION, tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE,
+        payload: float = 1.0, jobs: int | None = None, backend: str = "local",
+        address: str | None = None) -> dict:  # fmt: skip
     seeds = sw.positive_int("seeds", seeds)
     seed = sw.positive_int("seed", seed, 0)
     duration = sw.values("duration", [duration], 2.0 * SEGMENT, 3600.0, unit="s")[0]
     tm = sw.tire_model("tire_model", tire_model)
+    veh = vehicle_config(vehicle, payload)
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     v = SPEED / 3.6
@@ -117,18 +128,20 @@ def run(out: str = "out/paper/model-check", seeds: int = 3, seed: int = 0,
     stop = start + v * (SETTLE + duration + TAIL)  # [m] front axle
     road = RoadCase("straight", 0.0, "B", length=stop + 50.0)
     cases = [DriveCase(road, SPEED, road_seed=k, start_station=start, stop_station=stop,
-                       tire_model=tm, hubs=True) for k in range(seed, seed + seeds)]  # fmt: skip
+                       tire_model=tm, hubs=True, vehicle=vehicle, payload=veh.payload)
+             for k in range(seed, seed + seeds)]  # fmt: skip
     t0 = time.perf_counter()
     res = run_tasks(run_case, cases, backend=backend, jobs=jobs, address=address,
                     desc="model-check runs", fresh_process=tm == "bullet")  # fmt: skip
     wall = time.perf_counter() - t0
     rows = [{"position": name, "seed": r["seed"], "max_velocity_mm_s": 1e3 * r["values"][name][0],
-             "frequency_hz": r["values"][name][1], "outcome": r["outcome"], "reason": r["reason"]}
+             "frequency_hz": r["values"][name][1], "outcome": r["outcome"], "reason": r["reason"],
+             "vehicle": r["vehicle"], "payload": r["payload"]}
             for r in res for name, *_ in POSITIONS]  # fmt: skip
     csv_path = rp.write_csv(out_path / "model_check.csv", rows, COLUMNS)
     summary = _summary(rows)
-    fig = _figure(out_path / "model_check_psd.png", res)
-    report = _report(out_path / "report.md", summary, seeds, duration, tm, wall, fig)
+    fig = _figure(out_path / "model_check_psd.png", res, veh)
+    report = _report(out_path / "report.md", summary, seeds, duration, tm, veh, wall, fig)
     log.info("model check (Table 1): %d runs in %.0f s wall; report %s", len(res), wall, report)
     return {"rows": rows, "summary": summary, "csv": csv_path, "report": report,
             "figures": {"psd": fig}, "wall_time_s": wall}  # fmt: skip
@@ -157,7 +170,7 @@ def _pct(a: float, b: float) -> str:
     return f"{100.0 * (a - b) / b:+.0f} %"
 
 
-def _figure(path, res):
+def _figure(path, res, veh):
     plt = rp.pyplot()
     t1 = tables.paper_tables()["table1"]
     fig, axes = plt.subplots(3, 2, figsize=(10.0, 8.0), sharex=True)
@@ -175,14 +188,16 @@ def _figure(path, res):
     for ax in axes[:, 0]:
         ax.set_ylabel("PSD [(m/s)^2/Hz]")
     axes.flat[0].legend(fontsize=6)
-    fig.suptitle("Axle-head velocity spectra, full load, class B, 40 km/h", fontsize=10)
+    fig.suptitle(f"Axle-head velocity spectra, {veh.name} at payload {veh.payload:g}, class B, "
+                 "40 km/h", fontsize=10)  # fmt: skip
     fig.tight_layout()
     return rp.save(fig, path)
 
 
-def _report(path, summary, seeds, duration, tm, wall, fig):
+def _report(path, summary, seeds, duration, tm, veh, wall, fig):
     L = ["# Model check (seed paper Table 1)", ""]
-    L += [f"Straight level class-B road, 40 km/h, full load, `{tm}` tires, {seeds} road "
+    L += [f"Straight level class-B road, 40 km/h, truck {vehicle_text(veh)} (the paper: full "
+          f"load), `{tm}` tires, {seeds} road "
           f"seed(s), {duration:g} s analysed after {SETTLE:g} s; wall time {wall:.0f} s. "
           f"Signals: left axle-head (hub) velocity, lateral (horizontal, across the heading) and "
           f"vertical; high-pass {HIGH_PASS:g} Hz (2nd-order Butterworth, zero phase); dominant "

@@ -9,6 +9,9 @@
 * ``all`` - the three with their defaults into ``OUT/comfort``, ``OUT/safety``,
   ``OUT/model-check`` and an index ``OUT/report.md``.
 
+Every experiment drives ``--vehicle`` (a preset or a vehicle TOML; default the seed paper's kind
+of truck, ``rigid_6x4_exhaust``) at ``--payload`` (fraction of the rated payload, default 1).
+
 Each writes a Markdown report with CSV and PNG figures; the slope x speed tables are
 ``truckgym slope-table``.
 """
@@ -20,8 +23,10 @@ import importlib
 import logging
 import time
 
+from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval.backend import BACKENDS
+from truckgym.eval.drive import vehicle_config, vehicle_text
 
 log = logging.getLogger(__name__)
 
@@ -42,6 +47,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p = sub.add_parser("all", help="all three experiments with their defaults")
     p.add_argument("--out", default="out/paper", help="output directory (one folder each)")
     p.add_argument("--tire-model", default="lugre", help="tire model of the truck")
+    p.add_argument("--vehicle", default=PAPER_VEHICLE,
+                   help="vehicle preset or TOML (default %(default)s, the paper's "
+                        "kind)")  # fmt: skip
+    p.add_argument("--payload", type=float, default=1.0,
+                   help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
     p.add_argument("--jobs", type=int, default=None, help="local worker processes")
     p.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
     p.add_argument("--address", default=None, help="Ray cluster address")
@@ -56,15 +66,18 @@ def run(experiment: str, **kwargs):
     return importlib.import_module(EXPERIMENTS[experiment][0]).run(**kwargs)
 
 
-def run_all(out: str = "out/paper", tire_model: str = "lugre", jobs: int | None = None,
-            backend: str = "local", address: str | None = None) -> dict:  # fmt: skip
+def run_all(out: str = "out/paper", tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE,
+            payload: float = 1.0, jobs: int | None = None, backend: str = "local",
+            address: str | None = None) -> dict:  # fmt: skip
+    veh = vehicle_config(vehicle, payload)  # a bad vehicle or payload fails before any run
     root = rp.out_dir(out)
-    results, lines = {}, ["# The seed paper's results side by side", ""]
+    results = {}
+    lines = ["# The seed paper's results side by side", "", f"Truck: {vehicle_text(veh)}.", ""]
     for name, (module_name, help_text) in EXPERIMENTS.items():
         t0 = time.perf_counter()
         res = importlib.import_module(module_name).run(
-            out=str(root / name), tire_model=tire_model, jobs=jobs, backend=backend,
-            address=address,
+            out=str(root / name), tire_model=tire_model, vehicle=vehicle, payload=veh.payload,
+            jobs=jobs, backend=backend, address=address,
         )  # fmt: skip
         results[name] = res
         lines.append(f"- [{help_text}]({name}/report.md): {time.perf_counter() - t0:.0f} s")

@@ -12,7 +12,8 @@ window of the longitudinal force F_x, lateral force F_y, vertical force F_z, ali
 M_z, slip ("sideslip") angle and roll angle (the inclination of the wheel's spin axis to the
 horizontal: its axle's roll; the four tandem wheels share one bogie), with the body's roll and
 sideslip. The paper prints no numbers for these figures, so the report compares trends with
-its statements.
+its statements. The truck is ``--vehicle`` (default the seed paper's kind,
+``rigid_6x4_exhaust``) at ``--payload``.
 
 Writes ``safety.csv``, ``report.md``, ``safety_vs_speed.png`` and ``safety_vs_slope.png``.
 """
@@ -26,10 +27,19 @@ import time
 
 import numpy as np
 
+from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
-from truckgym.eval.drive import PAPER_WHEELS, DriveCase, RoadCase, drive, paper_sections
+from truckgym.eval.drive import (
+    PAPER_WHEELS,
+    DriveCase,
+    RoadCase,
+    drive,
+    paper_sections,
+    vehicle_config,
+    vehicle_text,
+)
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +57,7 @@ INDEXES = (
 )
 COLUMNS = ("sweep", "speed_kmh", "slope_pct", "section", "wheel", "seed", "outcome", "reason",
            *(f"{k}_rms" for k, *_ in INDEXES), "body_roll_rms_deg",
-           "body_sideslip_rms_deg")  # fmt: skip
+           "body_sideslip_rms_deg", "vehicle", "payload")  # fmt: skip
 #: what the paper says about each sweep (section 6)
 PAPER_STATEMENTS = {
     "speed": "seed paper section 6.1: speed influences the lateral force of each tire most; "
@@ -82,7 +92,8 @@ def run_case(case: DriveCase) -> list[dict]:
             row = {**case.tag, "speed_kmh": case.speed_kmh, "slope_pct": case.road.slope_pct,
                    "section": name, "wheel": wheel, "seed": case.road_seed,
                    "outcome": "completed" if rec.completed else "failed", "reason": rec.reason,
-                   "body_roll_rms_deg": body_roll, "body_sideslip_rms_deg": body_beta}  # fmt: skip
+                   "body_roll_rms_deg": body_roll, "body_sideslip_rms_deg": body_beta,
+                   "vehicle": rec.vehicle["name"], "payload": rec.vehicle["payload"]}  # fmt: skip
             for k, _, _, scale in INDEXES:
                 row[f"{k}_rms"] = float(rms[k][w]) * scale
             rows.append(row)
@@ -100,6 +111,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--roughness-class", default="B", help="ISO 8608 class (default B)")
     parser.add_argument("--seed", type=int, default=0, help="road seed")
     parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
+    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
+                        help="vehicle preset or TOML (default %(default)s, the paper's "
+                             "kind)")  # fmt: skip
+    parser.add_argument("--payload", type=float, default=1.0,
+                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
     parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
     parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
     parser.add_argument("--address", default=None, help="Ray cluster address")
@@ -107,7 +123,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(out: str = "out/paper/safety", speeds=None, slopes=None,
         slope_speed: float = SLOPE_SPEED, roughness_class: str | None = "B", seed: int = 0,
-        tire_model: str = "lugre", jobs: int | None = None, backend: str = "local",
+        tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE, payload: float = 1.0,
+        jobs: int | None = None, backend: str = "local",
         address: str | None = None) -> dict:  # fmt: skip
     speeds = sw.values("speeds", DEFAULT_SPEEDS if speeds is None else speeds, *sw.SPEED_RANGE,
                        unit="km/h")  # fmt: skip
@@ -117,14 +134,16 @@ def run(out: str = "out/paper/safety", speeds=None, slopes=None,
     rc = sw.roughness("roughness_class", roughness_class)
     seed = sw.positive_int("seed", seed, 0)
     tm = sw.tire_model("tire_model", tire_model)
+    veh = vehicle_config(vehicle, payload)
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     s_end = paper_sections()["s_curve"][1]
+    truck = {"vehicle": vehicle, "payload": veh.payload}
     cases = [DriveCase(RoadCase("paper", 0.0, rc, downhill_length=100.0), v, road_seed=seed,
-                       stop_station=s_end, tire_model=tm, hubs=True, tag={"sweep": "speed"})
-             for v in speeds]  # fmt: skip
+                       stop_station=s_end, tire_model=tm, hubs=True, tag={"sweep": "speed"},
+                       **truck) for v in speeds]  # fmt: skip
     cases += [DriveCase(RoadCase("paper", s, rc), slope_speed, road_seed=seed, tire_model=tm,
-                        hubs=True, tag={"sweep": "slope"}) for s in slopes]  # fmt: skip
+                        hubs=True, tag={"sweep": "slope"}, **truck) for s in slopes]  # fmt: skip
     t0 = time.perf_counter()
     nested = run_tasks(run_case, cases, backend=backend, jobs=jobs, address=address,
                        desc="safety runs", fresh_process=tm == "bullet")  # fmt: skip
@@ -137,7 +156,8 @@ def run(out: str = "out/paper/safety", speeds=None, slopes=None,
         "slope": _figure(out_path / "safety_vs_slope.png", rows, "slope", "descent", slopes,
                          "slope [%]", f"vs slope: descent at {slope_speed:g} km/h, class {rc}"),
     }  # fmt: skip
-    report = _report(out_path / "report.md", rows, speeds, slopes, slope_speed, rc, tm, wall, figs)
+    report = _report(out_path / "report.md", rows, speeds, slopes, slope_speed, rc, tm, veh, wall,
+                     figs)  # fmt: skip
     log.info("safety indexes: %d runs in %.0f s wall; report %s", len(cases), wall, report)
     return {"rows": rows, "csv": csv_path, "report": report, "figures": figs, "wall_time_s": wall}
 
@@ -178,9 +198,10 @@ def _trend(rows, sweep, section, xs, k) -> float:
     return 100.0 * (b - a) / a if a else math.nan
 
 
-def _report(path, rows, speeds, slopes, slope_speed, rc, tm, wall, figs):
+def _report(path, rows, speeds, slopes, slope_speed, rc, tm, veh, wall, figs):
     L = ["# Safety indexes vs speed and slope (seed paper section 6)", ""]
-    L += [f"Paper road, class {rc}, dry asphalt, `{tm}` tires, constant speed (envs' path "
+    L += [f"Paper road, class {rc}, dry asphalt, truck {vehicle_text(veh)}, `{tm}` tires, "
+          f"constant speed (envs' path "
           f"follower and cruise controller); r.m.s. over the window of every physics step; "
           f"wall time {wall:.0f} s. Wheels: L/R = left/right, 1 front, 2 middle, 3 rear. Roll "
           "angle per wheel: inclination of its spin axis to the horizontal (its axle's roll; "

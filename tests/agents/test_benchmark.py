@@ -111,3 +111,44 @@ def test_parallel_jobs_give_the_same_results(quick_run, tmp_path):
     res, _ = quick_run
     par = benchmark.run(controllers=QUICK, quick=True, jobs=2, out=str(tmp_path), progress=False)
     assert par["table"] == res["table"]
+
+
+def test_the_episodes_report_their_vehicle(quick_run):
+    _, out = quick_run
+    with (out / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    # the quick suite names no vehicle: the envs' default at rated payload
+    assert {(r["vehicle"], float(r["payload"])) for r in rows} == {("rigid_6x4_retarder", 1.0)}
+    assert "`rigid_6x4_retarder` at payload 1" in (out / "summary.md").read_text()
+
+
+def test_vehicle_and_payload_override_every_scenario(tmp_path):
+    from truckgym.agents.benchmark import Scenario, with_vehicle
+
+    sc = Scenario(3, "truckgym/LongDownhill-v0",
+                  {"slope": 0.06, "vehicle_choices": ["rigid_6x4_retarder"],
+                   "payload_range": [0.2, 1.0]}, 7)  # fmt: skip
+    assert with_vehicle(sc) == sc
+    got = with_vehicle(sc, "rigid_6x4_exhaust", 0.5)
+    assert got.kwargs == {"slope": 0.06, "vehicle": "rigid_6x4_exhaust", "payload": 0.5}
+    assert (got.index, got.env, got.seed) == (3, sc.env, 7)
+    res = benchmark.run(controllers="cruise:60", quick=True, max_steps=5, jobs=1,
+                        out=str(tmp_path), progress=False, vehicle="rigid_6x4_exhaust",
+                        payload=0.5)  # fmt: skip
+    assert {(r["vehicle"], r["payload"]) for r in res["rows"]} == {("rigid_6x4_exhaust", 0.5)}
+    with (tmp_path / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert all(r["vehicle"] == "rigid_6x4_exhaust" and float(r["payload"]) == 0.5 for r in rows)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"vehicle": "no_such_truck"}, "vehicle"), ({"vehicle": "missing.toml"}, "vehicle"),
+    ({"payload": 1.6}, "payload"), ({"payload": "heavy"}, "payload"),
+    ({"vehicle": "rigid_6x4_retarder", "payload": -1.0}, "payload"),
+])  # fmt: skip
+def test_a_bad_vehicle_fails_the_benchmark_before_any_episode(tmp_path, kwargs, name):
+    # the suite file is missing too: the vehicle is checked first, before anything is loaded
+    with pytest.raises(ValueError, match=name):
+        benchmark.run(controllers="cruise:60", suite=str(tmp_path / "nope.yaml"),
+                      out=str(tmp_path / "out"), **kwargs)  # fmt: skip
+    assert not (tmp_path / "out").exists()

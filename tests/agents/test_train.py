@@ -154,3 +154,26 @@ def test_off_policy_algorithms_run(algo, tmp_path):
 def test_subprocess_workers_train(tmp_path):
     summary = train.run(out=str(tmp_path), **{**TINY, "vec_env": "subproc", "eval_freq": 0})
     assert summary["timesteps"] == 128 and summary["episodes"] >= 2
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"vehicle": "no_such_truck"}, "vehicle"), ({"vehicle": "missing.toml"}, "vehicle"),
+    ({"payload": 1.6}, "payload"), ({"payload": "heavy"}, "payload"),
+    ({"vehicle": "rigid_6x4_retarder", "payload": -1.0}, "payload"),
+])  # fmt: skip
+def test_a_bad_vehicle_fails_before_training(tmp_path, kwargs, name):
+    # an unknown algo would fail next: the vehicle is checked first
+    with pytest.raises(ValueError, match=name):
+        train.run(algo="a2c", out=str(tmp_path / "out"), **kwargs)
+    assert not (tmp_path / "out").exists()
+
+
+def test_vehicle_and_payload_land_in_the_config(tmp_path):
+    train.run(out=str(tmp_path), **{**TINY, "timesteps": 64, "n_envs": 1, "eval_freq": 0,
+                                    "checkpoint_freq": 0, "env_kwargs": [
+                                        "max_episode_steps=20", "payload_range=[0.2, 1.0]"]},
+              vehicle="rigid_6x4_exhaust", payload=0.5)  # fmt: skip
+    cfg = yaml.safe_load((tmp_path / "config.yaml").read_text())
+    ekw = cfg["env_kwargs"]
+    assert ekw["vehicle"] == "rigid_6x4_exhaust" and ekw["payload"] == 0.5
+    assert "payload_range" not in ekw and ekw["max_episode_steps"] == 20  # --payload wins

@@ -59,8 +59,10 @@ def test_comfort_short_mode(tmp_path):
         assert tuple(reader.fieldnames) == comfort.COLUMNS
         rows = list(reader)
     assert len(rows) == 1 and rows[0]["paper_a_w"] == "1.345"
+    assert (rows[0]["vehicle"], rows[0]["payload"]) == ("rigid_6x4_exhaust", "1")  # the default
     text = res["report"].read_text()
     assert tables.source_note("section5_1") in text
+    assert "truck `rigid_6x4_exhaust` (25.0 t at payload 1, exhaust endurance brake)" in text
     assert "| 1.345 | 122.6 |" in text  # the paper's a_w and L_aw at 100 km/h, class B
     for p in res["figures"].values():
         assert p.is_file()
@@ -79,8 +81,10 @@ def test_model_check_short_mode(tmp_path):
         assert s["paper_sim_mm_s"] == sim and s["paper_exp_mm_s"] == exp
         assert 1.0 < s["max_velocity_mm_s"] < 1000.0
         assert model_check.BAND[0] <= s["frequency_hz"] <= model_check.BAND[1]
+    assert {(r["vehicle"], r["payload"]) for r in res["rows"]} == {("rigid_6x4_exhaust", 1.0)}
     text = res["report"].read_text()
     assert tables.source_note("table1") in text and "| front lateral | 36.33 | 36.41 |" in text
+    assert "truck `rigid_6x4_exhaust` (25.0 t at payload 1" in text
     with pytest.raises(ValueError, match="duration"):
         model_check.run(out=str(tmp_path), duration=5.0)
 
