@@ -179,7 +179,8 @@ class Cruise:
 class PedalCruise:
     """Constant speed [km/h] in ``pedal`` mode: :class:`SpeedController` (the same PI with
     gravity feed-forward and retarder-first blending) run here at the control rate on the
-    observed speed and grade, its levels mapped to the pedal actions."""
+    observed speed and grade, its levels mapped to the pedal actions. Its design model is the
+    episode's vehicle's (the reset's ``info["vehicle"]["config"]``; else the default vehicle)."""
 
     action_mode = "pedal"
 
@@ -195,6 +196,11 @@ class PedalCruise:
         self._pi.reset()
 
     def act(self, obs, info) -> np.ndarray:
+        from truckgym.envs.vehicle.driver import SpeedController
+
+        vehicle = (info or {}).get("vehicle") or {}
+        if "config" in vehicle and vehicle["config"].driver != self._pi.params:
+            self._pi = SpeedController(vehicle["config"].driver)  # a new episode's vehicle
         o = _check_obs(obs)
         c = self._pi.control(self.params.speed / 3.6, float(o[OBS_SPEED]),
                              self.params.control_dt, grade=float(o[3]))  # fmt: skip

@@ -84,7 +84,8 @@ def _features(n_gears: int) -> tuple[Feature, ...]:
         *(Feature(f"brake_temperature_{a}", "C", BRAKE_TEMPERATURE_MIN, 1000.0,
                   BRAKE_TEMPERATURE_MIN, 700.0, f"hottest drum of the {a} axle group")
           for a in ("front", "middle", "rear")),
-        Feature("retarder_power", "kW", 0.0, 600.0, 0.0, 500.0, "power the endurance brake absorbs"),
+        Feature("retarder_power", "kW", 0.0, 600.0, 0.0, 500.0,
+                "power the endurance brake absorbs"),
         _hard("gear", "-", 1.0, float(n_gears), "engaged (or, while shifting, target) gear"),
         Feature("engine_speed", "rpm", 0.0, 4000.0, 0.0, 3000.0, "engine speed"),
         _hard("ltr", "-", -1.0, 1.0, "whole-vehicle load transfer ratio at the end of the step"),
