@@ -14,10 +14,11 @@ numba is optional: :data:`AVAILABLE` tells whether the kernel can be used.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from truckgym.envs.tires._math import _COEF, _N_SERIES, _SERIES_X, _SMALL
+from truckgym.envs.tires._math import _N_SERIES, _SERIES_X, _SMALL
 
 try:
     from numba import njit
@@ -233,13 +234,25 @@ def distributed_wheel_step(
         omega[i] = om_new
 
 
-def kernel_tables(model) -> tuple:
-    """The constant arrays the kernel needs from a :class:`DistributedLuGre`."""
-    p = model.params
-    xi, k = model._mz_cols
-    return (
-        p.mu_c, p.mu_s, float(p.v_s), float(p.alpha_s), p.delta0, p.delta1, p.delta2,
-        np.ascontiguousarray(model._cell_lever), np.ascontiguousarray(xi, dtype=np.float64),
-        np.ascontiguousarray(k, dtype=np.int64), np.ascontiguousarray(model._mz_coef),
-        float(model._q0), np.ascontiguousarray(_COEF),
-    )  # fmt: skip
+class DistributedTables(NamedTuple):
+    """The constant arrays :func:`distributed_wheel_step` needs from a distributed LuGre tire
+    (:meth:`truckgym.envs.tires.lugre.DistributedLuGre.kernel_tables` builds them)."""
+
+    mu_c: np.ndarray  # (2,) Coulomb friction x, y [-]
+    mu_s: np.ndarray  # (2,) static friction x, y [-]
+    v_s: float  # [m/s] Stribeck velocity
+    alpha_s: float  # [-] Stribeck exponent
+    delta0: np.ndarray  # (2,) bristle stiffness [1/m]
+    delta1: np.ndarray  # (2,) bristle damping [s/m]
+    delta2: np.ndarray  # (2,) viscous friction [s/m]
+    cell_lever: np.ndarray  # (N,) M_z cell lever integrals
+    mz_xi: np.ndarray  # M_z quadrature abscissae
+    mz_k: np.ndarray  # their cells (int64)
+    mz_coef: np.ndarray  # M_z cell coefficients
+    q0: float  # lever integral of the pressure profile
+    coef: np.ndarray  # series coefficients of the exponential integrals
+
+
+def kernel_tables(model) -> DistributedTables:
+    """``model.kernel_tables()`` (kept for callers of the function form)."""
+    return model.kernel_tables()

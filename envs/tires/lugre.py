@@ -134,6 +134,21 @@ class DistributedLuGre(_LuGreModel):
             params.zeta_l, params.zeta_r, N
         )
 
+    def kernel_tables(self):
+        """The constant arrays of the compiled wheel step
+        (:class:`truckgym.envs.tires._fast.DistributedTables`)."""
+        from truckgym.envs.tires._fast import DistributedTables
+        from truckgym.envs.tires._math import _COEF
+
+        p = self.params
+        xi, k = self._mz_cols
+        return DistributedTables(
+            p.mu_c, p.mu_s, float(p.v_s), float(p.alpha_s), p.delta0, p.delta1, p.delta2,
+            np.ascontiguousarray(self._cell_lever), np.ascontiguousarray(xi, dtype=np.float64),
+            np.ascontiguousarray(k, dtype=np.int64), np.ascontiguousarray(self._mz_coef),
+            float(self._q0), np.ascontiguousarray(_COEF),
+        )
+
     def linearize(self, dt, vrx, vry, omega_r, fz, patch_length, theta) -> Linearization:
         N = self.n_elements
         w, pl, y, sigma, direction = _common(

@@ -83,8 +83,9 @@ class WheelSet:
         fast_ok = _fast.AVAILABLE and isinstance(model, DistributedLuGre)
         if backend == "numba" and not fast_ok:
             raise ValueError("backend 'numba' needs numba and a DistributedLuGre tire model")
-        self._fast = _fast.kernel_tables(model) if fast_ok and backend != "numpy" else None
-        self.backend = "numba" if self._fast is not None else "numpy"
+        #: the compiled step's constant tables (None on the numpy backend)
+        self.kernel_tables = model.kernel_tables() if fast_ok and backend != "numpy" else None
+        self.backend = "numba" if self.kernel_tables is not None else "numpy"
 
     def reset(self, omega=0.0) -> None:
         self.omega = np.broadcast_to(finite_array("omega", omega), (self.n,)).astype(float)
@@ -154,7 +155,7 @@ class WheelSet:
             if np.any(inertia <= 0):
                 raise ValueError(f"inertia must be > 0 (spin inertia, kg m^2), got {inertia!r}")
         cap = brake_torque + self.wheel.rolling_resistance * fz * r  # [N m]
-        if self._fast is not None:
+        if self.kernel_tables is not None:
             return self._step_fast(
                 dt, vx, vy, fz, patch_length, drive_torque, cap, theta, r, inertia
             )
@@ -211,7 +212,7 @@ class WheelSet:
         out = np.empty((5, self.n))
         distributed_wheel_step(
             dt, vx, vy, fz, patch_length, drive, cap, theta, radius, inertia, self.n_iter,
-            self.omega, self.model.z, *self._fast, out,
+            self.omega, self.model.z, *self.kernel_tables, out,
         )  # fmt: skip
         return out
 
@@ -225,7 +226,7 @@ class WheelSet:
         )
         distributed_wheel_step(
             float(dt), vx, vy, fz, patch_length, drive, cap, theta, r, inertia, self.n_iter,
-            self.omega, self.model.z, *self._fast, out,
+            self.omega, self.model.z, *self.kernel_tables, out,
         )  # fmt: skip
         held = out[4] > 0.5
         omega = self.omega.copy()

@@ -25,7 +25,10 @@ means nothing was integrated and the caller takes the general path.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
+from numba import njit
 
 from truckgym.envs.roads._fast import contact_kernel
 from truckgym.envs.tires._fast import distributed_wheel_step
@@ -36,14 +39,6 @@ from truckgym.envs.vehicle._contact import (
     wheel_contact,
 )
 
-try:
-    from numba import njit
-except ImportError:  # pragma: no cover - numba is a dependency
-
-    def njit(*args, **kwargs):
-        return args[0] if args and callable(args[0]) else (lambda f: f)
-
-
 #: ground kinds of :func:`tire_step`
 GROUND_ROAD, GROUND_PLANE = 0, 1
 #: rows of the per-wheel record :func:`tire_step` fills
@@ -51,14 +46,11 @@ GROUND_ROAD, GROUND_PLANE = 0, 1
  R_CX, R_CY, R_CZ, R_HELD) = range(15)  # fmt: skip
 N_RECORD = 15
 #: entries of the float parameter vector
-(P_DT, P_R0, P_KT, P_CT, P_FZN, P_QA1, P_QA2, P_RR, P_PITCH_DAMP, P_PITCH_TRAVEL,
- P_HALF_SPREAD, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA, P_SERVO_ZETA,
- P_SPIN_INERTIA) = range(16)  # fmt: skip
-N_PARAMS = 16
+(P_DT, P_R0, P_KT, P_CT, P_FZN, P_QA1, P_QA2, P_RR, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA,
+ P_SERVO_ZETA, P_SPIN_INERTIA) = range(13)  # fmt: skip
+N_PARAMS = 13
 #: where the wheel carriers start in ``Truck.state()`` (after the chassis' 13 values)
 S_CARRIERS = 13
-#: the suspension joints come first in ``q``; the two steering joints follow
-N_SUSPENSION = 8
 #: :func:`tire_step` status for bad wheel torques (the road query's statuses are -1 and > 0)
 STATUS_BAD_TORQUE = -2
 #: slip-ratio speed floor [m/s], as WheelSet (_V_SLIP_MIN)
@@ -92,15 +84,58 @@ def _rot(q, o, r):
     r[2, 0], r[2, 1], r[2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
 
 
+class WheelIO(NamedTuple):
+    """Per-wheel inputs and the state the step advances (arrays of n, one per wheel)."""
+
+    drive: np.ndarray  # [N m] signed drive torque
+    brake: np.ndarray  # [N m] brake friction capacity >= 0
+    extra_inertia: np.ndarray  # [kg m^2] the driveline's reflected inertia
+    omega: np.ndarray  # [rad/s] wheel spin, advanced in place
+    z: np.ndarray  # bristle states of the tire model, advanced in place
+    spin: np.ndarray  # [rad] display angle, advanced in place
+    rec: np.ndarray  # (N_RECORD, n) the step's record, filled
+
+
+class GroundTables(NamedTuple):
+    """The ground the step queries: ``kind`` GROUND_ROAD (the road's compiled tables,
+    :func:`truckgym.envs.roads._fast.tables`) or GROUND_PLANE (``gpar`` = grade, theta)."""
+
+    kind: int
+    samp: np.ndarray
+    hkeys: np.ndarray
+    hidx: np.ndarray
+    seg_s0: np.ndarray
+    seg: np.ndarray
+    prof: np.ndarray
+    zones: np.ndarray
+    el_s: np.ndarray
+    el: np.ndarray
+    gpar: np.ndarray
+
+
+class CarrierTables(NamedTuple):
+    """Where the wheels ride: wheel ``i`` at ``offset[i]`` [m] in the centre-of-mass frame of
+    carrier ``carrier[i]``; the first ``n_susp`` joints of ``q`` are suspended, the two after
+    them steer the front knuckles (carriers 0 and 1)."""
+
+    carrier: np.ndarray  # (n,) int64
+    offset: np.ndarray  # (n, 3) [m]
+    n_susp: int
+
+
+class Workspace(NamedTuple):
+    """Scratch and output arrays reused every step."""
+
+    xs: np.ndarray  # [m] road sample points
+    ys: np.ndarray
+    geom: np.ndarray  # (17, n) contact geometry (_contact.wheel_contact)
+    wrench: np.ndarray  # (n_carriers, 9) force [N], point [m], torque [N m], world
+    gen: np.ndarray  # joint forces [N or N m], order of q
+
+
 @njit(cache=True)
-def tire_step(
-    flat, steer_left, steer_right, drive, brake, extra_inertia, omega, z, spin, rec,
-    ground_kind, samp, hkeys, hidx, seg_s0, seg, prof, zones, el_s, el, gpar,
-    offsets, par, n_iter,
-    mu_c, mu_s, v_s, alpha_s, d0, d1, d2, cell_lever, mz_xi, mz_k, mz_coef, q0, coef,
-    js, ks, pre, travel, jd, cd, deg_c, deg_e, w_damp, x_tab, f_tab, pitch_index,
-    carrier, offset, xs, ys, geom, wrench, gen,
-):  # fmt: skip
+def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offsets, susp,
+              carriers, work):  # fmt: skip
     """The truck's tire and suspension step (module docstring); returns a status.
 
     ``flat``: ``Truck.state()``; of it, the carriers' block (n_carriers, 13): each wheel
@@ -116,6 +151,10 @@ def tire_step(
     Status: 0 done; STATUS_BAD_TORQUE a drive torque is not finite or a brake capacity is
     negative or not finite (nothing done); otherwise the road query's status (nothing done).
     """
+    drive, brake, extra_inertia = io.drive, io.brake, io.extra_inertia
+    omega, z, spin, rec = io.omega, io.z, io.spin, io.rec
+    carrier, offset = carriers.carrier, carriers.offset
+    xs, ys, geom, wrench, gen = work.xs, work.ys, work.geom, work.wrench, work.gen
     n = carrier.shape[0]
     n_car = wrench.shape[0]
     link = flat[S_CARRIERS:S_CARRIERS + 13 * n_car].reshape(n_car, 13)
@@ -147,12 +186,14 @@ def tire_step(
         for k in range(4):  # the spin axis is the carrier's y axis
             quat[i, k] = link[c, 3 + k]
     envelope_points(centre, quat, offsets, xs, ys)
-    if ground_kind == GROUND_PLANE:
-        zs, ns, ths = _plane(xs, gpar)
+    if ground.kind == GROUND_PLANE:
+        zs, ns, ths = _plane(xs, ground.gpar)
     else:
+        g = ground
         zs, ns, ths, _, status = contact_kernel(
-            xs, ys, hidx[:0], samp, hkeys, hidx, seg_s0, seg, prof, zones, el_s, el, gpar
-        )
+            xs, ys, g.hidx[:0], g.samp, g.hkeys, g.hidx, g.seg_s0, g.seg, g.prof, g.zones,
+            g.el_s, g.el, g.gpar,
+        )  # fmt: skip
         if status != 0:
             return status
     zg = np.empty(n)
@@ -169,10 +210,11 @@ def tire_step(
     for i in range(n):
         cap[i] = brake[i] + rr * geom[9, i] * geom[11, i]  # [N m] brake + rolling resistance
     out = np.empty((5, n))
+    t = tire
     distributed_wheel_step(
         dt, geom[12], geom[13], geom[9], geom[10], drive, cap, tg, geom[11], inertia, n_iter,
-        omega, z, mu_c, mu_s, v_s, alpha_s, d0, d1, d2, cell_lever, mz_xi, mz_k, mz_coef, q0,
-        coef, out,
+        omega, z, t.mu_c, t.mu_s, t.v_s, t.alpha_s, t.delta0, t.delta1, t.delta2, t.cell_lever,
+        t.mz_xi, t.mz_k, t.mz_coef, t.q0, t.coef, out,
     )  # fmt: skip
     wrench[:, :] = 0.0
     counts = np.zeros(wrench.shape[0])
@@ -214,10 +256,11 @@ def tire_step(
         wrench[c, 6] += mz * nx + ry * f2 - rz * f1
         wrench[c, 7] += mz * ny + rz * f0 - rx * f2
         wrench[c, 8] += mz * nz + rx * f1 - ry * f0
-    m = N_SUSPENSION
+    m = carriers.n_susp
+    u = susp
     g = suspension_forces(
-        q[:m], qd[:m], js, ks, pre, travel, jd, cd, deg_c, deg_e, w_damp, dt, x_tab, f_tab,
-        pitch_index, par[P_PITCH_DAMP], par[P_PITCH_TRAVEL], par[P_HALF_SPREAD],
+        q[:m], qd[:m], u.js, u.ks, u.pre, u.travel, u.jd, u.cd, u.deg_c, u.deg_e, u.w_damp, dt,
+        u.x_tab, u.f_tab, u.pitch_index, u.pitch_damping, u.pitch_travel, u.half_spread,
     )  # fmt: skip
     gen[:m] = g
     # the steering actuators hold the knuckles (wheels 0 and 1 on carriers 0 and 1) against

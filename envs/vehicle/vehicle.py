@@ -37,9 +37,7 @@ from truckgym.envs.vehicle.driveline import Driveline
 from truckgym.envs.vehicle.resistance import RoadLoadParams
 from truckgym.envs.vehicle.truck import (
     DEFAULT_PHYSICS_HZ,
-    S_CAB,
     S_CARRIERS,
-    S_Q,
     Truck,
     TruckStep,
     rotation_matrix,
@@ -134,8 +132,7 @@ class Vehicle:
         self.brakes = brakes or BrakeSystem(c.brakes)
         self.road_loads = road_loads or c.road_loads
         self._seat_local = None
-        self._cab = self.truck._links["cab"]
-        self._com_offset = np.ascontiguousarray(self.truck._com_offset, dtype=float)
+        self._com_offset = np.ascontiguousarray(self.truck.base_com_offset, dtype=float)
         self._rr_r0 = self.truck.wheel.rolling_resistance * self.truck.r0  # [m] f_r r0
         rl = self.road_loads
         self._drag_coefficient = 0.5 * rl.air_density * rl.drag_area  # [kg/m], resistance.py
@@ -235,9 +232,9 @@ class Vehicle:
         out = np.empty(self._n_chassis)  # this step's record: the state's arrays view into it
         power = np.empty(self._zero.shape[0])
         chassis_record(
-            flat[:S_CARRIERS], flat[S_CAB:S_Q], self._com_offset, self._seat_local, self._prev,
-            self.dt, step.fz, brake_cap, step.friction_torque, step.omega, self._rr_r0,
-            self._heat, power, out,
+            flat[:S_CARRIERS], flat[truck.s_cab:truck.s_q], self._com_offset, self._seat_local,
+            self._prev, self.dt, step.fz, brake_cap, step.friction_torque, step.omega,
+            self._rr_r0, self._heat, power, out,
         )  # fmt: skip
         # The drums' thermal time constants are minutes: their heat balance is advanced every
         # THERMAL_PERIOD with the energy accumulated exactly at every physics step.

@@ -64,5 +64,5 @@ def test_suspension_kernel_matches_its_numpy_statement(client):
         q[7] = rng.normal(scale=0.1)  # bogie pitch past its end stops sometimes
         qd = rng.normal(scale=0.5, size=8)
         np.testing.assert_allclose(
-            truck._suspension(q, qd), truck._suspension_reference(q, qd), rtol=1e-10, atol=1e-6
+            truck.suspension.forces(q, qd), truck.suspension.reference(q, qd), rtol=1e-10, atol=1e-6
         )

@@ -28,9 +28,9 @@ def _pair(road_or_plane):
         cid = pb.connect(pb.DIRECT)
         pb.setGravity(0, 0, -9.81, physicsClientId=cid)
         truck = Truck(cid, road_or_plane)
-        assert truck._fused is not None
+        assert truck.fused is not None
         if not fused:
-            truck._fused = None
+            truck.fused = None
         trucks.append(truck)
     return trucks
 
@@ -71,8 +71,8 @@ def test_a_wheel_off_the_road_corridor_falls_back_to_the_general_path(client, ro
     pos, yaw = road.pose(100.0, offset=off)
     truck.reset(pos + np.array([0.0, 0.0, 0.5]), yaw, 5.0)
     calls = []
-    original = truck._apply_tires
-    truck._apply_tires = lambda *a: calls.append(1) or original(*a)
+    original = truck._general._apply_tires
+    truck._general._apply_tires = lambda *a: calls.append(1) or original(*a)
     for _ in range(5):
         out = truck.step(0.0, 0.0)
     assert len(calls) == 5
@@ -103,7 +103,7 @@ def test_link_states_need_forward_kinematics(client):
     truck.reset([0.0, 0.0, 0.0], 0.0, 16.7)
     for _ in range(10):
         truck.step(0.0, 0.0)
-    link = truck._carrier_links[0]
+    link = truck.index.carrier_links[0]
     pb.stepSimulation(physicsClientId=client)
     stale = pb.getLinkState(truck.body, link, physicsClientId=client)[0]
     fresh = pb.getLinkState(truck.body, link, computeForwardKinematics=1,
@@ -121,9 +121,9 @@ def test_hubs_from_the_carriers_are_the_wheel_links(client):
     truck.reset([0.0, 0.0, 0.0], 0.0, 15.0)
     for k in range(HZ):
         truck.step(DRIVE, BRAKE, 0.05 * min(1.0, k / HZ))
-    carrier = truck._fused["constants"][-7]
-    offset = truck._fused["constants"][-6]
-    wheels = pb.getLinkStates(truck.body, truck._wheel_idx, computeLinkVelocity=1,
+    carrier = truck.fused.carriers.carrier
+    offset = truck.fused.carriers.offset
+    wheels = pb.getLinkStates(truck.body, truck.index.wheel_idx, computeLinkVelocity=1,
                               computeForwardKinematics=1, physicsClientId=client)  # fmt: skip
     flat = truck.state()
     for i, c in enumerate(carrier):
@@ -142,9 +142,9 @@ def test_steering_servo_holds_the_ackermann_angles_against_the_tires(client):
     truck.reset([0.0, 0.0, 0.0], 0.0, 15.0)
     for _ in range(3 * HZ):
         out = truck.step(0.0, 0.0, 0.05)
-    knuckles = [s[0] for s in pb.getJointStates(truck.body, truck._steer_idx,
+    knuckles = [s[0] for s in pb.getJointStates(truck.body, truck.index.steer_idx,
                                                 physicsClientId=client)]  # fmt: skip
-    left, right = truck._steering(0.05)
+    left, right = truck.steering.targets(0.05)
     assert left > right > 0  # left turn: the inner (left) wheel steers more
     np.testing.assert_allclose(knuckles, [left, right], atol=1e-6)  # [rad]
     assert np.max(np.abs(out.mz[:2])) > 50.0  # [N m] against aligning torques

@@ -160,7 +160,7 @@ def test_speed_ramp_on_the_100_m_circle_ends_in_wheel_lift_off(client):
         left, right = s.fz[0::2], s.fz[1::2]
         ltr = (right - left) / (right + left)
         if t > 10.0:
-            rows.append((v, yaw_rate, truck._steer, v * yaw_rate, driver.lateral_error))
+            rows.append((v, yaw_rate, truck.steering.angle, v * yaw_rate, driver.lateral_error))
         if np.max(np.abs(ltr)) >= 1.0:
             lifted = (v * yaw_rate, ltr)
             break

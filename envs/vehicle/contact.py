@@ -1,0 +1,368 @@
+"""The tire-contact backends of the truck body, behind one small interface.
+
+Each backend's ``step(drive, brake, extra_inertia, left, right)`` applies one physics step's
+tire forces and joint forces to the body (before the client's ``stepSimulation``) and returns
+the :class:`TireRecord` of the step, or ``None`` when it could not (the fused kernel off the
+road corridor: the general backend then takes the step):
+
+* :class:`FusedContact` -- tires, suspension and steering servo in one compiled call
+  (``_step.tire_step``), for the distributed LuGre tire on a road or a plane;
+* :class:`GeneralContact` -- our tires on any ground with a ``contact(x, y)`` query and any
+  tire model, step by step (the compiled wheel set where it has one, else numpy);
+* :class:`BulletContact` -- the baseline: Bullet's own contact friction on cylinder wheels.
+
+Arguments: ``drive`` [N m] signed drive torque and ``brake`` [N m] friction capacity per wheel,
+``extra_inertia`` [kg m^2] per wheel or None, ``left``, ``right`` [rad] the knuckle targets.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as pb
+
+from truckgym.envs.vehicle import _step
+from truckgym.envs.vehicle._contact import (
+    envelope_average,
+    envelope_points,
+    tire_wrench,
+    wheel_contact,
+)
+from truckgym.envs.vehicle.ground import PlaneGround
+from truckgym.envs.vehicle.steering import servo_torques
+
+
+def rotation_matrix(q) -> np.ndarray:
+    """Rotation matrix of a PyBullet quaternion (x, y, z, w), without a client round trip."""
+    x, y, z, w = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _row(k: int, doc: str) -> property:
+    return property(lambda self: self.record[k], doc=doc)
+
+
+class TireRecord:
+    """What one physics step produced at the tires: a read-only record (``_step.N_RECORD``,
+    n) over the wheels (order of ``VehicleConfig.wheels``), one row per quantity, read
+    through the properties below. One record array per step and views into it: a step costs
+    no per-field copies."""
+
+    __slots__ = ("drive_torque", "record", "time")
+
+    def __init__(self, time: float, record: np.ndarray, drive_torque: np.ndarray):
+        self.time = time  # [s]
+        record.flags.writeable = False
+        self.record = record
+        self.drive_torque = drive_torque  # [N m] applied to each wheel (driveline, signed)
+
+    fx = _row(_step.R_FX, "[N] longitudinal tire force, wheel frame")
+    fy = _row(_step.R_FY, "[N] lateral tire force")
+    fz = _row(_step.R_FZ, "[N] normal load")
+    mz = _row(_step.R_MZ, "[N m] aligning torque")
+    omega = _row(_step.R_OMEGA, "[rad/s] wheel spin")
+    slip_ratio = _row(_step.R_SLIP, "[-] (omega r - v_x) / max(|v_x|, 0.1 m/s)")
+    slip_angle = _row(_step.R_ALPHA, "[rad] atan2(v_y, |v_x|)")
+    friction_torque = _row(_step.R_FRICTION, "[N m] brake + rolling resistance torque applied")
+    theta = _row(_step.R_THETA, "[-] adhesion under each wheel")
+    vx = _row(_step.R_VX, "[m/s] hub velocity along the wheel heading (road plane)")
+    vy = _row(_step.R_VY, "[m/s] hub velocity to the left (road plane)")
+
+    @property
+    def contact(self) -> np.ndarray:
+        """(n, 3) [m] contact points, world."""
+        return self.record[_step.R_CX:_step.R_CZ + 1].T
+
+    @property
+    def locked(self) -> np.ndarray:
+        """Wheels held still by their brakes this step."""
+        return self.record[_step.R_HELD] > 0.5
+
+
+def check_torques(drive: np.ndarray, brake: np.ndarray) -> None:
+    if not (math.isfinite(drive.sum()) and math.isfinite(brake.sum())):
+        raise ValueError("drive_torque and brake_torque must be finite")
+    if brake.min() < 0:
+        raise ValueError(f"brake_torque must be >= 0 (a friction capacity), got {brake}")
+
+
+class FusedContact:
+    """The one-call step (``_step.tire_step``), or None where it does not apply (see
+    :meth:`build`)."""
+
+    def __init__(self, truck, ground: _step.GroundTables):
+        self.truck = t = truck
+        ws = t.wheels
+        p = t.p
+        par = np.zeros(_step.N_PARAMS)
+        par[_step.P_DT], par[_step.P_R0] = t.dt, t.r0
+        par[_step.P_KT], par[_step.P_CT] = t.k_tire, t.c_tire
+        par[_step.P_FZN] = t.fz_nominal
+        par[_step.P_QA1], par[_step.P_QA2] = p.contact_length
+        par[_step.P_RR] = t.wheel.rolling_resistance
+        par[_step.P_W_STEER_L], par[_step.P_W_STEER_R] = t.w_steer
+        par[_step.P_SERVO_OMEGA] = 2.0 * math.pi * p.steer_servo[0]
+        par[_step.P_SERVO_ZETA] = p.steer_servo[1]
+        par[_step.P_SPIN_INERTIA] = t.wheel.spin_inertia
+        links = t.index.carrier_links
+        carrier = np.array([links.index(k) for k in t.index.carrier_idx], dtype=np.int64)
+        offset = t.wheel_offsets(links, carrier)
+        n = len(carrier)
+        self.work = _step.Workspace(
+            np.zeros(n * len(t.envelope_offsets)), np.zeros(n * len(t.envelope_offsets)),
+            np.zeros((17, n)), np.zeros((len(links), 9)), np.zeros(len(t.index.joint_idx)),
+        )  # fmt: skip
+        self.carriers = _step.CarrierTables(carrier, offset, len(t.layout.suspension_joints))
+        self.ground = ground
+        self.par = par
+        self.links = links
+        self._zero = np.zeros(n)
+        self._zero.flags.writeable = False
+        self._args = (ground, ws.kernel_tables, ws.n_iter, par, t.envelope_offsets,
+                      t.suspension.tables, self.carriers, self.work)  # fmt: skip
+
+    @classmethod
+    def build(cls, truck) -> FusedContact | None:
+        """The backend for ``truck`` on its ground, or None: another tire model, the numpy
+        backend, or a ground without a compiled contact query (any object with
+        ``contact(x, y)`` still works through :class:`GeneralContact`)."""
+        from truckgym.envs.roads import Road
+
+        ws = truck.wheels
+        if ws is None or ws.backend != "numba" or truck.tire_model != "lugre":
+            return None
+        ground = truck.ground
+        if isinstance(ground, Road):
+            from truckgym.envs.roads._fast import tables
+
+            g = _step.GroundTables(_step.GROUND_ROAD, *tables(ground))
+        elif isinstance(ground, PlaneGround):
+            empty2, empty1 = np.zeros((0, 9)), np.zeros(0)
+            g = _step.GroundTables(
+                _step.GROUND_PLANE, empty2, empty1, np.zeros(0, np.int64), empty1,
+                np.zeros((0, 5)), np.zeros((0, 4)), np.zeros((0, 5)), empty1, np.zeros((0, 5)),
+                np.array([ground.grade, ground.theta]),
+            )  # fmt: skip
+        else:
+            return None
+        return cls(truck, g)
+
+    def step(self, drive, brake, extra_inertia, left, right) -> TireRecord | None:
+        t = self.truck
+        cid, body = t.cid, t.body
+        flat = t.state()
+        extra = self._zero if extra_inertia is None else t.as_wheels(extra_inertia)
+        ws = t.wheels
+        rec = np.empty((_step.N_RECORD, len(drive)))
+        io = _step.WheelIO(drive, brake, extra, ws.omega, ws.model.z, t.spin_angle, rec)
+        status = _step.tire_step(flat, left, right, io, *self._args)
+        if status != 0:
+            if status == _step.STATUS_BAD_TORQUE:
+                check_torques(drive, brake)
+            return None
+        wrench, gen = self.work.wrench, self.work.gen
+        pb.setJointMotorControlArray(
+            body, t.index.joint_idx, pb.TORQUE_CONTROL, forces=gen.tolist(),
+            physicsClientId=cid,
+        )  # fmt: skip
+        world = pb.WORLD_FRAME
+        rows = wrench.tolist()
+        for link_index, w in zip(self.links, rows, strict=True):
+            pb.applyExternalForce(body, link_index, w[0:3], w[3:6], world, physicsClientId=cid)
+            pb.applyExternalTorque(body, link_index, w[6:9], world, physicsClientId=cid)
+        return TireRecord(t.time + t.dt, rec, drive)
+
+
+class GeneralContact:
+    """Our tires, step by step: any ground with ``contact(x, y)``, any tire model."""
+
+    def __init__(self, truck):
+        self.truck = t = truck
+        n = t.layout.n_wheels
+        k = len(t.envelope_offsets)
+        self.geom = np.zeros((17, n))  # per-step contact geometry (see _contact.py)
+        self._inertia = np.full(n, t.wheel.spin_inertia)  # [kg m^2]
+        self._env_x = np.zeros(n * k)  # [m] sample points, reused every step
+        self._env_y = np.zeros(n * k)
+        self._force = np.zeros((n, 3))
+        self._torque = np.zeros((n, 3))
+        self._wheel_centre = None
+
+    def step(self, drive, brake, extra_inertia, left, right) -> TireRecord:
+        t = self.truck
+        check_torques(drive, brake)
+        flat = t.state()
+        q, qd = flat[t.s_q:t.s_qd], flat[t.s_qd:]
+        out = self._apply_tires(drive, brake, extra_inertia)
+        kingpin = self._kingpin_moments(flat)
+        n_s = len(t.layout.suspension_joints)
+        omega_s, zeta = 2.0 * math.pi * t.p.steer_servo[0], t.p.steer_servo[1]
+        servo = servo_torques(q, qd, n_s, left, right, t.w_steer, omega_s, zeta, t.dt)
+        gen = [*t.suspension.forces(q[:n_s], qd[:n_s]).tolist(),
+               servo[0] - kingpin[0], servo[1] - kingpin[1]]  # fmt: skip
+        pb.setJointMotorControlArray(
+            t.body, t.index.joint_idx, pb.TORQUE_CONTROL, forces=gen, physicsClientId=t.cid
+        )
+        return out
+
+    def _kingpin_moments(self, flat: np.ndarray) -> tuple[float, float]:
+        """The front tires' moments [N m] about their kingpins (knuckle z axes through the
+        wheel centres), from the wrenches of the last ``_apply_tires``."""
+        out = []
+        s0 = _step.S_CARRIERS
+        for i in range(2):
+            c = flat[s0 + 13 * i:s0 + 13 * (i + 1)]
+            axis = rotation_matrix(c[3:7])[:, 2]
+            arm = self.geom[0:3, i] - self._wheel_centre[i]
+            moment = np.cross(arm, self._force[i]) + self._torque[i]
+            out.append(float(moment @ axis))
+        return out[0], out[1]
+
+    def _apply_tires(self, drive, brake, extra_inertia) -> TireRecord:
+        t = self.truck
+        cid, body = t.cid, t.body
+        n = t.layout.n_wheels
+        states = pb.getLinkStates(body, t.index.wheel_idx, computeLinkVelocity=1,
+                                  computeForwardKinematics=1, physicsClientId=cid)  # fmt: skip
+        flat = np.array([(*st[0], *st[1], *st[6]) for st in states])  # one conversion (n, 10)
+        centre = np.ascontiguousarray(flat[:, 0:3])  # [m] wheel centres
+        self._wheel_centre = centre
+        quat = np.ascontiguousarray(flat[:, 3:7])
+        vel = np.ascontiguousarray(flat[:, 7:10])  # [m/s] hub velocities
+        zg, normal, theta = self._enveloped_road(centre, quat)
+        geom = self.geom
+        qa1, qa2 = t.p.contact_length
+        wheel_contact(
+            centre, quat, vel, np.ascontiguousarray(zg, dtype=float),
+            np.ascontiguousarray(normal, dtype=float), t.r0, t.k_tire, t.c_tire,
+            t.fz_nominal, qa1, qa2, geom,
+        )  # fmt: skip
+        fz = geom[9].copy()
+        if extra_inertia is None:
+            inertia = self._inertia
+        else:
+            inertia = t.wheel.spin_inertia + np.asarray(extra_inertia, dtype=float)
+        theta = np.asarray(theta, dtype=float)
+        ws = t.wheels
+        if ws.backend == "numba":
+            out = ws.step_compiled(
+                t.dt, geom[12], geom[13], fz, geom[10], drive, brake, theta, geom[11], inertia
+            )
+            fx, fy, mz, friction, held = out[0], out[1], out[2], out[3], out[4]
+            omega = ws.omega.copy()
+            slip = (omega * geom[11] - geom[12]) / np.maximum(np.abs(geom[12]), 0.1)
+            slip_angle = np.arctan2(geom[13], np.abs(geom[12]))
+        else:
+            res = ws.step(
+                t.dt, geom[12], geom[13], fz, geom[10], drive, brake, theta,
+                radius=geom[11], check=False, inertia=inertia,
+            )  # fmt: skip
+            fx, fy, mz, friction = res.fx, res.fy, res.mz, res.friction_torque
+            omega, slip, slip_angle = res.omega, res.slip_ratio, res.slip_angle
+            held = res.locked
+        force, torque = self._force, self._torque
+        tire_wrench(geom, fx, fy, mz, force, torque)
+        contact = geom[0:3].T.copy()
+        forces, torques, points = force.tolist(), torque.tolist(), contact.tolist()
+        world = pb.WORLD_FRAME
+        for k, link in enumerate(t.index.carrier_idx):
+            pb.applyExternalForce(body, link, forces[k], points[k], world, physicsClientId=cid)
+            pb.applyExternalTorque(body, link, torques[k], world, physicsClientId=cid)
+        t.spin_angle[:] = (t.spin_angle + omega * t.dt) % (2 * np.pi)
+        rec = np.empty((_step.N_RECORD, n))
+        rec[_step.R_FX], rec[_step.R_FY], rec[_step.R_FZ], rec[_step.R_MZ] = fx, fy, fz, mz
+        rec[_step.R_OMEGA], rec[_step.R_SLIP], rec[_step.R_ALPHA] = omega, slip, slip_angle
+        rec[_step.R_FRICTION], rec[_step.R_THETA] = friction, theta
+        rec[_step.R_VX], rec[_step.R_VY] = geom[12], geom[13]
+        rec[_step.R_CX:_step.R_CZ + 1] = geom[0:3]
+        rec[_step.R_HELD] = held
+        return TireRecord(t.time + t.dt, rec, drive)
+
+    def _enveloped_road(self, centre: np.ndarray, quat: np.ndarray):
+        """Road height, normal and adhesion under each wheel, averaged over the patch length.
+
+        A tire envelopes road wavelengths shorter than its contact patch; a point follower on
+        the piecewise-linear ISO 8608 profile would instead feed every sample kink into the
+        axle as a velocity jump, and the cab's weighted acceleration would then depend on the
+        physics step. Averaging the surface at points spread over the static patch length
+        along the wheel heading (uniform pressure) removes that.
+        """
+        t = self.truck
+        n = centre.shape[0]
+        envelope_points(centre, quat, t.envelope_offsets, self._env_x, self._env_y)
+        z, nrm, th = t.ground.contact(self._env_x, self._env_y)
+        zg, ng, tg = np.empty(n), np.empty((n, 3)), np.empty(n)
+        envelope_average(
+            np.ascontiguousarray(z, dtype=float), np.ascontiguousarray(nrm, dtype=float),
+            np.ascontiguousarray(th, dtype=float), len(t.envelope_offsets), zg, ng, tg,
+        )  # fmt: skip
+        return zg, ng, tg
+
+
+class BulletContact:
+    """Baseline: Bullet's friction and compliant contact on cylinder wheels; drive and brake
+    act on the spin joints (the kingpin moments are not known before Bullet's step)."""
+
+    def __init__(self, truck):
+        self.truck = t = truck
+        for link in t.index.wheel_idx:
+            pb.changeDynamics(
+                t.body, link,
+                lateralFriction=0.8,  # mu of dry asphalt for the truck tire (Pac2002 PDX1 0.78)
+                rollingFriction=t.wheel.rolling_resistance * t.r0,
+                spinningFriction=0.0,
+                contactStiffness=t.k_tire, contactDamping=t.c_tire,
+                physicsClientId=t.cid,
+            )  # fmt: skip
+
+    def step(self, drive, brake, extra_inertia, left, right) -> TireRecord:
+        t = self.truck
+        check_torques(drive, brake)
+        flat = t.state()
+        q, qd = flat[t.s_q:t.s_qd], flat[t.s_qd:]
+        out = self._bullet_tires(drive, brake)
+        n_s = len(t.layout.suspension_joints)
+        omega_s, zeta = 2.0 * math.pi * t.p.steer_servo[0], t.p.steer_servo[1]
+        servo = servo_torques(q, qd, n_s, left, right, t.w_steer, omega_s, zeta, t.dt)
+        gen = [*t.suspension.forces(q[:n_s], qd[:n_s]).tolist(), servo[0], servo[1]]
+        pb.setJointMotorControlArray(
+            t.body, t.index.joint_idx, pb.TORQUE_CONTROL, forces=gen, physicsClientId=t.cid
+        )
+        return out
+
+    def _bullet_tires(self, drive, brake) -> TireRecord:
+        t = self.truck
+        cid, body = t.cid, t.body
+        n = t.layout.n_wheels
+        spin = pb.getJointStates(body, t.index.spin_idx, physicsClientId=cid)
+        omega = np.array([s[1] for s in spin])
+        # brake: a velocity motor towards zero spin with the brake's friction capacity
+        cap = brake + t.wheel.rolling_resistance * t.design_wheel_load * t.r0
+        pb.setJointMotorControlArray(
+            body, t.index.spin_idx, pb.VELOCITY_CONTROL, targetVelocities=[0.0] * n,
+            forces=cap.tolist(), physicsClientId=cid,
+        )  # fmt: skip
+        states = pb.getLinkStates(body, t.index.wheel_idx, computeForwardKinematics=1,
+                                  physicsClientId=cid)  # fmt: skip
+        for k in range(n):
+            if drive[k] != 0.0:
+                rot = rotation_matrix(states[k][1])
+                pb.applyExternalTorque(body, t.index.wheel_idx[k], (drive[k] * rot[:, 1]).tolist(),
+                                       pb.WORLD_FRAME, physicsClientId=cid)  # fmt: skip
+        rec = np.zeros((_step.N_RECORD, n))  # Bullet's contact: only loads and spin are known
+        wheel_idx = t.index.wheel_idx
+        for pt in pb.getContactPoints(bodyA=body, physicsClientId=cid):
+            if pt[3] in wheel_idx:
+                rec[_step.R_FZ, wheel_idx.index(pt[3])] += pt[9]
+        rec[_step.R_OMEGA], rec[_step.R_FRICTION], rec[_step.R_THETA] = omega, cap, 1.0
+        return TireRecord(t.time + t.dt, rec, drive)
+
+
+__all__ = ["BulletContact", "FusedContact", "GeneralContact", "TireRecord", "rotation_matrix"]
