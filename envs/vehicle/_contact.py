@@ -24,7 +24,9 @@ except ImportError:  # pragma: no cover - numba is a dependency
 def wheel_contact(centre, quat, vel, zg, normal, r0, k_tire, c_tire, fz_nom, qa1, qa2, out):
     """Fill ``out`` (17, n), one row per quantity so that each is a contiguous (n,) array:
     contact point (rows 0-2), x_w (3-5), y_w (6-8), fz, patch, radius, vx, vy, deflection
-    (9-14), two spare rows."""
+    (9-14), two spare rows. ``k_tire`` [N/m], ``c_tire`` [N s/m] and ``fz_nom`` [N] are per
+    wheel (n,): a dual pair is one contact of two tires' stiffness, damping and nominal load,
+    so that its patch is each tire's at half the pair's load."""
     n = centre.shape[0]
     for i in range(n):
         qx, qy, qz, qw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
@@ -54,9 +56,9 @@ def wheel_contact(centre, quat, vel, zg, normal, r0, k_tire, c_tire, fz_nom, qa1
         out[6, i], out[7, i], out[8, i] = yx, yy, yz
         vx, vy, vz = vel[i, 0], vel[i, 1], vel[i, 2]
         vn = vx * nx + vy * ny + vz * nz
-        fz = k_tire * defl - c_tire * vn if defl > 0.0 else 0.0
+        fz = k_tire[i] * defl - c_tire[i] * vn if defl > 0.0 else 0.0
         fz = max(fz, 0.0)  # a tire pulls nothing
-        ratio = fz / fz_nom
+        ratio = fz / fz_nom[i]
         out[9, i] = fz
         out[10, i] = 2.0 * r0 * (qa2 * ratio + qa1 * math.sqrt(ratio)) if fz > 0.0 else 0.0
         out[11, i] = r0 - max(defl, 0.0) / 3.0  # effective rolling radius

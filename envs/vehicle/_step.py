@@ -46,9 +46,9 @@ GROUND_ROAD, GROUND_PLANE = 0, 1
  R_CX, R_CY, R_CZ, R_HELD) = range(15)  # fmt: skip
 N_RECORD = 15
 #: entries of the float parameter vector
-(P_DT, P_R0, P_KT, P_CT, P_FZN, P_QA1, P_QA2, P_RR, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA,
- P_SERVO_ZETA, P_SPIN_INERTIA) = range(13)  # fmt: skip
-N_PARAMS = 13
+(P_DT, P_R0, P_QA1, P_QA2, P_RR, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA,
+ P_SERVO_ZETA) = range(9)  # fmt: skip
+N_PARAMS = 9
 #: where the wheel carriers start in ``Truck.state()`` (after the chassis' 13 values)
 S_CARRIERS = 13
 #: :func:`tire_step` status for bad wheel torques (the road query's statuses are -1 and > 0)
@@ -121,6 +121,10 @@ class CarrierTables(NamedTuple):
     carrier: np.ndarray  # (n,) int64
     offset: np.ndarray  # (n, 3) [m]
     n_susp: int
+    k_tire: np.ndarray  # (n,) [N/m] radial stiffness of the contact (a dual pair: two tires)
+    c_tire: np.ndarray  # (n,) [N s/m] radial damping
+    fz_nominal: np.ndarray  # (n,) [N] nominal load of the contact-length fit
+    spin_inertia: np.ndarray  # (n,) [kg m^2] wheel + tire(s), without the driveline
 
 
 class Workspace(NamedTuple):
@@ -164,7 +168,7 @@ def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offs
     qd = flat[s_q + n_q:]
     inertia = np.empty(n)
     for i in range(n):
-        inertia[i] = par[P_SPIN_INERTIA] + extra_inertia[i]
+        inertia[i] = carriers.spin_inertia[i] + extra_inertia[i]
     for i in range(n):
         if not (np.isfinite(drive[i]) and brake[i] >= 0.0 and np.isfinite(brake[i])):
             return STATUS_BAD_TORQUE
@@ -202,8 +206,8 @@ def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offs
     envelope_average(zs, ns, ths, offsets.shape[0], zg, ng, tg)
     dt = par[P_DT]
     wheel_contact(
-        centre, quat, vel, zg, ng, par[P_R0], par[P_KT], par[P_CT], par[P_FZN], par[P_QA1],
-        par[P_QA2], geom,
+        centre, quat, vel, zg, ng, par[P_R0], carriers.k_tire, carriers.c_tire,
+        carriers.fz_nominal, par[P_QA1], par[P_QA2], geom,
     )  # fmt: skip
     cap = np.empty(n)
     rr = par[P_RR]

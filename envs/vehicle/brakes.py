@@ -104,6 +104,8 @@ class BrakeParams:
     fade_temperatures: tuple[float, ...] = field(metadata=unit("degC", "fade table"))
     fade_factors: tuple[float, ...] = field(metadata=unit("-", "friction / cold friction"))
     failure_temperature: float = field(metadata=unit("degC", "brake failure above"))
+    #: per trailer wheel position, full pedal, cold (a vehicle with a trailer; else None)
+    max_torque_trailer: float | None = field(default=None, metadata=unit("N m", "trailer"))
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -117,7 +119,8 @@ class BrakeParams:
             object.__setattr__(self, f, vals)
         check_fields_finite(self)
         check_positive(
-            self, "max_pressure", "max_torque_front", "max_torque_rear", "drum_mass",
+            self, "max_pressure", "max_torque_front", "max_torque_rear", "max_torque_trailer",
+            "drum_mass",
             "specific_heat", "cooling_area", "convection_still", "reference_speed",
         )  # fmt: skip
         check_nonnegative(self, "dead_time", "time_constant", "park_torque", "convection_ref")

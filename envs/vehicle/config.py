@@ -58,9 +58,12 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from truckgym.assets import load_toml
 from truckgym.envs.params import from_table
 from truckgym.envs.tires import WheelParams
+from truckgym.envs.vehicle.articulated import ArticulatedParams
 from truckgym.envs.vehicle.brakes import BrakeParams
 from truckgym.envs.vehicle.driveline import RPM, DrivelineParams
 from truckgym.envs.vehicle.driver import DESIGN_FIELDS, DriverParams
@@ -76,13 +79,18 @@ PAPER_VEHICLE = "rigid_6x4_exhaust"
 #: multibody templates and their axle topology (steered, driven per axle)
 LAYOUTS: dict[str, tuple[tuple[bool, bool], ...]] = {
     "rigid_6x4": ((True, False), (False, True), (False, True)),
+    "tractor_semitrailer": ((True, False), (False, True), (False, True), *((False, False),) * 3),
 }
 #: the axle names of the three observation groups of each layout
 LAYOUT_GROUPS: dict[str, tuple[tuple[str, ...], ...]] = {
     "rigid_6x4": (("front",), ("middle",), ("rear",)),
+    "tractor_semitrailer": (("steer",), ("drive_1", "drive_2"),
+                            ("trailer_1", "trailer_2", "trailer_3")),
 }
 TIRES = ("single", "dual")
-SUSPENSIONS = ("solid_axle_leaf", "tandem_bogie_leaf")
+SUSPENSIONS = ("solid_axle_leaf", "tandem_bogie_leaf", "trailer_axle_leaf")
+#: the body part's parameter class of each layout
+BODIES = {"rigid_6x4": TruckParams, "tractor_semitrailer": ArticulatedParams}
 _PARTS = {
     "body": TruckParams,
     "brakes": BrakeParams,
@@ -128,7 +136,7 @@ class VehicleConfig:
     name: str
     description: str
     layout: str
-    body: TruckParams
+    body: TruckParams | ArticulatedParams
     brakes: BrakeParams
     driveline: DrivelineParams
     endurance: EnduranceBrake | None
@@ -156,10 +164,11 @@ class VehicleConfig:
                     f"axles[{k}] ({ax.name}): layout {self.layout!r} has steered={steered}, "
                     f"driven={driven} there, got steered={ax.steered}, driven={ax.driven}"
                 )
-            if ax.tires != "single":
+            want = "single" if self.body.tires_per_wheel[k] == 1 else "dual"
+            if ax.tires != want:
                 raise ValueError(
-                    f"axles[{k}].tires: layout {self.layout!r} carries single tires, got "
-                    f"{ax.tires!r}"
+                    f"axles[{k}].tires: the body of layout {self.layout!r} carries {want} tires "
+                    f"there, got {ax.tires!r}"
                 )
             if not ax.braked:
                 raise ValueError(f"axles[{k}].braked: every axle of {self.layout!r} is braked")
@@ -169,15 +178,20 @@ class VehicleConfig:
                 f"axles: layout {self.layout!r} names its axles {want} (front to rear), got "
                 f"{[a.name for a in self.axles]}"
             )
-        n_driven = sum(a.n_tires for a in self.axles if a.driven)
+        n_driven = 2 * sum(a.driven for a in self.axles)  # wheel positions (a dual pair is one)
         if self.driveline.driven_wheels != n_driven:
             raise ValueError(
                 f"driveline.driven_wheels is {self.driveline.driven_wheels}, the axles drive "
-                f"{n_driven} wheels"
+                f"{n_driven} wheel positions"
             )
+        if self.brakes.max_torque_trailer is None and any(
+            not (a.steered or a.driven) for a in self.axles
+        ):
+            raise ValueError("brakes.max_torque_trailer is missing: the vehicle has trailer axles")
         if not math.isfinite(self.rated_gross_mass) or self.rated_gross_mass <= 0.0:
             raise ValueError(f"params.rated_gross_mass must be > 0 kg, got {self.rated_gross_mass}")
-        design = float(sum(self.body.axle_loads))
+        b = self.body
+        design = float(sum(b.axle_loads if isinstance(b, TruckParams) else b.design_loads))
         if abs(design - self.rated_gross_mass) > _MASS_CLOSURE * self.rated_gross_mass:
             raise ValueError(
                 f"params.rated_gross_mass ({self.rated_gross_mass:g} kg) does not close with the "
@@ -325,6 +339,23 @@ class VehicleConfig:
         return tuple(tuple(i for a in group for i in (2 * a, 2 * a + 1))
                      for group in self.axle_groups)  # fmt: skip
 
+    @property
+    def brake_torques(self) -> np.ndarray:
+        """[N m] full-pedal cold brake torque per wheel position: the steer axle's, the drive
+        axles' and the trailer axles' of the brakes part."""
+        b = self.brakes
+        out = []
+        for ax in self.axles:
+            t = b.max_torque_front if ax.steered else b.max_torque_rear if ax.driven else (
+                b.max_torque_trailer)  # fmt: skip
+            out += [t, t]
+        return np.array(out, dtype=np.float64)
+
+    @property
+    def parking_wheels(self) -> np.ndarray:
+        """The wheel positions with spring (parking) brakes: the driven axles'."""
+        return np.array([ax.driven for ax in self.axles for _ in range(2)])
+
     def static_stability_factor(self) -> float:
         """T / (2 h) [g]: the rigid-vehicle rollover threshold."""
         return self.body.static_stability_factor()
@@ -440,7 +471,10 @@ def _build(doc: dict, where: str, base: Path | None, payload: float) -> VehicleC
             entries[key] = entry
         return from_table(cls, entries, f"{src} ([parts].{name})", **extra)
 
-    body = part("body", TruckParams, payload_fraction=payload)
+    if head["layout"] not in BODIES:
+        raise ValueError(f"{where}: [vehicle].layout must be one of {sorted(BODIES)}, got "
+                         f"{head['layout']!r}")  # fmt: skip
+    body = part("body", BODIES[head["layout"]], payload_fraction=payload)
     brakes = part("brakes", BrakeParams)
     driveline = part("driveline", DrivelineParams)
     wheel = part("wheel", WheelParams)
@@ -493,13 +527,12 @@ def _build(doc: dict, where: str, base: Path | None, payload: float) -> VehicleC
     )  # fmt: skip
 
 
-def _axles(table, where: str, body: TruckParams) -> tuple[AxleConfig, ...]:
+def _axles(table, where: str, body) -> tuple[AxleConfig, ...]:
     if not isinstance(table, list) or not table:
         raise ValueError(f"{where}: [[axles]] is missing (one table per axle, front to rear)")
-    if len(table) != len(body.axle_x):
-        raise ValueError(
-            f"{where}: [[axles]] lists {len(table)} axles, the body places {len(body.axle_x)}"
-        )
+    xs, tracks = body.axle_positions, body.axle_tracks
+    if len(table) != len(xs):
+        raise ValueError(f"{where}: [[axles]] lists {len(table)} axles, the body places {len(xs)}")
     out = []
     for k, ax in enumerate(table):
         w = f"{where}: axles[{k}]"
@@ -519,8 +552,8 @@ def _axles(table, where: str, body: TruckParams) -> tuple[AxleConfig, ...]:
             if not isinstance(ax[flag], bool):
                 raise ValueError(f"{w}.{flag} must be true or false, got {ax[flag]!r}")
         out.append(AxleConfig(
-            name=str(ax["name"]), unit=str(ax["unit"]), x=float(body.axle_x[k]),
-            track=float(body.track), tires=ax["tires"], steered=ax["steered"],
+            name=str(ax["name"]), unit=str(ax["unit"]), x=float(xs[k]),
+            track=float(tracks[k]), tires=ax["tires"], steered=ax["steered"],
             driven=ax["driven"], braked=ax["braked"], suspension=ax["suspension"],
         ))  # fmt: skip
     names = [a.name for a in out]

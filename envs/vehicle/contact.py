@@ -103,14 +103,11 @@ class FusedContact:
         p = t.p
         par = np.zeros(_step.N_PARAMS)
         par[_step.P_DT], par[_step.P_R0] = t.dt, t.r0
-        par[_step.P_KT], par[_step.P_CT] = t.k_tire, t.c_tire
-        par[_step.P_FZN] = t.fz_nominal
         par[_step.P_QA1], par[_step.P_QA2] = p.contact_length
         par[_step.P_RR] = t.wheel.rolling_resistance
         par[_step.P_W_STEER_L], par[_step.P_W_STEER_R] = t.w_steer
         par[_step.P_SERVO_OMEGA] = 2.0 * math.pi * p.steer_servo[0]
         par[_step.P_SERVO_ZETA] = p.steer_servo[1]
-        par[_step.P_SPIN_INERTIA] = t.wheel.spin_inertia
         links = t.index.carrier_links
         carrier = np.array([links.index(k) for k in t.index.carrier_idx], dtype=np.int64)
         offset = t.wheel_offsets(links, carrier)
@@ -119,7 +116,10 @@ class FusedContact:
             np.zeros(n * len(t.envelope_offsets)), np.zeros(n * len(t.envelope_offsets)),
             np.zeros((17, n)), np.zeros((len(links), 9)), np.zeros(len(t.index.joint_idx)),
         )  # fmt: skip
-        self.carriers = _step.CarrierTables(carrier, offset, len(t.layout.suspension_joints))
+        self.carriers = _step.CarrierTables(
+            carrier, offset, len(t.layout.suspension_joints), t.k_wheel, t.c_wheel,
+            t.fz_nominal_wheel, t.spin_inertia_wheel,
+        )  # fmt: skip
         self.ground = ground
         self.par = par
         self.links = links
@@ -188,7 +188,7 @@ class GeneralContact:
         n = t.layout.n_wheels
         k = len(t.envelope_offsets)
         self.geom = np.zeros((17, n))  # per-step contact geometry (see _contact.py)
-        self._inertia = np.full(n, t.wheel.spin_inertia)  # [kg m^2]
+        self._inertia = t.spin_inertia_wheel  # [kg m^2]
         self._env_x = np.zeros(n * k)  # [m] sample points, reused every step
         self._env_y = np.zeros(n * k)
         self._force = np.zeros((n, 3))
@@ -241,14 +241,14 @@ class GeneralContact:
         qa1, qa2 = t.p.contact_length
         wheel_contact(
             centre, quat, vel, np.ascontiguousarray(zg, dtype=float),
-            np.ascontiguousarray(normal, dtype=float), t.r0, t.k_tire, t.c_tire,
-            t.fz_nominal, qa1, qa2, geom,
+            np.ascontiguousarray(normal, dtype=float), t.r0, t.k_wheel, t.c_wheel,
+            t.fz_nominal_wheel, qa1, qa2, geom,
         )  # fmt: skip
         fz = geom[9].copy()
         if extra_inertia is None:
             inertia = self._inertia
         else:
-            inertia = t.wheel.spin_inertia + np.asarray(extra_inertia, dtype=float)
+            inertia = t.spin_inertia_wheel + np.asarray(extra_inertia, dtype=float)
         theta = np.asarray(theta, dtype=float)
         ws = t.wheels
         if ws.backend == "numba":
@@ -312,13 +312,13 @@ class BulletContact:
 
     def __init__(self, truck):
         self.truck = t = truck
-        for link in t.index.wheel_idx:
+        for k, link in enumerate(t.index.wheel_idx):
             pb.changeDynamics(
                 t.body, link,
                 lateralFriction=0.8,  # mu of dry asphalt for the truck tire (Pac2002 PDX1 0.78)
                 rollingFriction=t.wheel.rolling_resistance * t.r0,
                 spinningFriction=0.0,
-                contactStiffness=t.k_tire, contactDamping=t.c_tire,
+                contactStiffness=float(t.k_wheel[k]), contactDamping=float(t.c_wheel[k]),
                 physicsClientId=t.cid,
             )  # fmt: skip
 

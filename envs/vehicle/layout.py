@@ -27,6 +27,8 @@ class Layout:
     #: the free pitch joints of balanced bogies (trunnion friction and end stops)
     bogie_pitch: tuple[str, ...]
     cab_joints: tuple[str, str, str]  # heave, pitch, roll of the cab on its mounts
+    #: the free joints of a coupling (fifth wheel: yaw, then pitch); none for a rigid vehicle
+    articulation: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if len(self.carriers) != len(self.wheels):
@@ -77,8 +79,27 @@ RIGID_6X4 = Layout(
     cab_joints=("cab_heave", "cab_pitch", "cab_roll"),
 )
 
+_TRAILER = tuple(f"t{k}{s}" for k in (1, 2, 3) for s in ("l", "r"))
+TRACTOR_SEMITRAILER = Layout(
+    name="tractor_semitrailer",
+    wheels=(*RIGID_6X4.wheels, *_TRAILER),
+    carriers=(*RIGID_6X4.carriers, *(f"trailer_axle_{k}" for k in (1, 2, 3) for _ in "lr")),
+    suspension_joints=(
+        *RIGID_6X4.suspension_joints,
+        *(f"trailer_{j}_{k}" for k in (1, 2, 3) for j in ("heave", "roll")),
+    ),
+    steer_joints=RIGID_6X4.steer_joints,
+    supports=(
+        *RIGID_6X4.supports,
+        *((f"trailer_heave_{k}", f"trailer_roll_{k}") for k in (1, 2, 3)),
+    ),
+    bogie_pitch=RIGID_6X4.bogie_pitch,
+    cab_joints=RIGID_6X4.cab_joints,
+    articulation=("fifth_yaw", "fifth_pitch"),
+)
+
 #: the templates by name (``VehicleConfig.layout``)
-LAYOUTS: dict[str, Layout] = {RIGID_6X4.name: RIGID_6X4}
+LAYOUTS: dict[str, Layout] = {t.name: t for t in (RIGID_6X4, TRACTOR_SEMITRAILER)}
 
 
 def layout(name: str) -> Layout:
@@ -89,4 +110,4 @@ def layout(name: str) -> Layout:
         raise ValueError(f"layout must be one of {sorted(LAYOUTS)}, got {name!r}") from None
 
 
-__all__ = ["LAYOUTS", "RIGID_6X4", "Layout", "layout"]
+__all__ = ["LAYOUTS", "RIGID_6X4", "TRACTOR_SEMITRAILER", "Layout", "layout"]

@@ -231,6 +231,22 @@ class TruckParams:
     def static_deflection(self, axle: int) -> float:
         return self.static_wheel_load(axle) / self.tire_vertical[0]  # [m]
 
+    #: tires per wheel position, per axle (single tires)
+    tires_per_wheel = (1, 1, 1)
+
+    @property
+    def static_wheel_loads(self) -> np.ndarray:
+        """[N] per wheel, front left/right, middle, rear (the balanced tandem: equal)."""
+        return np.array([self.static_wheel_load(0)] * 2 + [self.static_wheel_load(1)] * 4)
+
+    @property
+    def axle_positions(self) -> tuple[float, ...]:
+        return self.axle_x  # [m]
+
+    @property
+    def axle_tracks(self) -> tuple[float, ...]:
+        return (self.track,) * 3  # [m]
+
     def cg_height(self) -> float:
         """[m] height of the whole truck's centre of mass at static equilibrium."""
         _, zp = self.payload_cg

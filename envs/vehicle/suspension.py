@@ -23,7 +23,6 @@ import numpy as np
 
 from truckgym.envs.vehicle._contact import suspension_forces
 from truckgym.envs.vehicle.layout import Layout
-from truckgym.envs.vehicle.params import TruckParams
 
 
 class SuspensionTables(NamedTuple):
@@ -46,16 +45,18 @@ class SuspensionTables(NamedTuple):
     half_spread: float  # [m] bogie half wheelbase (end-stop lever)
 
 
-def supports(p: TruckParams, layout: Layout) -> list[tuple]:
+def supports(p, layout: Layout) -> list[tuple]:
     """Per sprung support of ``layout``: (heave joint, roll joint, x [m], (k, y_spring),
     (c, y_damper, deg_c, deg_e)) from the body parameters."""
-    if layout.name == "rigid_6x4":
-        (front, rear) = layout.supports
-        return [
-            (*front, p.axle_x[0], p.front_spring, p.front_damper),
-            (*rear, p.tandem_x, p.rear_spring, p.rear_damper),
-        ]
-    raise ValueError(f"no suspension template for layout {layout.name!r}")  # pragma: no cover
+    front, rear, *trailer = layout.supports
+    out = [
+        (*front, p.axle_x[0], p.front_spring, p.front_damper),
+        (*rear, p.tandem_x, p.rear_spring, p.rear_damper),
+    ]
+    if trailer:  # the semitrailer's axles, each on its own springs
+        for (heave, roll), x in zip(trailer, p.axle_positions[3:], strict=True):
+            out.append((heave, roll, x, p.trailer_spring, p.trailer_damper))
+    return out
 
 
 def lever_loads(weight: float, x_cg: float, x_front: float, x_rear: float) -> tuple[float, float]:
@@ -65,7 +66,7 @@ def lever_loads(weight: float, x_cg: float, x_front: float, x_rear: float) -> tu
     return load_f, weight - load_f
 
 
-def assemble(p: TruckParams, layout: Layout, support_loads, cab_load: float,
+def assemble(p, layout: Layout, support_loads, cab_load: float,
              m_inv: np.ndarray) -> SuspensionTables:  # fmt: skip
     """The tables for body ``p`` on ``layout``: ``support_loads`` [N] per support (order of
     ``layout.supports``), ``cab_load`` [N] on the four cab mounts, ``m_inv`` the multibody's

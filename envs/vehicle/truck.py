@@ -129,7 +129,7 @@ class Truck:
         wheel: WheelParams | None = None,
         n_elements: int = 16,
         urdf_path: str | None = None,
-        layout_name: str = "rigid_6x4",
+        layout_name: str | None = None,
     ):
         if tire_model not in ALL_TIRE_MODELS:
             raise ValueError(f"tire_model must be one of {ALL_TIRE_MODELS}, got {tire_model!r}")
@@ -137,14 +137,24 @@ class Truck:
         self.cid = int(client_id)
         self.ground = ground
         self.tire_model = tire_model
-        self.layout = lay = layout(layout_name)
         self.p = params or TruckParams.from_asset()
+        if layout_name is None:
+            layout_name = "rigid_6x4" if isinstance(self.p, TruckParams) else "tractor_semitrailer"
+        self.layout = lay = layout(layout_name)
         self.wheel = wheel or WheelParams.from_asset()
         self.r0 = self.p.wheel_radius_unloaded  # [m]
         self.k_tire, self.c_tire = self.p.tire_vertical  # [N/m], [N s/m]
         self.fz_nominal = 35000.0  # [N] FNOMIN of the contact-length fit (truck.toml)
         self.time = 0.0
         n = lay.n_wheels
+        # per wheel position: a dual pair is one contact of two tires
+        tires = np.repeat(np.array(self.p.tires_per_wheel, dtype=float), 2)
+        if tires.shape != (n,):
+            raise ValueError(f"params give {tires.shape[0]} wheels, layout {lay.name!r} has {n}")
+        self.k_wheel = self.k_tire * tires  # [N/m]
+        self.c_wheel = self.c_tire * tires  # [N s/m]
+        self.fz_nominal_wheel = self.fz_nominal * tires  # [N]
+        self.spin_inertia_wheel = self.wheel.spin_inertia * tires  # [kg m^2]
 
         cid = self.cid
         pb.setTimeStep(self.dt, physicsClientId=cid)
@@ -227,10 +237,16 @@ class Truck:
         cab = set(self._subtree(j[lay.cab_joints[0]]))
         upper = [-1] + [k for k in range(pb.getNumJoints(self.body, physicsClientId=cid))
                         if k not in lower]  # fmt: skip
+        trailer = set(self._subtree(j[lay.articulation[0]])) if lay.articulation else set()
+        upper = [k for k in upper if k not in trailer]
         m_up = sum(self._mass(k) for k in upper)
         x_up = sum(self._mass(k) * self._com(k)[0] for k in upper) / m_up
-        (_, _, x_f, _, _), (_, _, x_r, _, _) = supports(p, lay)
-        loads = lever_loads(m_up * G, x_up, x_f, x_r)  # [N] front springs, tandem springs
+        spec = supports(p, lay)
+        x_f, x_r = spec[0][2], spec[1][2]
+        if not trailer:
+            loads = lever_loads(m_up * G, x_up, x_f, x_r)  # [N] front springs, tandem springs
+        else:
+            loads = self._articulated_loads(m_up, x_up, spec, trailer, lower)
         load_cab = sum(self._mass(k) for k in cab) * G  # [N] on the cab mounts
         self.sprung_mass = m_up  # [kg]
         self.unsprung_mass = {
@@ -246,9 +262,31 @@ class Truck:
         # [1/(kg m^2)] the knuckles' response to their own steering torque (steer_servo)
         self.w_steer = np.array([m_inv_all[6 + k, 6 + k] for k in self.index.steer_idx])
         self.suspension = Suspension(assemble(p, lay, loads, load_cab, m_inv), self.dt)
-        self.design_wheel_load = np.array(
-            [p.static_wheel_load(0)] * 2 + [p.static_wheel_load(1)] * 4
-        )  # [N]
+        self.design_wheel_load = p.static_wheel_loads  # [N] per wheel position
+
+    def _articulated_loads(self, m_up, x_up, spec, trailer, lower) -> list[float]:
+        """[N] static loads of the supports of a tractor-semitrailer: the trailer's sprung
+        body on the kingpin and its axles (equal shares, moments about the kingpin), then the
+        tractor's frame and cab plus the kingpin load on the steer axle and the tandem."""
+        x_k = float(self._com(self.index.joints[self.layout.articulation[0]])[0])
+        body = [k for k in trailer if k not in lower]
+        m_t = sum(self._mass(k) for k in body)
+        x_t = sum(self._mass(k) * self._com(k)[0] for k in body) / m_t
+        arms = [x - x_k for (_, _, x, _, _) in spec[2:]]
+        share = m_t * G * (x_t - x_k) / sum(arms)  # [N] on each trailer axle's springs
+        kingpin = m_t * G - share * len(arms)  # [N]
+        x_f, x_r = spec[0][2], spec[1][2]
+        front = (m_up * G * (x_up - x_r) + kingpin * (x_k - x_r)) / (x_f - x_r)
+        rear = m_up * G + kingpin - front
+        return [front, rear, *(share,) * len(arms)]
+
+    def articulation(self) -> float:
+        """[rad] the fifth wheel's yaw (trailer left of the tractor's axis positive); 0 for a
+        rigid vehicle."""
+        if not self.layout.articulation:
+            return 0.0
+        j = self.index.joints[self.layout.articulation[0]]
+        return float(pb.getJointState(self.body, j, physicsClientId=self.cid)[0])
 
     def set_ground(self, ground) -> None:
         """Drive on another ground from now on (a new road for the next episode): the body,
@@ -308,7 +346,7 @@ class Truck:
         self.spin_angle[:] = 0.0
         self._state = None
         self.time = 0.0
-        r_e = self.r0 - self.design_wheel_load / self.k_tire / 3.0
+        r_e = self.r0 - self.design_wheel_load / self.k_wheel / 3.0
         if self.wheels is not None:
             self.wheels.reset(omega=speed / r_e)
         else:

@@ -121,15 +121,16 @@ class Vehicle:
             raise ValueError(f"config must be a VehicleConfig, got {type(c).__name__}")
         truck_kwargs.setdefault("params", c.body)
         truck_kwargs.setdefault("wheel", c.wheel)
+        truck_kwargs.setdefault("layout_name", c.layout)
         self.truck = truck or Truck(client_id, ground, tire_model=tire_model, dt=dt, **truck_kwargs)
         self.dt = self.truck.dt
         self.cid = self.truck.cid
         radius = float(
-            np.mean(self.truck.r0 - self.truck.design_wheel_load / self.truck.k_tire / 3)
+            np.mean(self.truck.r0 - self.truck.design_wheel_load / self.truck.k_wheel / 3)
         )
         self.driveline = driveline or Driveline(c.driveline, wheel_radius=radius,
                                                 endurance=c.endurance)  # fmt: skip
-        self.brakes = brakes or BrakeSystem(c.brakes)
+        self.brakes = brakes or BrakeSystem(c.brakes, c.brake_torques, c.parking_wheels)
         self.road_loads = road_loads or c.road_loads
         self._seat_local = None
         self._com_offset = np.ascontiguousarray(self.truck.base_com_offset, dtype=float)

@@ -28,7 +28,9 @@ def test_assets_load_with_units_and_sources():
     from truckgym.assets import load_toml
 
     doc = load_toml("vehicle/brakes.toml")
-    assert set(doc["params"]) == {f.name for f in dataclasses.fields(BrakeParams)}
+    # max_torque_trailer: a vehicle with a trailer sets it (the rigid truck's file has none)
+    assert set(doc["params"]) == {f.name for f in dataclasses.fields(BrakeParams)} - {
+        "max_torque_trailer"}
     assert set(doc["gsrs"]) == {f.name for f in dataclasses.fields(GsrsParams)}
     for table in ("params", "gsrs"):
         assert all(e["unit"] and e["source"] for e in doc[table].values())

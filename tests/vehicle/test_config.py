@@ -82,7 +82,7 @@ def test_settled_wheel_loads_match_the_config_axle_loads(client, name, payload):
     truck.reset([0.0, 0.0, 0.0], 0.0)
     for _ in range(2 * HZ):
         out = truck.step(0.0, 2000.0)
-    axle = np.array([out.fz[:2].sum(), out.fz[2:4].sum(), out.fz[4:].sum()]) / G
+    axle = out.fz.reshape(-1, 2).sum(axis=1) / G
     np.testing.assert_allclose(axle, c.axle_loads, rtol=0.01)
     assert axle.sum() == pytest.approx(c.gross_mass, rel=0.01)
 

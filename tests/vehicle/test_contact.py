@@ -37,7 +37,9 @@ def test_contact_kernel_matches_numpy_for_tilted_wheels_on_inclined_rough_ground
     zg = rng.uniform(-0.05, 0.05, n)
     normal = np.column_stack([rng.uniform(-0.12, 0.12, (n, 2)), np.ones(n)])
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-    args = (0.548, 1e6, 5000.0, 35000.0, 0.1692, 0.0485)
+    # per-wheel stiffness, damping and nominal load: single tires and dual pairs (x2) mixed
+    tires = np.where(np.arange(n) % 3 == 0, 2.0, 1.0)
+    args = (0.548, 1e6 * tires, 5000.0 * tires, 35000.0 * tires, 0.1692, 0.0485)
     out = np.zeros((17, n))
     wheel_contact(centre, quat, vel, zg, normal, *args, out)
     out = out.T
