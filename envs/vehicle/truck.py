@@ -281,8 +281,9 @@ class Truck:
         return [front, rear, *(share,) * len(arms)]
 
     def articulation(self) -> float:
-        """[rad] the fifth wheel's yaw (trailer left of the tractor's axis positive); 0 for a
-        rigid vehicle."""
+        """[rad] the fifth wheel's yaw: the trailer's heading relative to the tractor's,
+        counter-clockwise positive (a steady left turn gives a negative angle: the trailer lags);
+        0 for a rigid vehicle."""
         if not self.layout.articulation:
             return 0.0
         j = self.index.joints[self.layout.articulation[0]]
