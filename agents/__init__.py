@@ -1,1 +1,1 @@
-"""Agents: SB3 training, baseline controllers and the controller benchmark (issue 7)."""
+"""Agents: SB3 training, baseline controllers and the controller benchmark."""

@@ -1,4 +1,4 @@
-"""Evaluator: slope-speed tables and learnt limits against JTG D20 (issue 8; ``docs/eval.md``).
+"""Evaluator: slope-speed tables and learnt limits against JTG D20 (``docs/eval.md``).
 
 * :mod:`~truckgym.eval.slope_table` - ``truckgym slope-table``: the constant-speed slope x speed
   sweep, the seed paper's Tables 2 and 4 beside JTG D20's Table 3;

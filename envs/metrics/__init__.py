@@ -1,4 +1,4 @@
-"""Ride comfort (ISO 2631-1) and safety metrics (issue 4).
+"""Ride comfort (ISO 2631-1) and safety metrics.
 
 * :mod:`truckgym.envs.metrics.iso2631` - frequency weightings Wk, Wd, Wc, We (analog and
   digital), batch :func:`~truckgym.envs.metrics.iso2631.evaluate` and the online

@@ -10,13 +10,7 @@ the weighted signal equals :func:`~truckgym.envs.metrics.iso2631.weighted` to ro
 
 from __future__ import annotations
 
-try:
-    from numba import njit
-except ImportError:  # pragma: no cover - numba is a dependency; this keeps a (slow) path
-
-    def njit(*args, **kwargs):
-        return args[0] if args and callable(args[0]) else (lambda f: f)
-
+from numba import njit
 
 #: columns of the per-axis float state
 X0, HAVE_X0, SUM2, SUM4, PEAK, WSUM, MAX_WSUM = range(7)

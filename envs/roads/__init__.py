@@ -1,4 +1,4 @@
-"""Procedural roads (issue 3): alignment, grade, ISO 8608 roughness, adhesion, PyBullet terrain.
+"""Procedural roads: alignment, grade, ISO 8608 roughness, adhesion, PyBullet terrain.
 
 Build a road from a spec and a generator, then query it::
 

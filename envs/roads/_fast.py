@@ -22,8 +22,7 @@ points into a sample's frame, does not round like the plain formula on every mac
 24-term Gauss-Legendre sum runs in another order. Measured: a few ulp (z within 2e-14 m, normal
 within 5e-15, theta identical); tests/roads/test_fast.py holds them to 1e-12.
 
-numba is optional: :data:`AVAILABLE` tells whether the kernel is compiled; without numba the
-functions below still run, as (slow) plain Python.
+numba is a dependency; :data:`AVAILABLE` stays for callers that ask.
 """
 
 from __future__ import annotations
@@ -31,19 +30,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from truckgym.envs.roads.alignment import _FRESNEL_T_MAX, _GL_W, _GL_X
 from truckgym.envs.validation import broadcast
 
-try:
-    from numba import njit
-
-    AVAILABLE = True
-except ImportError:  # pragma: no cover - numba is a dependency; this keeps the reference path
-    AVAILABLE = False
-
-    def njit(*args, **kwargs):
-        return args[0] if args and callable(args[0]) else (lambda f: f)
+AVAILABLE = True  # numba is a dependency: the kernel is always compiled
 
 
 # ---------------------------------------------------------------- Fresnel integrals (cephes)

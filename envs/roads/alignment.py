@@ -28,7 +28,7 @@ from truckgym.envs.validation import finite_array, scalar_in_range
 #: Smallest radius any element may have, whatever the design speed [m]. The design-speed minimum
 #: (JTG D20) is checked by :class:`~truckgym.envs.roads.spec.RoadSpec`.
 ABSOLUTE_MIN_RADIUS = 10.0
-#: Steepest grade the project models (issue 3: long downhills of 2-10 %, up to 12 %) [-].
+#: Steepest grade the project models (long downhills of 2-10 %, up to 12 %) [-].
 MAX_GRADE = 0.12
 
 # Beyond this |t| at the start of a clothoid, the difference of Fresnel integrals cancels badly

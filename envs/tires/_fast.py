@@ -8,7 +8,7 @@ in the scheme: the backward-Euler sweep is the O(N) recurrence z_j = p (z_j^n + 
 c z_{j-1} rather than its Toeplitz-matrix form, and sums run in a different order; results
 agree with the numpy path to ~1e-12 relative (tested).
 
-numba is optional: :data:`AVAILABLE` tells whether the kernel can be used.
+numba is a dependency; :data:`AVAILABLE` stays for callers that ask.
 """
 
 from __future__ import annotations
@@ -17,21 +17,11 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from truckgym.envs.tires._math import _N_SERIES, _SERIES_X, _SMALL
 
-try:
-    from numba import njit
-
-    AVAILABLE = True
-except ImportError:  # pragma: no cover - numba is a dependency; this keeps the reference path
-    AVAILABLE = False
-
-    def njit(*args, **kwargs):
-        def wrap(f):
-            return f
-
-        return wrap(args[0]) if args and callable(args[0]) else wrap
+AVAILABLE = True  # numba is a dependency: the kernel is always compiled
 
 
 @njit(cache=True)

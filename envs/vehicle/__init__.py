@@ -1,1 +1,1 @@
-"""The truck: URDF, LuGre tires in PyBullet, driveline and brakes, driver (issue 5)."""
+"""The truck: URDF, LuGre tires in PyBullet, driveline and brakes, driver."""

@@ -1,4 +1,4 @@
-"""Driver models (issue 5): a geometric path follower (steering) and a cruise speed controller.
+"""Driver models: a geometric path follower (steering) and a cruise speed controller.
 
 Pure Python/numpy, plain floats per call (a few microseconds), parameters in
 ``assets/vehicle/driver.toml``. See ``docs/vehicle_driver.md`` for the derivations.

@@ -34,7 +34,7 @@ __all__ = [
     "steady_descent_brake_power",
 ]
 
-#: Steepest grade accepted [-] (the roads library's limit, issue 3).
+#: Steepest grade accepted [-] (the roads library's limit).
 MAX_GRADE = 0.12
 
 
