@@ -145,6 +145,7 @@ def descent_temperatures(
     road: RoadLoadParams | None = None,
     rolling_resistance: float | None = None,
     steps: int = 400,
+    brake_torques=None,
 ) -> np.ndarray:
     """Drum temperatures [C] at the bottom of a constant-speed descent, with our model.
 
@@ -154,7 +155,9 @@ def descent_temperatures(
     tires; by default the driveline's long-downgrade gear choice
     (:meth:`Driveline.max_retarding_force` with retarder fill ``retarder``). The descent
     time L / v is integrated in ``steps`` exact-convection steps, vectorised over ``speed``
-    [m/s] (scalar -> (6,), array (n,) -> (n, 6)).
+    [m/s] (scalar -> (w,), array (n,) -> (n, w)). ``brake_torques`` [N m] per wheel position
+    (``VehicleConfig.brake_torques``) sets the split and the drum count w; by default the rigid
+    truck's six drums of ``brakes``.
     """
     d, length_m, m = _descent_inputs(downgrade, length, mass)
     p = _default_brakes() if brakes is None else brakes
@@ -177,8 +180,10 @@ def descent_temperatures(
             finite_array("retarding_force", retarding_force, nonnegative=True), v.shape
         )
     p_total = np.asarray(steady_descent_brake_power(v, d, m, f_ret, rolling_resistance, road))
-    share = p.max_torque / p.max_torque.sum()  # (6,)
-    power = p_total[:, None] * share[None, :]  # [W] (n, 6)
+    torques = p.max_torque if brake_torques is None else finite_array(
+        "brake_torques", brake_torques, nonnegative=True)  # fmt: skip
+    share = torques / torques.sum()  # (w,)
+    power = p_total[:, None] * share[None, :]  # [W] (n, w)
     dt = (length_m / v / steps)[:, None]  # [s] (n, 1)
     temp = np.full_like(power, t0)
     speed_col = v[:, None]
@@ -246,6 +251,7 @@ def safe_descent_speed(
     driveline=None,
     road: RoadLoadParams | None = None,
     rolling_resistance: float | None = None,
+    brake_torques=None,
 ) -> float:
     """Maximum constant descent speed [m/s] keeping the hottest drum at or below the limit.
 
@@ -287,6 +293,7 @@ def safe_descent_speed(
             driveline=driveline,
             road=road,
             rolling_resistance=rolling_resistance,
+            brake_torques=brake_torques,
         )
         return t.max(axis=1)
 
