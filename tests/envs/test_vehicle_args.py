@@ -111,3 +111,22 @@ def test_pickle_keeps_the_vehicle(make):
 def test_bad_vehicle_arguments_name_the_field(kwargs, match):
     with pytest.raises(ValueError, match=match):
         LongDownhillEnv(**kwargs)
+
+
+def test_the_tractor_semitrailer_overloaded_passes_the_checkers(make):
+    """The issue's done-when: the 49 t combination at payload 1.2 through both checkers, and the
+    observation's size the rigid truck's (per-axle-group features)."""
+    env = make(LongDownhillEnv, vehicle="tractor_semitrailer_6axle", payload=1.2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+        sb3_check_env(env, warn=True)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == make(LongDownhillEnv).observation_space.shape
+    v = info["vehicle"]
+    assert v["gross_mass"] == pytest.approx(VehicleConfig.from_preset(
+        "tractor_semitrailer_6axle", 1.2).gross_mass)  # fmt: skip
+    assert len(v["axle_loads"]) == 6 and v["endurance_brake"] == "exhaust"
+    for _ in range(20):
+        obs, reward, terminated, truncated, info = env.step(np.array([0.0, 1.0], np.float32))
+    assert np.isfinite(obs).all() and np.isfinite(reward) and not terminated
