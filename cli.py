@@ -66,6 +66,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "truckgym.eval.gsrs",
         "FHWA GSRS peer model: weight-specific safe descent speeds of a downgrade (US units)",
     ),
+    "r13": (
+        "truckgym.eval.r13",
+        "UN ECE R13 Type II and II-A downhill tests of each vehicle: endurance brake, drums",
+    ),
     "train": (
         "truckgym.agents.train",
         "train an SB3 agent (ppo, sac, td3) from the packaged hyperparameters; checkpoints, eval",

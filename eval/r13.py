@@ -1,0 +1,594 @@
+"""UN ECE R13 Type II and Type II-A downhill tests of every vehicle preset (``truckgym r13``).
+
+UN ECE Regulation No. 13, Annex 4:
+
+* **Type II-A** (vehicles of categories N3 and others that need an endurance braking system):
+  the endurance brake alone must hold the laden vehicle at 30 km/h on a 7 % descent for 6 km.
+* **Type II** (the hot-brake test of N3 and others): the energy input of the laden vehicle at
+  an average 30 km/h down 6 % over 6 km, "with the appropriate gear engaged and the endurance
+  braking system, if the vehicle is equipped with one, being used"; the service brake takes
+  what the rest does not. Afterwards the hot service brake must still give a prescribed
+  performance (not modelled here: we report the drum temperatures).
+
+What this command computes, per vehicle (a preset name or a vehicle TOML) at ``--payload``
+(fraction of the rated payload; R13 says *laden*, so the default is 1):
+
+1. **II-A, closed form.** The steady retarding force at the tire contacts at 30 km/h in the
+   long-downgrade gear with the endurance lever at 1 (engine motoring drag + the endurance
+   brake: :meth:`~truckgym.envs.vehicle.driveline.Driveline.max_retarding_force` of the
+   vehicle's own driveline) against the force needed to hold the speed,
+   m g sin(theta) - f_r m g cos(theta) - F_aero(30 km/h), theta = atan(0.07). It passes when
+   the first is at least the second.
+2. **II-A, simulated.** The :class:`~truckgym.envs.vehicle.vehicle.Vehicle` on a 7 %
+   :class:`~truckgym.envs.vehicle.ground.PlaneGround`, started at 30 km/h, the gear held
+   (``hold_gear``), no throttle and no service brake: only the endurance lever, set by the
+   cruise controller (:class:`~truckgym.envs.vehicle.driver.SpeedController` of the vehicle's
+   driver, 30 km/h target, told it has no service brake). A proportional retarder is modulated
+   to hold 30 km/h if it can; an on/off exhaust brake is on while the controller asks for more
+   than half of the endurance capacity, so a brake too weak for the grade stays on (the lever at
+   1) and the truck speeds up. The run ends after ``length_m`` (6 km) or when the truck reaches
+   ``RUNAWAY_KMH``; reported: the speed at the end, the distance covered and the outcome
+   (``holds``: within ``HOLD_TOLERANCE_KMH`` of 30 km/h over the last ``HOLD_WINDOW_M``;
+   ``slower``; ``faster``; ``runaway``).
+3. **Type II, simulated.** The same on 6 %, with the cruise controller driving every pedal as
+   the envs do (endurance brake first, the service brake only once the endurance lever is
+   saturated), gear held. Reported: the hottest drum of each axle at the end [C] (drums start
+   at the brakes' ambient temperature) and the energy split of what the brakes and the
+   driveline absorbed: service brake (the drums' heat input), endurance brake (the integral of
+   ``VehicleState.retarder_power``: retarder oil or exhaust heat) and engine drag (the rest of
+   the driveline's work at the wheels: motoring torque and the gear losses, less any throttle
+   work, and the clutch's share of the shifts), each as a fraction of the *braking energy
+   demand*: the potential and kinetic energy released less the aerodynamic drag, rolling
+   resistance and tire slip work. The three shares sum to 1 less the energy the model loses
+   elsewhere (the suspension dampers; on a plane nearly none), so their sum is a check of the
+   energy books (:class:`EnergyBooks`).
+
+Writes ``r13.csv`` and ``r13.md`` (the table and how it was made) and ``r13_drums.csv`` (the
+hottest drum per axle, one row per vehicle and axle) to ``--out``. Nothing is tuned to pass:
+the table is what the model gives.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from truckgym.envs.vehicle import _step
+from truckgym.eval import report as rp
+from truckgym.eval.backend import BACKENDS, run_tasks
+
+log = logging.getLogger(__name__)
+
+SPEED_KMH = 30.0  # [km/h] R13 Annex 4, Type II and II-A
+LENGTH_M = 6000.0  # [m] R13: 6 km
+GRADE_II = 0.06  # [-] Type II: 6 %
+GRADE_IIA = 0.07  # [-] Type II-A: 7 %
+RUNAWAY_KMH = 60.0  # [km/h] a II-A run stops here (twice the test speed: the brake cannot hold)
+HOLD_TOLERANCE_KMH = 1.0  # [km/h] "holds": within this of 30 km/h ...
+HOLD_WINDOW_M = 1000.0  # [m] ... over the last kilometre (or the last sixth of a shorter run)
+LENGTH_RANGE = (50.0, 20000.0)  # [m] accepted run lengths
+TESTS = ("II-A", "II")
+
+#: columns of r13.csv
+COLUMNS = (
+    "vehicle", "payload", "gross_mass_kg", "endurance_brake", "endurance_brake_max_power_kw",
+    "length_m",
+    "iia_available_force_n", "iia_required_force_n", "iia_gear", "iia_passes",
+    "iia_end_speed_kmh", "iia_max_speed_kmh", "iia_distance_m", "iia_outcome",
+    "iia_mean_lever", "iia_energy_sum",
+    "ii_mean_speed_kmh", "ii_drum_max_c", "ii_drum_by_axle_c",
+    "ii_demand_mj", "ii_service_mj", "ii_endurance_mj", "ii_engine_mj",
+    "ii_share_service", "ii_share_endurance", "ii_share_engine", "ii_share_sum",
+    "ii_aero_mj", "ii_rolling_mj", "ii_tire_slip_mj", "wall_time_s",
+)  # fmt: skip
+DRUM_COLUMNS = ("vehicle", "payload", "axle", "drum_max_c")
+HEADERS = ("vehicle", "payload", "II-A passes (closed form)", "II-A F avail / needed [kN]",
+           "II-A simulated end speed [km/h]", "II-A outcome",
+           "Type II max drum temperature [C] per axle",
+           "brake energy share: service / endurance / engine")  # fmt: skip
+
+
+# ----------------------------------------------------------------------------- energy books
+_R_FX, _R_FY, _R_FZ = _step.R_FX, _step.R_FY, _step.R_FZ
+_R_OMEGA, _R_FRICTION, _R_VX, _R_VY = _step.R_OMEGA, _step.R_FRICTION, _step.R_VX, _step.R_VY
+
+
+@njit(cache=True)
+def _wheel_work(rec, drive, r0, k_wheel, dt, acc):
+    """Add one step's wheel work [J] to ``acc``: [0] friction elements (drums + rolling
+    resistance), [1] driveline at the wheels (> 0 when it brakes), [2] tire slip (rolling
+    radius r0 - F_z / (3 k) with ``k_wheel`` [N/m] the radial stiffness of each wheel
+    position)."""
+    for i in range(rec.shape[1]):
+        om = rec[_R_OMEGA, i]
+        acc[0] += abs(rec[_R_FRICTION, i] * om) * dt
+        acc[1] -= drive[i] * om * dt
+        r_e = r0 - rec[_R_FZ, i] / k_wheel[i] / 3.0
+        acc[2] += (rec[_R_FX, i] * (om * r_e - rec[_R_VX, i]) - rec[_R_FY, i] * rec[_R_VY, i]) * dt
+
+
+class EnergyBooks:
+    """Where the energy of a descent goes, accumulated every physics step of a
+    :class:`~truckgym.envs.vehicle.vehicle.Vehicle` (``add(state)``).
+
+    Terms the model has [J]: the drums' friction heat (``brakes.heat_input``), rolling
+    resistance (the rest of the wheels' friction elements), the driveline's work at the wheels
+    (split into the endurance brake, the integral of ``VehicleState.retarder_power``, and the
+    engine: motoring drag and gear losses, less throttle work), the clutch (the spin energy
+    the wheels lose or gain when the driveline inertia they carry changes: a shift opens the
+    clutch and closes it in another gear, the engine speed jumping to the new gear's), the
+    aerodynamic drag and tire slip. What they do not hold is the remainder: the suspension
+    dampers (> 0) and integration error. Released energy: m g (z0 - z) and the kinetic energy
+    of the chassis (m v^2 / 2) and of the spinning wheels with the driveline inertia they
+    carry. The vehicle must be driven in gear (``Controls.neutral`` False): in neutral the
+    wheels carry no driveline inertia, which the books do not follow.
+    """
+
+    def __init__(self, vehicle, gravity: float):
+        self.vehicle = vehicle
+        self.g = float(gravity)
+        self.mass = float(vehicle.config.gross_mass)  # [kg]
+        truck = vehicle.truck
+        self._r0 = float(truck.r0)
+        self._k = np.ascontiguousarray(truck.k_wheel, dtype=np.float64)  # [N/m] per wheel
+        self._dt = float(vehicle.dt)
+        self._spin = np.asarray(truck.spin_inertia_wheel, dtype=float)  # [kg m^2] per wheel
+        driven = [ax.driven for ax in vehicle.config.axles for _ in range(2)]
+        self._driven = np.flatnonzero(driven)  # the wheels the driveline's inertia is on
+        self._acc = np.zeros(3)
+        self.endurance = 0.0  # [J]
+        self.aero = 0.0  # [J]
+        self.clutch = 0.0  # [J]
+        self._j = 0.0  # [kg m^2] driveline inertia on each driven wheel at the last step
+        self._start = None
+        self._heat0 = 0.0
+        self.last = None
+
+    def _kinetic(self, state) -> float:
+        """[J] chassis translation, wheel spin and the driveline inertia the wheels carry."""
+        omega = state.tires.omega
+        w2 = omega * omega
+        return (0.5 * self.mass * state.speed**2 + 0.5 * float(np.sum(self._spin * w2))
+                + 0.5 * self._j * float(np.sum(w2[self._driven])))  # fmt: skip
+
+    def open(self, state) -> None:
+        """Open the books at ``state`` (the step just taken): its energy is the start."""
+        self.vehicle.flush_heat()
+        self._j = self.vehicle.driveline.reflected_inertia()
+        self._start = (float(state.position[2]), self._kinetic(state))
+        self._heat0 = float(np.sum(self.vehicle.brakes.heat_input))
+        self._acc[:] = 0.0
+        self.endurance = 0.0
+        self.aero = 0.0
+        self.clutch = 0.0
+        self.last = state
+
+    def add(self, state) -> None:
+        """Book one physics step (call after every :meth:`Vehicle.step` once opened)."""
+        tires = state.tires
+        j = self.vehicle.driveline.reflected_inertia()
+        if j != self._j:  # the clutch opened or closed: the spin energy of the change
+            w = self.last.tires.omega[self._driven]
+            self.clutch += 0.5 * (self._j - j) * float(np.sum(w * w))
+            self._j = j
+        _wheel_work(tires.record, tires.drive_torque, self._r0, self._k, self._dt, self._acc)
+        self.endurance += state.retarder_power * self._dt
+        self.aero += state.aero_force * state.speed * self._dt
+        self.last = state
+
+    def close(self) -> dict:
+        """The books [J] from :meth:`open` to the last step added: ``potential``, ``kinetic``
+        (released), ``released``, the terms (``service``, ``rolling``, ``endurance``,
+        ``engine``, ``clutch``, ``aero``, ``tire_slip``), ``remainder`` (released less the
+        terms) and ``remainder_share`` (of the released), ``demand`` (released less aero,
+        rolling and tire slip: what the drums and the driveline must take) and the shares of
+        it, ``share_service``, ``share_endurance``, ``share_engine`` (engine and clutch) and
+        ``share_sum`` (1 less the remainder's share of the demand)."""
+        if self._start is None or self.last is None:
+            raise ValueError("EnergyBooks: open() the books before close()")
+        self.vehicle.flush_heat()
+        s = self.last
+        z0, ke0 = self._start
+        potential = self.mass * self.g * (z0 - float(s.position[2]))
+        kinetic = ke0 - self._kinetic(s)
+        released = potential + kinetic
+        friction, driveline, tire = (float(x) for x in self._acc)
+        service = float(np.sum(self.vehicle.brakes.heat_input)) - self._heat0
+        rolling = friction - service
+        engine = driveline - self.endurance
+        books = {"service": service, "rolling": rolling, "endurance": self.endurance,
+                 "engine": engine, "clutch": self.clutch, "aero": self.aero,
+                 "tire_slip": tire}  # fmt: skip
+        remainder = released - sum(books.values())
+        demand = released - self.aero - rolling - tire  # what brakes and driveline must take
+        out = {"potential": potential, "kinetic": kinetic, "released": released, **books,
+               "remainder": remainder, "remainder_share": remainder / released if released
+               else math.nan, "demand": demand}  # fmt: skip
+        # shares of the demand: the drums, the endurance brake, the driveline's own losses
+        parts = {"service": service, "endurance": self.endurance, "engine": engine + self.clutch}
+        for k, x in parts.items():
+            out[f"share_{k}"] = x / demand if demand > 0.0 else math.nan
+        out["share_sum"] = out["share_service"] + out["share_endurance"] + out["share_engine"]
+        return out
+
+
+# ----------------------------------------------------------------------------- closed form
+def _config(vehicle, payload):
+    from truckgym.envs.vehicle.config import VehicleConfig
+
+    return VehicleConfig.coerce(vehicle, payload)
+
+
+def _client():
+    import pybullet as pb
+
+    from truckgym.envs.vehicle.params import G
+
+    cid = pb.connect(pb.DIRECT)
+    pb.setGravity(0.0, 0.0, -G, physicsClientId=cid)
+    return cid
+
+
+def required_force(config, grade: float = GRADE_IIA, speed_kmh: float = SPEED_KMH) -> float:
+    """[N] the retarding force that holds ``config`` at ``speed_kmh`` on a descent of
+    ``grade``: m g sin(theta) - f_r m g cos(theta) - F_aero, theta = atan(grade)."""
+    from truckgym.envs.vehicle.resistance import (
+        aero_drag_force,
+        grade_force,
+        rolling_resistance_force,
+    )
+
+    m, rl = config.gross_mass, config.road_loads
+    f_r = config.wheel.rolling_resistance
+    return float(-grade_force(-grade, m, rl) - rolling_resistance_force(-grade, m, f_r, rl)
+                 - aero_drag_force(speed_kmh / 3.6, rl))  # fmt: skip
+
+
+def type_iia_closed_form(vehicle, payload: float = 1.0) -> dict:
+    """R13 Type II-A in closed form: the steady retarding force at 30 km/h in the
+    long-downgrade gear, endurance lever at 1 (the vehicle's own driveline, as the simulation
+    builds it), against :func:`required_force` on 7 %. Returns ``available`` [N], ``gear``,
+    ``required`` [N], ``passes`` and the driveline's ``wheel_radius`` [m]."""
+    import pybullet as pb
+
+    from truckgym.envs.vehicle.ground import PlaneGround
+    from truckgym.envs.vehicle.vehicle import Vehicle
+
+    cfg = _config(vehicle, payload)
+    cid = _client()
+    try:
+        veh = Vehicle(cid, PlaneGround(GRADE_IIA), config=cfg)
+        available, gear = veh.driveline.max_retarding_force(SPEED_KMH / 3.6, 1.0)
+        radius = veh.driveline.wheel_radius
+    finally:
+        pb.disconnect(physicsClientId=cid)
+    need = required_force(cfg)
+    return {"available": float(available), "gear": int(gear), "required": need,
+            "passes": bool(available >= need), "wheel_radius": float(radius)}  # fmt: skip
+
+
+# ----------------------------------------------------------------------------- simulation
+@dataclass(frozen=True)
+class DescentCase:
+    """A descent at a constant target speed under the vehicle's cruise controller, gear held
+    (picklable: the vehicle by name or TOML path).
+
+    ``grade`` is the downgrade (> 0); ``road_class`` None drives a
+    :class:`~truckgym.envs.vehicle.ground.PlaneGround` straight ahead (no steering), an ISO 8608
+    class a straight road of that roughness (100 m level, then the grade; ``seed`` its
+    profile) with the path follower. ``lever_only``: no throttle and no service brake, the
+    endurance lever alone (R13 Type II-A). The run ends after ``length_m`` [m] along the road,
+    after ``duration_s`` [s] if given, or at ``runaway_kmh`` if given. The energy books open
+    after the first second."""
+
+    vehicle: str
+    payload: float
+    grade: float
+    speed_kmh: float
+    length_m: float
+    lever_only: bool = False
+    road_class: str | None = None
+    seed: int = 0
+    duration_s: float | None = None
+    runaway_kmh: float | None = None
+    hold_window_m: float = HOLD_WINDOW_M
+
+
+def descend(case: DescentCase) -> dict:
+    """Drive ``case``; the end state, the drums, the energy books, the speed every second."""
+    import pybullet as pb
+
+    from truckgym.envs.episode import episode_params
+    from truckgym.envs.vehicle.driver import PathFollower, SpeedController
+    from truckgym.envs.vehicle.ground import PlaneGround
+    from truckgym.envs.vehicle.params import G
+    from truckgym.envs.vehicle.vehicle import Controls, Vehicle
+
+    cfg = _config(case.vehicle, case.payload)
+    grade, v0 = float(case.grade), case.speed_kmh / 3.6  # [-], [m/s]
+    t0 = time.perf_counter()
+    cid = _client()
+    try:
+        if case.road_class is None:
+            ground, follower = PlaneGround(grade), None
+            start, yaw = np.zeros(3), 0.0
+        else:
+            from truckgym.envs.roads import Road, straight_grade
+
+            ground = Road.build(straight_grade(case.length_m + 500.0, grade, case.road_class,
+                                               lead_in=100.0, runout=0.0),
+                                np.random.default_rng(case.seed))  # fmt: skip
+            follower = PathFollower(ground, cfg.driver)
+            start, yaw = ground.pose(150.0)
+        veh = Vehicle(cid, ground, config=cfg)
+        hz = round(1.0 / veh.dt)
+        k_drv = max(1, round(hz / episode_params().driver_rate))
+        dt_drv = k_drv * veh.dt
+        cruise = SpeedController(cfg.driver)
+        veh.reset(start, yaw, v0, pitch=math.atan(grade))
+        tandem_x = veh.truck.p.tandem_x  # [m] the path follower's reference, behind the front
+        books = EnergyBooks(veh, G)
+        dt = veh.dt
+        x0 = np.array(start, dtype=float)
+        n_max = round((3.0 * case.length_m / v0 + 60.0) * hz)
+        if case.duration_s is not None:
+            n_max = min(n_max, round(case.duration_s * hz))
+        window = min(case.hold_window_m, case.length_m / 6.0)
+        levers, tail, speeds, v_max, finite = [], [], [], 0.0, True
+        ctl, steer, s = None, 0.0, None
+        distance, outcome = 0.0, "end" if case.duration_s is not None else "timeout"
+        for i in range(n_max):
+            if i % k_drv == 0:
+                v = v0 if s is None else s.speed
+                if follower is not None and s is not None:
+                    d = tandem_x * math.cos(s.pitch)
+                    x = float(s.position[0]) + d * math.cos(s.yaw)
+                    y = float(s.position[1]) + d * math.sin(s.yaw)
+                    steer = follower.steer(x, y, s.yaw, v)
+                if case.lever_only:  # the endurance lever alone: the controller has no brake
+                    c = cruise.control(v0, v, dt_drv, grade=-grade, brake_capacity=1e-6)
+                    ctl = Controls(retarder=c.retarder, steer=steer, hold_gear=True)
+                else:
+                    c = cruise.control(v0, v, dt_drv, grade=-grade)
+                    ctl = Controls(c.throttle, c.brake, c.retarder, steer, hold_gear=True)
+                levers.append(ctl.retarder)
+            s = veh.step(ctl)
+            if i == hz - 1:
+                books.open(s)
+            elif i >= hz:
+                books.add(s)
+            if (i + 1) % hz == 0:
+                finite = finite and bool(np.all(np.isfinite(s.tires.fz)))
+                speeds.append(s.speed)
+            if not math.isfinite(s.speed):
+                outcome, finite = "numerical", False
+                break
+            distance += s.speed * dt  # [m] along the road from the start
+            v_max = max(v_max, s.speed)
+            if distance >= case.length_m - window:
+                tail.append(s.speed)
+            if case.runaway_kmh is not None and s.speed * 3.6 >= case.runaway_kmh:
+                outcome = "runaway"
+                break
+            if distance >= case.length_m:
+                outcome = "end"
+                break
+        e = books.close()
+        temps = veh.brakes.temperature
+        by_axle = {ax.name: float(max(temps[2 * k], temps[2 * k + 1]))
+                   for k, ax in enumerate(cfg.axles)}  # fmt: skip
+        return {
+            "vehicle": cfg.name, "payload": cfg.payload, "grade": grade, "outcome": outcome,
+            "end_speed_kmh": s.speed * 3.6, "max_speed_kmh": v_max * 3.6,
+            "mean_tail_speed_kmh": float(np.mean(tail)) * 3.6 if tail else math.nan,
+            "tail_speed_range_kmh": (min(tail) * 3.6, max(tail) * 3.6) if tail else None,
+            "distance_m": distance, "time_s": s.time, "mean_lever": float(np.mean(levers)),
+            "gear": s.gear, "drum_by_axle_c": by_axle, "drum_max_c": float(np.max(temps)),
+            "brake_failed": bool(s.brake_failed), "energy": e, "speeds": speeds,
+            "finite": finite, "lateral_m": float(s.position[1] - x0[1]),
+            "wall_time_s": time.perf_counter() - t0,
+        }  # fmt: skip
+    finally:
+        pb.disconnect(physicsClientId=cid)
+
+
+@dataclass(frozen=True)
+class R13Case:
+    """One simulated R13 run (picklable: the vehicle by name or TOML path)."""
+
+    vehicle: str
+    payload: float
+    test: str  # "II-A" or "II"
+    length_m: float = LENGTH_M
+
+    def descent(self) -> DescentCase:
+        if self.test not in TESTS:
+            raise ValueError(f"test must be one of {TESTS}, got {self.test!r}")
+        iia = self.test == "II-A"
+        return DescentCase(self.vehicle, self.payload, GRADE_IIA if iia else GRADE_II,
+                           SPEED_KMH, self.length_m, lever_only=iia,
+                           runaway_kmh=RUNAWAY_KMH if iia else None)  # fmt: skip
+
+
+def simulate(case: R13Case) -> dict:
+    """Drive an R13 run on its plane descent (:func:`descend`); adds the II-A outcome
+    (``holds``, ``slower``, ``faster``, ``runaway``) and the test's name."""
+    out = descend(case.descent())
+    out["test"] = case.test
+    if case.test == "II-A" and out["outcome"] == "end":
+        lo, hi = out["tail_speed_range_kmh"]
+        if lo >= SPEED_KMH - HOLD_TOLERANCE_KMH and hi <= SPEED_KMH + HOLD_TOLERANCE_KMH:
+            out["outcome"] = "holds"
+        else:
+            out["outcome"] = "faster" if hi > SPEED_KMH + HOLD_TOLERANCE_KMH else "slower"
+    return out
+
+
+# ----------------------------------------------------------------------------- the table
+def _check_length(length_m) -> float:
+    try:
+        x = float(length_m)
+    except (TypeError, ValueError):
+        x = math.nan
+    lo, hi = LENGTH_RANGE
+    if isinstance(length_m, bool) or not lo <= x <= hi:
+        raise ValueError(f"length_m must be a distance in [{lo:g}, {hi:g}] m, got {length_m!r}")
+    return x
+
+
+def _vehicles(vehicles) -> tuple[str, ...]:
+    from truckgym.envs.vehicle.config import VehicleConfig
+
+    if vehicles is None or vehicles == "all" or vehicles == ["all"] or vehicles == ("all",):
+        return VehicleConfig.presets()
+    if isinstance(vehicles, str):
+        vehicles = [vehicles]
+    try:
+        out = tuple(vehicles)
+    except TypeError:
+        raise ValueError(f"vehicles must be preset names or vehicle TOMLs, got {vehicles!r}"
+                         ) from None  # fmt: skip
+    if not out or not all(isinstance(v, str) for v in out):
+        raise ValueError(f"vehicles must be preset names or vehicle TOMLs, got {vehicles!r}")
+    return out
+
+
+def row(vehicle: str, payload: float, iia: dict, closed: dict, ii: dict,
+        length_m: float = LENGTH_M) -> dict:
+    """One row of the table from the two runs and the closed form."""
+    cfg = _config(vehicle, payload)
+    e = ii["energy"]
+    return {
+        "vehicle": cfg.name, "payload": cfg.payload, "gross_mass_kg": cfg.gross_mass,
+        "endurance_brake": cfg.endurance_brake_kind,
+        "endurance_brake_max_power_kw": cfg.endurance_brake_max_power / 1e3,
+        "length_m": length_m,
+        "iia_available_force_n": closed["available"], "iia_required_force_n": closed["required"],
+        "iia_gear": closed["gear"], "iia_passes": "yes" if closed["passes"] else "no",
+        "iia_end_speed_kmh": iia["end_speed_kmh"], "iia_max_speed_kmh": iia["max_speed_kmh"],
+        "iia_distance_m": iia["distance_m"], "iia_outcome": iia["outcome"],
+        "iia_mean_lever": iia["mean_lever"], "iia_energy_sum": iia["energy"]["share_sum"],
+        "ii_mean_speed_kmh": ii["mean_tail_speed_kmh"], "ii_drum_max_c": ii["drum_max_c"],
+        "ii_drum_by_axle_c": "; ".join(f"{k} {v:.1f}" for k, v in ii["drum_by_axle_c"].items()),
+        "ii_demand_mj": e["demand"] / 1e6, "ii_service_mj": e["service"] / 1e6,
+        "ii_endurance_mj": e["endurance"] / 1e6, "ii_engine_mj": e["engine"] / 1e6,
+        "ii_share_service": e["share_service"], "ii_share_endurance": e["share_endurance"],
+        "ii_share_engine": e["share_engine"], "ii_share_sum": e["share_sum"],
+        "ii_aero_mj": e["aero"] / 1e6, "ii_rolling_mj": e["rolling"] / 1e6,
+        "ii_tire_slip_mj": e["tire_slip"] / 1e6,
+        "wall_time_s": iia["wall_time_s"] + ii["wall_time_s"],
+        "_drums": ii["drum_by_axle_c"],
+    }  # fmt: skip
+
+
+def markdown(rows, length_m: float) -> str:
+    """The Markdown report: the table and how it was made."""
+    body = []
+    for r in rows:
+        drums = " / ".join(f"{k} {v:.0f}" for k, v in r["_drums"].items())
+        shares = " / ".join(f"{r[f'ii_share_{k}']:.3f}" for k in ("service", "endurance",
+                                                                    "engine"))  # fmt: skip
+        force = f"{r['iia_available_force_n'] / 1e3:.2f} / {r['iia_required_force_n'] / 1e3:.2f}"
+        iia = f"{r['iia_end_speed_kmh']:.1f} after {r['iia_distance_m']:.0f} m"
+        body.append((r["vehicle"], f"{r['payload']:g}", r["iia_passes"], force, iia,
+                     r["iia_outcome"], drums, shares))  # fmt: skip
+    km = length_m / 1000.0
+    notes = [
+        "# UN ECE R13 Type II and II-A"
+        + ("" if length_m == LENGTH_M else f" ({km:g} km runs, not R13's 6 km)"),
+        "",
+        rp.md_table(HEADERS, body),
+        "",
+        "- **II-A passes (closed form)**: the steady retarding force of engine drag and the "
+        "endurance brake (lever 1) at 30 km/h in the long-downgrade gear "
+        "(`Driveline.max_retarding_force`) against m g sin(theta) - f_r m g cos(theta) - "
+        "F_aero(30 km/h) on 7 %.",
+        f"- **II-A simulated**: 7 % plane, start at 30 km/h, gear held, no throttle and no "
+        f"service brake, the endurance lever set by the cruise controller (30 km/h target); "
+        f"ends after {km:g} km or at {RUNAWAY_KMH:g} km/h (`runaway`). `holds`: within "
+        f"{HOLD_TOLERANCE_KMH:g} km/h of 30 km/h over the last "
+        f"{min(HOLD_WINDOW_M, length_m / 6.0):.0f} m; `slower` / `faster` otherwise.",
+        f"- **Type II**: 6 % plane, {km:g} km at 30 km/h, cruise controller (endurance brake "
+        "first, service brake for the rest), gear held; drums start at the brakes' ambient "
+        "temperature. Shares: service brake (drum heat), endurance brake (retarder or exhaust "
+        "heat) and engine drag (motoring torque, gear losses, clutch) over the braking energy "
+        "demand (potential + kinetic energy released - aero - rolling - tire slip); their "
+        "sum falls short of 1 by what the model loses elsewhere (dampers, integration).",
+        "- What the model gives: nothing is tuned to pass.",
+    ]
+    return "\n".join(notes) + "\n"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--vehicles", nargs="+", default=None,
+                        help="preset names or vehicle TOMLs (default: every preset)")
+    parser.add_argument("--payload", type=float, default=1.0,
+                        help="fraction of the rated payload, 0-1.5 (default 1: R13's laden)")
+    parser.add_argument("--length-m", type=float, default=LENGTH_M,
+                        help="test distance [m] (default R13's 6000; shorter for a quick look)")
+    parser.add_argument("--out", default="out/r13", help="output directory (default out/r13)")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="local worker processes (default: the CPUs)")
+    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
+    parser.add_argument("--address", default=None, help="Ray cluster address")  # fmt: skip
+
+
+def run(vehicles=None, payload: float = 1.0, length_m: float = LENGTH_M, out: str = "out/r13",
+        jobs: int | None = None, backend: str = "local",
+        address: str | None = None) -> dict:  # fmt: skip
+    """Run Type II-A (closed form and simulated) and Type II for every vehicle; write
+    ``r13.csv``, ``r13_drums.csv`` and ``r13.md`` to ``out``. Returns the rows and paths."""
+    from truckgym.envs.vehicle.config import VehicleConfig
+
+    names = _vehicles(vehicles)
+    length = _check_length(length_m)
+    cfgs = [VehicleConfig.coerce(v, payload) for v in names]  # bad names and payloads first
+    out_path = rp.out_dir(out)
+    cases = [R13Case(v, c.payload, t, length) for v, c in zip(names, cfgs, strict=True)
+             for t in TESTS]  # fmt: skip
+    t0 = time.perf_counter()
+    sims = run_tasks(simulate, cases, backend=backend, jobs=jobs, address=address,
+                     desc="R13 runs")  # fmt: skip
+    rows = []
+    for k, v in enumerate(names):
+        closed = type_iia_closed_form(v, cfgs[k].payload)
+        rows.append(row(v, cfgs[k].payload, sims[2 * k], closed, sims[2 * k + 1], length))
+    csv_path = rp.write_csv(out_path / "r13.csv", rows, COLUMNS)
+    drums = [{"vehicle": r["vehicle"], "payload": r["payload"], "axle": a, "drum_max_c": t}
+             for r in rows for a, t in r["_drums"].items()]  # fmt: skip
+    drums_path = rp.write_csv(out_path / "r13_drums.csv", drums, DRUM_COLUMNS)
+    text = markdown(rows, length)
+    md_path = out_path / "r13.md"
+    md_path.write_text(text)
+    print(text, end="")
+    wall = time.perf_counter() - t0
+    log.info("r13: %d vehicles in %.0f s wall; wrote %s, %s and %s", len(rows), wall, csv_path,
+             drums_path, md_path)  # fmt: skip
+    return {"rows": rows, "simulations": sims, "csv": csv_path, "drums_csv": drums_path,
+            "report": md_path, "wall_time_s": wall}  # fmt: skip
+
+
+__all__ = [
+    "COLUMNS",
+    "DescentCase",
+    "EnergyBooks",
+    "R13Case",
+    "add_arguments",
+    "descend",
+    "required_force",
+    "run",
+    "simulate",
+    "type_iia_closed_form",
+]
+
+
+if __name__ == "__main__":
+    from truckgym.cli import module_main
+
+    raise SystemExit(module_main(__name__))
