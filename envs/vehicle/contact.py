@@ -93,6 +93,31 @@ def check_torques(drive: np.ndarray, brake: np.ndarray) -> None:
         raise ValueError(f"brake_torque must be >= 0 (a friction capacity), got {brake}")
 
 
+def _own(a, buffer: np.ndarray) -> np.ndarray:
+    """``a`` itself when it is a writable C-contiguous float64 vector (what the vehicle passes),
+    else copied into ``buffer``: the kernel's argument types never change. None is zero."""
+    if a is None:
+        buffer[:] = 0.0
+        return buffer
+    if (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 1
+            and a.flags.c_contiguous and a.flags.writeable):  # fmt: skip
+        return a
+    buffer[:] = a
+    return buffer
+
+
+def _compiled(dispatcher, args):
+    """The compiled function of ``dispatcher`` for the types of ``args``, called directly.
+
+    Numba's dispatcher types every argument on every call; for the kernel's named tables
+    (tuples of ~50 arrays) that costs more than the kernel itself (measured 73 against 28 us per
+    call). The step's arguments keep their types (the same arrays, copied inputs), so the
+    overload is resolved once."""
+    from numba import typeof
+
+    return dispatcher.overloads[tuple(typeof(a) for a in args)].entry_point
+
+
 class FusedContact:
     """The one-call step (``_step.tire_step``), or None where it does not apply (see
     :meth:`build`)."""
@@ -123,10 +148,11 @@ class FusedContact:
         self.ground = ground
         self.par = par
         self.links = links
-        self._zero = np.zeros(n)
-        self._zero.flags.writeable = False
+        # the step's inputs are copied into these, so the kernel always sees the same types
+        self._io = (np.zeros(n), np.zeros(n), np.zeros(n))  # drive, brake, extra inertia
         self._args = (ground, ws.kernel_tables, ws.n_iter, par, t.envelope_offsets,
                       t.suspension.tables, self.carriers, self.work)  # fmt: skip
+        self._entry = None  # the compiled kernel for these types, once resolved
 
     @classmethod
     def build(cls, truck) -> FusedContact | None:
@@ -158,11 +184,21 @@ class FusedContact:
         t = self.truck
         cid, body = t.cid, t.body
         flat = t.state()
-        extra = self._zero if extra_inertia is None else t.as_wheels(extra_inertia)
+        d, b, e = (_own(a, buf) for a, buf in zip((drive, brake, extra_inertia), self._io,
+                                                  strict=True))  # fmt: skip
         ws = t.wheels
         rec = np.empty((_step.N_RECORD, len(drive)))
-        io = _step.WheelIO(drive, brake, extra, ws.omega, ws.model.z, t.spin_angle, rec)
-        status = _step.tire_step(flat, left, right, io, *self._args)
+        io = _step.WheelIO(d, b, e, ws.omega, ws.model.z, t.spin_angle, rec)
+        args = (flat, float(left), float(right), io, *self._args)
+        if self._entry is None:
+            status = _step.tire_step(*args)
+            self._entry = _compiled(_step.tire_step, args)
+        else:
+            try:
+                status = self._entry(*args)
+            except TypeError:  # an argument changed type (a new road's tables): re-resolve
+                self._entry = None
+                return self.step(drive, brake, extra_inertia, left, right)
         if status != 0:
             if status == _step.STATUS_BAD_TORQUE:
                 check_torques(drive, brake)

@@ -140,8 +140,9 @@ class Vehicle:
         self._prev = np.zeros(7)  # record kernel's memory of the last step (flag, velocities)
         self._speed = None  # [m/s] forward speed of the CG after the last step
         n = len(c.wheels)
-        driven = np.array([ax.driven for ax in c.axles for _ in range(2)])
-        self._driven = tuple(np.flatnonzero(driven).tolist())  # the driven wheels
+        driven = [ax.driven for ax in c.axles for _ in range(2)]
+        self._driven_mask = tuple(driven)
+        self._driven = tuple(i for i, d in enumerate(driven) if d)  # the driven wheels
         self._inv_driven = 1.0 / len(self._driven)
         self._zero = np.zeros(n)
         self._zero.flags.writeable = False
@@ -215,10 +216,9 @@ class Vehicle:
                 hold_gear=controls.hold_gear,
             )  # fmt: skip
             t, j = dl.wheel_torque, dl.reflected_inertia
-            drive = self._zero.copy()  # [N m] on the driven wheels
-            extra = self._zero.copy()  # [kg m^2]
-            drive[list(driven)] = t
-            extra[list(driven)] = j
+            mask = self._driven_mask
+            drive = np.array([t if d else 0.0 for d in mask])  # [N m] on the driven wheels
+            extra = np.array([j if d else 0.0 for d in mask])  # [kg m^2]
             gear, w_engine, p_ret = dl.gear, dl.engine_speed, dl.retarder_power
         brake_cap = self.brakes.torque_capacity(self.dt, controls.brake, controls.park)
         drag = self._drag_coefficient * speed * abs(speed)  # [N] (no wind), resistance.py
