@@ -29,7 +29,7 @@ from truckgym.eval.backend import default_jobs, run_tasks
 from truckgym.eval.r13 import DescentCase, descend
 
 #: the presets validated here; the tractor-semitrailer joins when its preset exists
-PRESETS = ("rigid_6x4_retarder", "rigid_6x4_exhaust")
+PRESETS = ("rigid_6x4_retarder", "rigid_6x4_exhaust", "tractor_semitrailer_6axle")
 HZ = DEFAULT_PHYSICS_HZ
 G_CLIENT = 9.81  # [m/s^2] the gravity of the tests' PyBullet clients (conftest.py)
 
