@@ -177,24 +177,14 @@ def _close_envs() -> None:
 
 def run_episode(spec: str, sc: Scenario) -> dict:
     """One episode of controller ``spec`` on scenario ``sc``: the row of ``episodes.csv``."""
+    from truckgym.envs.rollout import rollout
+
     ctrl = _controller(spec)
     env = _env(sc, ctrl.action_mode)
     if hasattr(ctrl, "check_spaces"):
         ctrl.check_spaces(env.observation_space, env.action_space)
-    t0 = time.perf_counter()
-    obs, info = env.reset(seed=sc.seed)
-    ctrl.reset(sc.seed)
-    ret, steps, term, trunc = 0.0, 0, False, False
-    while not (term or trunc):
-        action = ctrl.act(obs, info)
-        if not env.action_space.contains(np.asarray(action, dtype=np.float32)):
-            raise ValueError(f"controller {spec!r} gave action {action!r} outside the "
-                             f"action space {env.action_space}")  # fmt: skip
-        obs, reward, term, trunc, info = env.step(action)
-        ret += float(reward)
-        steps += 1
-    m = info["metrics"]
-    reason = info["termination"] if term else "time_limit"
+    rec = rollout(env, ctrl, seed=sc.seed)
+    info, m, reason = rec.info, rec.metrics, rec.reason
 
     def km(v):
         return float("nan") if v is None else 3.6 * float(v)
@@ -210,8 +200,8 @@ def run_episode(spec: str, sc: Scenario) -> dict:
         "vehicle": info["vehicle"]["name"],
         "payload": float(info["vehicle"]["payload"]),
         "seed": sc.seed,
-        "return": ret,
-        "steps": steps,
+        "return": rec.episode_return,
+        "steps": rec.steps,
         "end": reason,
         "completed": int(reason == "end"),
         "travel_time_s": float(m["time"]),
@@ -227,7 +217,7 @@ def run_episode(spec: str, sc: Scenario) -> dict:
         "max_ltr": float(max(m["max_ltr_axle"])),
         "max_sideslip_deg": math.degrees(float(m["max_sideslip"])),
         "max_brake_temperature": float(m["max_brake_temperature"]),
-        "wall_s": time.perf_counter() - t0,
+        "wall_s": rec.wall_time,
     }
 
 

@@ -18,8 +18,9 @@ A controller drives one episode at a time: ``reset(seed)`` at the start of an ep
   the bottom of the road's longest descent stays below the limit
   (:func:`~truckgym.envs.vehicle.descent.safe_descent_speed`, the GSRS idea on our brake model),
   replanned with the current drum temperature as the truck goes down;
-* :class:`PolicyController` (``ppo`` = the shipped reference policy, ``sb3:<model.zip>``) - an
-  SB3 model, with the VecNormalize statistics it was trained with applied to the observation.
+* :class:`~truckgym.agents.policy.PolicyController` (``ppo`` = the shipped reference policy,
+  ``sb3:<model.zip>``) - an SB3 model, with the VecNormalize statistics it was trained with
+  applied to the observation (:mod:`truckgym.agents.policy`, re-exported here).
 
 :func:`make_controller` builds one from a spec string; any other controller plugs in by import
 path, ``package.module:Class`` or ``package.module:factory``, with arguments after further
@@ -31,24 +32,39 @@ from __future__ import annotations
 import contextlib
 import importlib
 import math
-import pickle
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from truckgym.envs.observation import N_FEATURES
+from truckgym.agents.policy import (
+    LOADABLE_ALGOS,
+    REFERENCE_DIR,
+    PolicyController,
+    load_model,
+    reference_model_path,
+    vecnormalize_path,
+)
+from truckgym.envs.observation import (
+    N_FEATURES,
+    PREVIEW_DISTANCES,
+    brake_names,
+    feature_index,
+    feature_slice,
+    preview_names,
+)
 from truckgym.envs.params import check_positive, from_asset, unit
+from truckgym.envs.spec import ACTION_MODES, TARGET_SPEED_RANGE, target_action
 
-ACTION_MODES = ("pedal", "target_speed")
-TARGET_SPEED_RANGE = (10.0, 110.0)  # [km/h] = truckgym.envs.truck_env.TARGET_SPEED_RANGE
 #: [m] stations of the grade/curvature preview in the observation (0 = the front axle)
-PREVIEW = (0.0, 25.0, 50.0, 100.0, 200.0, 400.0)
-#: observation indices (docs/envs.md)
-OBS_SPEED, OBS_GRADE, OBS_CURVATURE, OBS_BRAKE_T = 0, slice(3, 9), slice(9, 15), slice(21, 24)
+PREVIEW = (0.0, *PREVIEW_DISTANCES)
+#: where the controllers read the observation, looked up by feature name (docs/envs.md)
+OBS_SPEED = feature_index("speed")
+OBS_GRADE_HERE = feature_index("grade")  # at the front axle
+OBS_GRADE = feature_slice(preview_names("grade"))
+OBS_CURVATURE = feature_slice(preview_names("curvature"))
+OBS_BRAKE_T = feature_slice(brake_names())
 ASSET = "agents/controllers.toml"
-REFERENCE_DIR = "agents/reference/ppo_LongDownhill-v0"  # in truckgym.assets
 
 
 @runtime_checkable
@@ -62,13 +78,6 @@ class Controller(Protocol):
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         """The action for ``obs`` (float32, inside the env's action space)."""
-
-
-def target_action(speed_kmh: float) -> np.ndarray:
-    """The ``target_speed`` action asking for ``speed_kmh`` (clipped to 10-110 km/h)."""
-    lo, hi = TARGET_SPEED_RANGE
-    v = min(max(float(speed_kmh), lo), hi)
-    return np.array([2.0 * (v - lo) / (hi - lo) - 1.0], dtype=np.float32)
 
 
 def _check_obs(obs) -> np.ndarray:
@@ -203,7 +212,7 @@ class PedalCruise:
             self._pi = SpeedController(vehicle["config"].driver)  # a new episode's vehicle
         o = _check_obs(obs)
         c = self._pi.control(self.params.speed / 3.6, float(o[OBS_SPEED]),
-                             self.params.control_dt, grade=float(o[3]))  # fmt: skip
+                             self.params.control_dt, grade=float(o[OBS_GRADE_HERE]))  # fmt: skip
         pedal = min(max(c.throttle - c.brake, -1.0), 1.0)
         retarder = min(max(2.0 * c.retarder - 1.0, -1.0), 1.0)
         return np.array([pedal, retarder], dtype=np.float32)
@@ -342,152 +351,6 @@ class GSRSRule:
         return target_action(v)
 
 
-# ------------------------------------------------------------------------------ SB3 adapter
-def _zero(_progress: float) -> float:
-    return 0.0
-
-
-#: training-only objects not unpickled for inference (schedules pickled by other packages, such
-#: as RL Zoo's linear schedule, would need those packages installed)
-_INFERENCE_ONLY = {"learning_rate": 0.0, "lr_schedule": _zero, "clip_range": _zero,
-                   "clip_range_vf": None}  # fmt: skip
-
-
-def _algo_of(path: Path) -> str:
-    """The algorithm of an SB3 zip: its ``config.yaml`` if beside it, else the policy class."""
-    cfg = path.with_name("config.yaml")
-    if cfg.is_file():
-        import yaml
-
-        algo = (yaml.safe_load(cfg.read_text()) or {}).get("algo")
-        if algo:
-            return str(algo).lower()
-    from stable_baselines3.common.save_util import load_from_zip_file
-
-    data, _, _ = load_from_zip_file(path, load_data=True, device="cpu",
-                                    custom_objects=_INFERENCE_ONLY)  # fmt: skip
-    module = getattr(data.get("policy_class"), "__module__", "")
-    for algo in ("sac", "td3"):
-        if f".{algo}." in module:
-            return algo
-    return "ppo"
-
-
-def _space(space) -> str:
-    return f"{type(space).__name__}(shape={space.shape})"
-
-
-class PolicyController:
-    """An SB3 model as a :class:`Controller`. ``vecnormalize`` is the ``VecNormalize`` (or its
-    pickle) the model was trained with: its observation statistics are applied to each
-    observation (as in training, never updated). ``action_mode`` defaults to the training
-    config's, else to the action space's shape (2: pedal, 1: target_speed)."""
-
-    def __init__(self, model, vecnormalize=None, *, action_mode: str | None = None,
-                 action_repeat: int = 1, deterministic: bool = True,
-                 name: str = "sb3"):  # fmt: skip
-        self.model = model
-        if isinstance(vecnormalize, (str, Path)):
-            with open(vecnormalize, "rb") as fh:
-                vecnormalize = pickle.load(fh)  # a VecNormalize without its venv
-        self.vecnormalize = vecnormalize
-        n = int(np.prod(model.action_space.shape))
-        mode = action_mode or ("pedal" if n == 2 else "target_speed")
-        if mode not in ACTION_MODES:
-            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {mode!r}")
-        self.action_mode = mode
-        if isinstance(action_repeat, bool) or not isinstance(action_repeat, int) or (
-                action_repeat < 1):  # fmt: skip
-            raise ValueError(f"action_repeat must be an integer >= 1, got {action_repeat!r}")
-        self.action_repeat = action_repeat  # env steps each action is held, as in training
-        self.deterministic = bool(deterministic)
-        self.name = name
-        self._held, self._age = None, 0
-
-    @classmethod
-    def load(cls, path: str | Path, *, vecnormalize: str | Path | None = None,
-             action_repeat: int | None = None, deterministic: bool = True,
-             name: str | None = None) -> PolicyController:  # fmt: skip
-        """A model zip. Its VecNormalize statistics: ``vecnormalize``, else ``vecnormalize.pkl``
-        beside the zip (``truckgym train``) or in the folder named like the zip (RL Zoo's
-        ``<env>.zip`` + ``<env>/vecnormalize.pkl``); ``config.yaml`` beside it gives the
-        algorithm, the action mode and the action repeat (``action_repeat`` overrides it).
-        ``ValueError`` naming a missing or unreadable file."""
-        from truckgym.agents.train import algo_class
-
-        path = Path(path)
-        if not path.is_file():
-            raise ValueError(f"model file {str(path)!r} does not exist")
-        try:
-            algo = _algo_of(path)
-            model = algo_class(algo).load(str(path), device="cpu",
-                                          custom_objects=_INFERENCE_ONLY)  # fmt: skip
-        except Exception as exc:  # any failure to read it is a bad model file
-            raise ValueError(f"model file {str(path)!r} is not a loadable SB3 model: "
-                             f"{exc}") from exc  # fmt: skip
-        if vecnormalize is not None:
-            vn = Path(vecnormalize)
-            if not vn.is_file():
-                raise ValueError(f"vecnormalize file {str(vn)!r} does not exist")
-        else:
-            vn = path.with_name("vecnormalize.pkl")
-            if not vn.is_file():
-                vn = path.with_suffix("") / "vecnormalize.pkl"  # the RL Zoo layout
-        mode, repeat = None, 1
-        cfg = path.with_name("config.yaml")
-        if cfg.is_file():
-            import yaml
-
-            doc = yaml.safe_load(cfg.read_text()) or {}
-            mode = (doc.get("env_kwargs") or {}).get("action_mode", "pedal")
-            repeat = int(doc.get("action_repeat", 1))
-        if action_repeat is not None:
-            repeat = action_repeat
-        return cls(model, vn if vn.is_file() else None, action_mode=mode, action_repeat=repeat,
-                   deterministic=deterministic, name=name or f"sb3:{path}")  # fmt: skip
-
-    def check_spaces(self, observation_space, action_space) -> None:
-        """``ValueError`` naming the model if the env's spaces differ from the model's."""
-        mo, ma = self.model.observation_space, self.model.action_space
-        if mo.shape != observation_space.shape:
-            raise ValueError(f"model {self.name!r} was trained on observation space "
-                             f"{_space(mo)} but the env has observation space "
-                             f"{_space(observation_space)}")  # fmt: skip
-        if ma.shape != action_space.shape:
-            raise ValueError(f"model {self.name!r} was trained on action space {_space(ma)} but "
-                             f"the env has action space {_space(action_space)}")  # fmt: skip
-
-    def reset(self, seed: int | None = None) -> None:
-        self._held, self._age = None, 0
-
-    def act(self, obs, info) -> np.ndarray:
-        if self._held is not None and self._age < self.action_repeat:
-            self._age += 1
-            return self._held.copy()
-        o = np.asarray(obs, dtype=np.float32)
-        shape = self.model.observation_space.shape
-        if o.shape != shape:
-            raise ValueError(f"model {self.name!r} expects observation space shape {shape}, "
-                             f"got an observation of shape {o.shape}")  # fmt: skip
-        if self.vecnormalize is not None:
-            o = self.vecnormalize.normalize_obs(o).astype(np.float32)
-        action, _ = self.model.predict(o, deterministic=self.deterministic)
-        lo, hi = self.model.action_space.low, self.model.action_space.high
-        self._held = np.clip(np.asarray(action, dtype=np.float32), lo, hi)
-        self._age = 1
-        return self._held.copy()
-
-
-def reference_model_path() -> Path:
-    """The shipped reference PPO policy (``assets/agents/reference/ppo_LongDownhill-v0``)."""
-    from truckgym.assets import asset
-
-    try:
-        return Path(str(asset(f"{REFERENCE_DIR}/model.zip")))
-    except FileNotFoundError as exc:
-        raise ValueError(f"the reference policy is not installed: {exc}") from exc
-
-
 # ------------------------------------------------------------------------------ specs
 def _args(parts: list[str]) -> tuple[list, dict]:
     from truckgym.agents.config import parse_value
@@ -564,6 +427,8 @@ def make_controller(spec: str) -> Controller:
 
 __all__ = [
     "BUILTIN",
+    "LOADABLE_ALGOS",
+    "REFERENCE_DIR",
     "Controller",
     "Cruise",
     "CruiseParams",
@@ -574,7 +439,9 @@ __all__ = [
     "PedalCruise",
     "PolicyController",
     "braking_curve",
+    "load_model",
     "make_controller",
     "reference_model_path",
     "target_action",
+    "vecnormalize_path",
 ]

@@ -1,8 +1,10 @@
 """How an episode of the truckgym environments starts, runs and ends.
 
 :class:`EpisodeParams` (``assets/envs/episode.toml``) holds the start station, the rate of the
-built-in driver and the termination thresholds; :func:`termination_reason` applies them. The
-reasons, in the order they are checked (the first that holds names the end):
+built-in driver and the termination thresholds; :func:`termination` applies them to a control
+step's :class:`~truckgym.envs.step.StepSummary`, and :class:`Episode` keeps the episode's
+limits and running metrics. The reasons, in the order they are checked (the first that holds
+names the end):
 
 * ``"numerical"`` - a state is NaN/inf or outside the range the physics accepts (|speed| above
   ``numerical_speed_limit``), or a vehicle layer rejected its inputs;
@@ -20,11 +22,16 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from truckgym.envs.metrics.iso2631 import comfort_label
+from truckgym.envs.metrics.iso2631 import ComfortMeter, comfort_label
+from truckgym.envs.metrics.safety import SafetyAccumulator
 from truckgym.envs.params import check_fields_finite, check_positive, from_asset, unit
+
+if TYPE_CHECKING:
+    from truckgym.envs.step import StepSummary
 
 #: termination reasons that are failures (the reward's failure penalty is paid on them)
 FAILURES = ("numerical", "rollover", "lane_departure", "brake_failure", "runaway")
@@ -66,87 +73,116 @@ def episode_params() -> EpisodeParams:
     return EpisodeParams.from_asset()
 
 
-def termination_reason(
-    p: EpisodeParams,
-    *,
-    numerical: bool,
-    lift_time: float,
-    roll: float,
-    offset: float,
-    lane_width: float,
-    brake_failed: bool,
-    speed: float,
-    distance_to_go: float,
-) -> str | None:
-    """The reason the episode ends after this control step, or ``None``.
-
-    ``lift_time`` [s] one side has been fully lifted (consecutively, up to now), ``roll`` [rad]
-    the largest |body roll| of the step, ``offset`` [m] the largest |lateral offset| of the
-    tandem from the lane centre, ``lane_width`` [m], ``speed`` [m/s] at the end of the step,
-    ``distance_to_go`` [m] of the front axle to the road's end."""
-    if numerical:
+def termination(episode: Episode, s: StepSummary) -> str | None:
+    """The reason the episode ends after the control step ``s``, or ``None``: the first of
+    :data:`REASONS` (module notes) that holds. The step's maxima decide (roll, lane offset,
+    the lift time up to its end), so an excursion between two control steps is not missed."""
+    p = episode.params
+    if s.numerical:
         return "numerical"
-    # lift_time is a whole number of physics steps: the tolerance absorbs its rounding
-    if lift_time >= p.rollover_lift_time - 1e-9 or abs(roll) >= math.radians(
+    # the lift time is a whole number of physics steps: the tolerance absorbs its rounding
+    lift_time = s.lift / episode.physics_hz  # [s]
+    if lift_time >= p.rollover_lift_time - 1e-9 or abs(s.roll) >= math.radians(
         p.rollover_roll_angle
     ):
         return "rollover"
-    if abs(offset) > p.lane_departure_fraction * lane_width:
+    if abs(s.offset_max) > p.lane_departure_fraction * episode.lane_width:
         return "lane_departure"
-    if brake_failed:
+    if s.state.brake_failed:
         return "brake_failure"
-    if speed > p.runaway_speed / 3.6:
+    if s.state.speed > p.runaway_speed / 3.6:
         return "runaway"
-    if distance_to_go <= p.end_margin:
+    if episode.road_length - s.station <= p.end_margin:
         return "end"
     return None
 
 
-class EpisodeStats:
-    """Running episode metrics, updated once per control step (maxima of the physics-rate
-    quantities are taken by the env over the step's records before they are added here)."""
+class Episode:
+    """One episode as the step's consumers see it (a new one every reset).
 
-    def __init__(self, downhill: tuple[float, float] | None):
+    Its limits: the road's ``road_length`` and ``lane_width`` [m] (the lane-departure offset
+    follows), ``downhill`` (start, end) stations [m] of the longest descent or ``None``, the
+    brakes' fade limit ``brake_limit`` and ``brake_failure`` temperature [C]. Its running
+    metrics, updated by :meth:`add` once per control step: the seat's ISO 2631-1 values
+    (``comfort``, a :class:`~truckgym.envs.metrics.iso2631.ComfortMeter` built with
+    ``running_chunks``, the control steps of its running window; reset here; its values after
+    each step are ``a_w``, ``a_v`` and ``a_w_1s``), the safety maxima (``safety``, a
+    :class:`~truckgym.envs.metrics.safety.SafetyAccumulator` fed the steps' reduced maxima),
+    and the trip (time, distance, speeds). ``reason`` is how it ended (``None`` while it
+    runs): the env sets it from :func:`termination`, the reward reads it."""
+
+    def __init__(self, params: EpisodeParams, *, road_length: float, lane_width: float,
+                 downhill: tuple[float, float] | None, brake_limit: float,
+                 brake_failure: float, comfort: ComfortMeter, n_wheels: int,
+                 physics_hz: float, n_brakes: int | None = None) -> None:  # fmt: skip
+        self.params = params
+        self.road_length = road_length  # [m]
+        self.lane_width = lane_width  # [m]
+        self.departure_offset = params.lane_departure_fraction * lane_width  # [m]
         self.downhill = downhill  # [m] (start, end) stations of the longest descent, or None
+        self.brake_limit, self.brake_failure = brake_limit, brake_failure  # [C]
+        self.physics_hz = physics_hz  # [Hz]
+        comfort.reset()
+        self.comfort = comfort
+        self._seat()
+        # drums: one per wheel unless told (the step's brake temperatures, one per drum)
+        self.safety = SafetyAccumulator(1.0 / physics_hz, n_wheels=n_wheels,
+                                        track_lateral_offset=False,
+                                        n_brakes=n_wheels if n_brakes is None else n_brakes,
+                                        brake_temperature_limit=brake_limit)  # fmt: skip
+        self.reason: str | None = None
         self.time = 0.0  # [s]
         self.distance = 0.0  # [m] along the road (front axle)
-        self.max_ltr_axle = np.zeros(3)  # [-] largest |LTR| per axle
-        self.max_sideslip = 0.0  # [rad]
-        self.max_brake_temperature = -math.inf  # [C]
         self.max_speed = 0.0  # [m/s]
         self._down_distance = 0.0  # [m]
         self._down_time = 0.0  # [s]
 
-    def add(self, dt: float, distance: float, station: float, ltr_axle, sideslip: float,
-            brake_temperature: float, speed: float) -> None:  # fmt: skip
-        """One control step of ``dt`` [s]: ``distance`` [m] travelled to front-axle ``station``
-        [m], per-axle |LTR| maxima, |sideslip| maximum [rad], hottest drum [C], speed [m/s]."""
-        self.time += dt
-        self.distance += distance
-        np.maximum(self.max_ltr_axle, ltr_axle, out=self.max_ltr_axle)
-        self.max_sideslip = max(self.max_sideslip, sideslip)
-        self.max_brake_temperature = max(self.max_brake_temperature, brake_temperature)
-        self.max_speed = max(self.max_speed, speed)
-        if self.downhill is not None and self.downhill[0] <= station <= self.downhill[1]:
-            self._down_distance += distance
-            self._down_time += dt
+    @property
+    def failed(self) -> bool:
+        """True once the episode ended in one of the :data:`FAILURES`."""
+        return self.reason in FAILURES
+
+    def add(self, s: StepSummary) -> None:
+        """One (not numerical) control step: the seat samples to the comfort meter, the maxima
+        to the safety accumulator, the step's time, distance and speed to the trip."""
+        seat = s.seat
+        self.comfort.update_chunk(seat[:, 0], seat[:, 1], seat[:, 2])
+        self._seat()
+        self.safety.update_reduced(s.n, ltr_axle=s.ltr_axle, sideslip=s.sideslip, roll=s.roll,
+                                   brake_temperature=s.state.brake_temperature)  # fmt: skip
+        self.time += s.dt
+        self.distance += s.distance
+        self.max_speed = max(self.max_speed, s.state.speed)
+        if self.downhill is not None and self.downhill[0] <= s.station <= self.downhill[1]:
+            self._down_distance += s.distance
+            self._down_time += s.dt
+
+    def _seat(self) -> None:
+        """The comfort meter's values after the last step, read once for every consumer: the
+        seat's ``a_w`` per axis, the total value ``a_v`` of the episode so far and ``a_w_1s``,
+        the total value of the running r.m.s. over the last second of control steps [m/s^2]."""
+        c = self.comfort
+        self.a_w, self.a_v, self.a_w_1s = c.a_w, c.a_v, c.a_v_running
 
     @property
     def mean_downhill_speed(self) -> float | None:
         """[m/s] distance over time while the front axle was on the descent (None: not yet)."""
         return self._down_distance / self._down_time if self._down_time > 0.0 else None
 
-    def metrics(self, a_w: tuple[float, float, float], a_v: float) -> dict:
-        """The episode so far: the ISO 2631-1 seat values of the env's comfort meter (``a_w``
-        per axis and the comfort total value ``a_v`` [m/s^2]) and the safety maxima."""
+    def metrics(self) -> dict:
+        """The episode so far (``info["metrics"]``): the ISO 2631-1 seat values of the comfort
+        meter (``a_w`` per axis, the comfort total value ``a_v`` [m/s^2]), the safety maxima
+        and the trip."""
+        a_v = self.a_v
+        ltr = self.safety.max_abs_ltr_axle
         return {
-            "a_w": a_w,  # [m/s^2] seat x, y, z
+            "a_w": self.a_w,  # [m/s^2] seat x, y, z
             "a_v": a_v,  # [m/s^2] total value (comfort factors)
             "comfort_label": comfort_label(a_v),
-            "max_ltr": float(self.max_ltr_axle.max()),
-            "max_ltr_axle": tuple(self.max_ltr_axle.tolist()),  # front, middle, rear
-            "max_sideslip": self.max_sideslip,  # [rad]
-            "max_brake_temperature": self.max_brake_temperature,  # [C]
+            "max_ltr": float(np.max(ltr)),
+            "max_ltr_axle": ltr,  # front to rear
+            "max_sideslip": self.safety.max_abs_sideslip,  # [rad]
+            "max_brake_temperature": self.safety.max_brake_temperature,  # [C]
             "mean_downhill_speed": self.mean_downhill_speed,  # [m/s] or None
             "mean_speed": self.distance / self.time if self.time > 0.0 else 0.0,  # [m/s]
             "max_speed": self.max_speed,  # [m/s]
@@ -158,8 +194,8 @@ class EpisodeStats:
 __all__ = [
     "FAILURES",
     "REASONS",
+    "Episode",
     "EpisodeParams",
-    "EpisodeStats",
     "episode_params",
-    "termination_reason",
+    "termination",
 ]

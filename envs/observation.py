@@ -40,6 +40,19 @@ ROUGHNESS_WINDOW = 100.0
 #: [1/m] bound of |curvature|: RoadSpec refuses radii below JTG's smallest limit value (15 m
 #: at 20 km/h, assets/roads/jtg_d20.toml); RoadTables checks every road against it.
 CURVATURE_BOUND = 0.1
+#: the axle groups whose hottest drum is observed, in the order of ``VehicleConfig.wheel_groups``
+BRAKE_GROUPS = ("front", "middle", "rear")
+
+
+def preview_names(stem: str, *, here: bool = True) -> tuple[str, ...]:
+    """Feature names of a road preview: ``stem`` at the front axle (if ``here``), then
+    ``stem_<d>m`` for each of :data:`PREVIEW_DISTANCES`."""
+    return ((stem,) if here else ()) + tuple(f"{stem}_{d:g}m" for d in PREVIEW_DISTANCES)
+
+
+def brake_names() -> tuple[str, ...]:
+    """Feature names of the hottest drum per axle group (:data:`BRAKE_GROUPS`)."""
+    return tuple(f"brake_temperature_{g}" for g in BRAKE_GROUPS)
 
 
 @dataclass(frozen=True)
@@ -65,25 +78,28 @@ def _hard(name, unit, low, high, doc):
 
 def _features(n_gears: int) -> tuple[Feature, ...]:
     ahead = [f"{d:g}" for d in PREVIEW_DISTANCES]
+    grade, curvature = preview_names("grade"), preview_names("curvature")
+    adhesion = preview_names("adhesion", here=False)
     return (
         Feature("speed", "m/s", -10.0, 60.0, -5.0, 40.0, "forward speed of the chassis CG"),
         Feature("accel_long", "m/s^2", -20.0, 20.0, -10.0, 10.0,
                 "mean forward acceleration over the control step (speed change / step)"),
         Feature("accel_lat", "m/s^2", -20.0, 20.0, -10.0, 10.0,
                 "mean lateral acceleration of the chassis CG over the step, + left"),
-        _hard("grade", "-", -MAX_GRADE, MAX_GRADE, "road grade dz/ds at the front axle"),
-        *(_hard(f"grade_{d}m", "-", -MAX_GRADE, MAX_GRADE, f"grade {d} m ahead") for d in ahead),
-        _hard("curvature", "1/m", -CURVATURE_BOUND, CURVATURE_BOUND,
+        _hard(grade[0], "-", -MAX_GRADE, MAX_GRADE, "road grade dz/ds at the front axle"),
+        *(_hard(n, "-", -MAX_GRADE, MAX_GRADE, f"grade {d} m ahead")
+          for n, d in zip(grade[1:], ahead, strict=True)),
+        _hard(curvature[0], "1/m", -CURVATURE_BOUND, CURVATURE_BOUND,
               "centreline curvature at the front axle, + left"),
-        *(_hard(f"curvature_{d}m", "1/m", -CURVATURE_BOUND, CURVATURE_BOUND,
-                f"curvature {d} m ahead") for d in ahead),
+        *(_hard(n, "1/m", -CURVATURE_BOUND, CURVATURE_BOUND, f"curvature {d} m ahead")
+          for n, d in zip(curvature[1:], ahead, strict=True)),
         _hard("adhesion", "-", 0.0, THETA_MAX, "mean theta under the tires (road condition)"),
-        *(_hard(f"adhesion_{d}m", "-", 0.0, THETA_MAX,
+        *(_hard(n, "-", 0.0, THETA_MAX,
                 f"theta of the travel-lane centre {d} m ahead (road-condition report)")
-          for d in ahead),
-        *(Feature(f"brake_temperature_{a}", "C", BRAKE_TEMPERATURE_MIN, 1000.0,
-                  BRAKE_TEMPERATURE_MIN, 700.0, f"hottest drum of the {a} axle group")
-          for a in ("front", "middle", "rear")),
+          for n, d in zip(adhesion, ahead, strict=True)),
+        *(Feature(n, "C", BRAKE_TEMPERATURE_MIN, 1000.0, BRAKE_TEMPERATURE_MIN, 700.0,
+                  f"hottest drum of the {a} axle group")
+          for n, a in zip(brake_names(), BRAKE_GROUPS, strict=True)),
         Feature("retarder_power", "kW", 0.0, 600.0, 0.0, 500.0,
                 "power the endurance brake absorbs"),
         _hard("gear", "-", 1.0, float(n_gears), "engaged (or, while shifting, target) gear"),
@@ -106,8 +122,27 @@ def _features(n_gears: int) -> tuple[Feature, ...]:
     )  # fmt: skip
 
 
+#: the features' names in the order of the observation vector (the same for every gear count)
+FEATURE_NAMES = tuple(f.name for f in _features(1))
 #: length of the observation vector
-N_FEATURES = len(_features(1))
+N_FEATURES = len(FEATURE_NAMES)
+
+
+def feature_index(name: str) -> int:
+    """Index of feature ``name`` in the observation vector; ``ValueError`` naming an unknown one."""
+    try:
+        return FEATURE_NAMES.index(name)
+    except ValueError:
+        raise ValueError(f"no observation feature {name!r}; features: {FEATURE_NAMES}") from None
+
+
+def feature_slice(names) -> slice:
+    """The slice of the observation holding the features ``names``, which must stand in that
+    order one after the other (``ValueError`` otherwise)."""
+    idx = [feature_index(n) for n in names]
+    if not idx or idx != list(range(idx[0], idx[0] + len(idx))):
+        raise ValueError(f"features {tuple(names)} are not consecutive in the observation")
+    return slice(idx[0], idx[-1] + 1)
 
 
 class Observation:
@@ -148,6 +183,58 @@ class Observation:
             a, w = self._lin_lo[below], self._span_lo[below]
             y[below] = a - w * np.tanh((a - x[below]) / w)
         return y.astype(np.float32)
+
+
+class ObservationBuilder:
+    """Writes a control step's features into an :class:`Observation`, each by its name in the
+    feature table (the indices are looked up once, here; none is written by hand).
+
+    :meth:`start` sets an episode's road (its :class:`RoadTables` and length [m]) and the
+    vehicle's axle groups (``VehicleConfig.wheel_groups``, one per :data:`BRAKE_GROUPS`);
+    :meth:`build` maps a :class:`~truckgym.envs.step.StepSummary` and the episode's seat values
+    to the observation (``None``: the physics left its valid range)."""
+
+    def __init__(self, observation: Observation):
+        self.observation = observation
+        ix = observation.index
+        self._i = {n: ix[n] for n in ("speed", "accel_long", "accel_lat", "adhesion",
+                                      "retarder_power", "gear", "engine_speed", "ltr",
+                                      "ltr_axle_max", "lateral_offset", "comfort_a_v",
+                                      "comfort_a_w_1s", "distance_to_go", "pedal", "retarder",
+                                      "roughness_100m")}  # fmt: skip
+        self._grade = feature_slice(preview_names("grade"))
+        self._curvature = feature_slice(preview_names("curvature"))
+        self._adhesion_ahead = feature_slice(preview_names("adhesion", here=False))
+        self._brakes = tuple(ix[n] for n in brake_names())
+        self._tables = self._length = self._groups = None
+
+    def start(self, tables: RoadTables, road_length: float, wheel_groups) -> None:
+        if len(wheel_groups) != len(self._brakes):
+            raise ValueError(f"wheel_groups must hold {len(self._brakes)} axle groups "
+                             f"({BRAKE_GROUPS}), got {len(wheel_groups)}")  # fmt: skip
+        self._tables, self._length, self._groups = tables, road_length, tuple(wheel_groups)
+
+    def build(self, s, a_v: float, a_w_1s: float) -> np.ndarray | None:
+        """The observation after step ``s`` with the episode's seat total value ``a_v`` and its
+        running 1 s value ``a_w_1s`` [m/s^2] (see :meth:`Observation.build`)."""
+        raw, i, st, tables = self.observation.raw, self._i, s.state, self._tables
+        raw[i["speed"]], raw[i["accel_long"]], raw[i["accel_lat"]] = (st.speed, s.accel_long,
+                                                                       s.accel_lat)  # fmt: skip
+        tables.preview(s.station, raw, self._grade, self._curvature, self._adhesion_ahead)
+        raw[i["adhesion"]] = float(st.tires.theta.mean())
+        t = st.brake_temperature.tolist()
+        for k, group in zip(self._brakes, self._groups, strict=True):  # hottest drum per group
+            raw[k] = max(t[w] for w in group)
+        raw[i["retarder_power"]] = st.retarder_power / 1000.0  # [W] -> [kW]
+        raw[i["gear"]] = st.gear
+        raw[i["engine_speed"]] = st.engine_speed * 30.0 / math.pi  # [rad/s] -> [rpm]
+        raw[i["ltr"]], raw[i["ltr_axle_max"]] = st.ltr, s.ltr_max
+        raw[i["lateral_offset"]] = s.offset
+        raw[i["comfort_a_v"]], raw[i["comfort_a_w_1s"]] = a_v, a_w_1s
+        raw[i["distance_to_go"]] = self._length - s.station
+        raw[i["pedal"]], raw[i["retarder"]] = s.pedal, s.retarder
+        raw[i["roughness_100m"]] = tables.roughness_ahead(s.station)
+        return self.observation.build()
 
 
 class RoadTables:
@@ -227,5 +314,7 @@ class RoadTables:
         out[adhesion] = np.interp(p[1:], st, self.theta)
 
 
-__all__ = ["CURVATURE_BOUND", "N_FEATURES", "PREVIEW_DISTANCES", "ROUGHNESS_WINDOW", "TABLE_STEP",
-           "Feature", "Observation", "RoadTables"]  # fmt: skip
+__all__ = ["BRAKE_GROUPS", "CURVATURE_BOUND", "FEATURE_NAMES", "N_FEATURES", "PREVIEW_DISTANCES",
+           "ROUGHNESS_WINDOW", "TABLE_STEP", "Feature", "Observation", "ObservationBuilder",
+           "RoadTables", "brake_names", "feature_index", "feature_slice",
+           "preview_names"]  # fmt: skip

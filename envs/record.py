@@ -43,7 +43,7 @@ def run(env: str = "truckgym/LongDownhill-v0", out: str = "out/episode.gif", ste
     from PIL import Image
 
     import truckgym  # noqa: F401 - registers the ids
-    from truckgym.envs.truck_env import TARGET_SPEED_RANGE
+    from truckgym.envs.spec import TARGET_SPEED_RANGE, target_action
 
     if policy not in POLICIES:
         raise ValueError(f"policy must be one of {POLICIES}, got {policy!r}")
@@ -64,7 +64,7 @@ def run(env: str = "truckgym/LongDownhill-v0", out: str = "out/episode.gif", ste
         info: dict = {}
         for k in tqdm(range(1, steps + 1), desc="recording", disable=None):
             if policy == "cruise":
-                a = np.array([2.0 * (target_speed - lo) / (hi - lo) - 1.0], dtype=np.float32)
+                a = target_action(target_speed)
             elif policy == "coast":
                 a = np.array([0.0, -1.0], dtype=np.float32)
             else:

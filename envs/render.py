@@ -9,12 +9,15 @@ for one first and raises instead. The camera numbers are display choices, not ph
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import sys
 
 import numpy as np
 import pybullet as pb
+
+log = logging.getLogger(__name__)
 
 #: chase camera: eye this far behind and above the front axle [m], looking at a point ahead
 CAMERA_BEHIND = 22.0  # [m]
@@ -91,3 +94,32 @@ def follow(client_id: int, position, yaw: float) -> None:
 
 
 __all__ = ["DEFAULT_SIZE", "ChaseCamera", "connect", "display_available", "follow"]
+
+
+class Terrain:
+    """The terrain mesh of an env's road in its client (``visual``: with the road's colours),
+    for the ``bullet`` tires and for rendering. A road is loaded whole: streaming tiles would
+    load (and leak) meshes every episode, and nothing is gained for a road that is reused.
+    ``mesh`` is the loaded terrain (None before the first), ``key`` the road it shows."""
+
+    def __init__(self, client_id: int, *, visual: bool):
+        self.cid, self.visual = client_id, visual
+        self.mesh = self.key = None
+        self._warned = False  # about PyBullet's mesh memory (once per env)
+
+    def load(self, road, key) -> None:
+        """Show ``road`` (known by ``key``), replacing the mesh of the last one."""
+        from truckgym.envs.roads.terrain import load_terrain
+
+        if self.mesh is not None:
+            self.mesh.remove()  # its bodies leave the client (their memory does not)
+            self.mesh = self.key = None
+            if not self._warned:
+                self._warned = True
+                log.warning(
+                    "a new road for a terrain: PyBullet keeps the memory of removed meshes "
+                    "(about 120 MB per 3.7 km road), so a scenario that changes every "
+                    "episode grows this process with rendering or 'bullet' tires"
+                )
+        self.mesh = load_terrain(road, self.cid, visual=self.visual)
+        self.key = key

@@ -14,8 +14,10 @@ episode's return does not depend on the control rate)::
     safety_failure    = -w_f                                          (once, on a failure end)
     smoothness        = -w_s  dt  ((dp/dt)^2 + (dr/dt)^2) / rate_ref^2   (applied pedal, retarder)
 
-:func:`reward_terms` is pure: plain floats in, a dict in :data:`TERMS` order out; the reward is
-``sum(terms.values())``. Weights and scales: :class:`RewardWeights`
+:func:`reward_terms` is pure: a control step's :class:`~truckgym.envs.step.StepSummary` and its
+:class:`~truckgym.envs.episode.Episode` (lane-departure offset, brake limits, running seat a_w,
+the end) in, a dict in :data:`TERMS` order out; the reward is ``sum(terms.values())``. Each term
+is one function of :data:`TERM_FUNCTIONS`. Weights and scales: :class:`RewardWeights`
 (``assets/envs/reward.toml``, the reasoning in ``docs/envs.md``).
 """
 
@@ -25,29 +27,21 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from truckgym.envs.params import check_fields_finite, check_nonnegative, check_positive, from_asset
 from truckgym.envs.params import unit as _unit
 
-#: names of the reward terms, in the order of ``info["reward_terms"]``
-TERMS = (
-    "progress",
-    "time",
-    "comfort",
-    "safety_ltr",
-    "safety_sideslip",
-    "safety_lane",
-    "safety_brake",
-    "safety_wheel_lock",
-    "safety_failure",
-    "smoothness",
-)
+if TYPE_CHECKING:
+    from truckgym.envs.episode import Episode
+    from truckgym.envs.step import StepSummary
+
 _WEIGHTS = ("progress", "time", "comfort", "ltr", "sideslip", "lane", "brake", "wheel_lock",
             "failure", "smoothness")  # fmt: skip
 _SCALES = ("reference_speed", "comfort_threshold", "sideslip_reference", "pedal_rate_reference")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class RewardWeights:
     """Weights (>= 0) and scales (> 0) of the reward terms (``assets/envs/reward.toml``)."""
 
@@ -104,45 +98,70 @@ class RewardWeights:
             raise ValueError(f"{name}: {exc}") from exc
 
 
-def reward_terms(
-    w: RewardWeights,
-    *,
-    dt: float,
-    distance: float,
-    a_w: float,
-    ltr: float,
-    sideslip: float,
-    offset: float,
-    departure_offset: float,
-    brake_temperature: float,
-    brake_limit: float,
-    brake_failure: float,
-    locked_fraction: float,
-    pedal_rate: float,
-    retarder_rate: float,
-    failed: bool,
-) -> dict[str, float]:
-    """The named terms of one control step (units as in the module docstring: ``dt`` [s],
-    ``distance`` [m], ``a_w`` [m/s^2], ``sideslip`` [rad], offsets [m], temperatures [C],
-    rates [1/s]); the reward is their sum."""
-    comfort = max(0.0, a_w / w.comfort_threshold - 1.0)
-    beta = sideslip / math.radians(w.sideslip_reference)
-    lane = offset / departure_offset
-    hot = max(0.0, brake_temperature - brake_limit) / (brake_failure - brake_limit)
+# One function per term: (weights, step summary, episode) -> its value. Adding a term is a
+# function here, its entry in TERM_FUNCTIONS and its weight in RewardWeights (and reward.toml).
+def progress(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    return w.progress * s.distance / (w.reference_speed / 3.6)
+
+
+def time(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    return -w.time * s.dt
+
+
+def comfort(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    excess = max(0.0, e.a_w_1s / w.comfort_threshold - 1.0)
+    return -w.comfort * s.dt * excess * excess
+
+
+def safety_ltr(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    ltr = s.ltr_max
+    return -w.ltr * s.dt * ltr * ltr
+
+
+def safety_sideslip(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    beta = s.sideslip / math.radians(w.sideslip_reference)
+    return -w.sideslip * s.dt * beta * beta
+
+
+def safety_lane(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    lane = s.offset_max / e.departure_offset
+    return -w.lane * s.dt * lane * lane
+
+
+def safety_brake(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    hot = max(0.0, s.brake_temperature - e.brake_limit) / (e.brake_failure - e.brake_limit)
+    return -w.brake * s.dt * hot * hot
+
+
+def safety_wheel_lock(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    return -w.wheel_lock * s.dt * s.locked_fraction(w.lock_slip)
+
+
+def safety_failure(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    return -w.failure if e.failed else 0.0
+
+
+def smoothness(w: RewardWeights, s: StepSummary, e: Episode) -> float:
     r2 = w.pedal_rate_reference * w.pedal_rate_reference
-    return {
-        "progress": w.progress * distance / (w.reference_speed / 3.6),
-        "time": -w.time * dt,
-        "comfort": -w.comfort * dt * comfort * comfort,
-        "safety_ltr": -w.ltr * dt * ltr * ltr,
-        "safety_sideslip": -w.sideslip * dt * beta * beta,
-        "safety_lane": -w.lane * dt * lane * lane,
-        "safety_brake": -w.brake * dt * hot * hot,
-        "safety_wheel_lock": -w.wheel_lock * dt * locked_fraction,
-        "safety_failure": -w.failure if failed else 0.0,
-        "smoothness": -w.smoothness * dt * (pedal_rate * pedal_rate
-                                            + retarder_rate * retarder_rate) / r2,
-    }  # fmt: skip
+    p, r = s.pedal_rate, s.retarder_rate
+    return -w.smoothness * s.dt * (p * p + r * r) / r2
+
+
+#: each term's function, in the order of :data:`TERMS`
+TERM_FUNCTIONS = {f.__name__: f for f in (progress, time, comfort, safety_ltr, safety_sideslip,
+                                          safety_lane, safety_brake, safety_wheel_lock,
+                                          safety_failure, smoothness)}  # fmt: skip
+#: names of the reward terms, in the order of ``info["reward_terms"]``
+TERMS = tuple(TERM_FUNCTIONS)
+
+
+def reward_terms(w: RewardWeights, s: StepSummary, e: Episode) -> dict[str, float]:
+    """The named terms of the control step ``s`` of episode ``e`` (its lane-departure offset,
+    brake limits, running seat a_w and end); the reward is their sum. A numerical step earns
+    nothing but the failure penalty: its physics is not to be judged."""
+    if s.numerical:
+        return {name: -w.failure if name == "safety_failure" else 0.0 for name in TERMS}
+    return {name: f(w, s, e) for name, f in TERM_FUNCTIONS.items()}
 
 
 def total(terms: Mapping[str, float]) -> float:
@@ -150,4 +169,4 @@ def total(terms: Mapping[str, float]) -> float:
     return float(sum(terms.values()))
 
 
-__all__ = ["TERMS", "RewardWeights", "reward_terms", "total"]
+__all__ = ["TERMS", "TERM_FUNCTIONS", "RewardWeights", "reward_terms", "total"]

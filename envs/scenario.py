@@ -29,10 +29,11 @@ from truckgym.envs.roads.presets import paper_road, random_highway
 from truckgym.envs.roads.roughness import CLASSES
 from truckgym.envs.roads.spec import RoadSpec
 from truckgym.envs.roads.surface import theta_of
+from truckgym.envs.spec import TARGET_SPEED_RANGE
 from truckgym.envs.validation import scalar_in_range
 
 #: [km/h] initial speeds allowed: the top of the target-speed action range
-INITIAL_SPEED_MAX = 110.0
+INITIAL_SPEED_MAX = TARGET_SPEED_RANGE[1]
 #: [C] coldest initial brake temperature allowed (the observation's lower bound)
 BRAKE_TEMPERATURE_MIN = -40.0
 
@@ -51,15 +52,26 @@ def _pair(name: str, value, lo: float, hi: float, *, lo_open: bool = False,
     return a, b
 
 
-def _roughness(name: str, value) -> str | None:
+def roughness_class(name: str, value) -> str | None:
+    """An ISO 8608 class A-H, or None for a smooth road; ``ValueError`` naming ``name``."""
     if value is None or (isinstance(value, str) and value in CLASSES):
         return value
     raise ValueError(f"{name} must be one of {', '.join(CLASSES)} or None (smooth), got {value!r}")
 
 
-def _adhesion(name: str, value) -> str | float:
+def adhesion(name: str, value) -> str | float:
+    """A surface condition name or theta in (0, 1.2] [-]; ``ValueError`` naming ``name``."""
     theta_of(value, name)  # raises naming the argument
     return value if isinstance(value, str) else float(value)
+
+
+def tire_model(name: str, value) -> str:
+    """One of the vehicle's tire models; ``ValueError`` naming ``name``."""
+    from truckgym.envs.vehicle.truck import ALL_TIRE_MODELS
+
+    if value not in ALL_TIRE_MODELS:
+        raise ValueError(f"{name} must be one of {ALL_TIRE_MODELS}, got {value!r}")
+    return value
 
 
 def _choices(name: str, value, check) -> tuple | None:
@@ -99,11 +111,11 @@ class ScenarioParams:
         if self.slope_range is not None:
             put("slope_range", _pair("slope_range", self.slope_range, 0.0, MAX_GRADE,
                                      lo_open=True))  # fmt: skip
-        put("roughness_class", _roughness("roughness_class", self.roughness_class))
-        put("adhesion", _adhesion("adhesion", self.adhesion))
+        put("roughness_class", roughness_class("roughness_class", self.roughness_class))
+        put("adhesion", adhesion("adhesion", self.adhesion))
         put("roughness_classes", _choices("roughness_classes", self.roughness_classes,
-                                          _roughness))  # fmt: skip
-        put("adhesion_choices", _choices("adhesion_choices", self.adhesion_choices, _adhesion))
+                                          roughness_class))  # fmt: skip
+        put("adhesion_choices", _choices("adhesion_choices", self.adhesion_choices, adhesion))
         put("initial_speed_range",
             _pair("initial_speed_range", self.initial_speed_range, 0.0, INITIAL_SPEED_MAX))
         if self.brake_temperature_range is not None:
@@ -126,10 +138,10 @@ class ScenarioParams:
         rc = self.roughness_class
         if self.roughness_classes is not None:
             rc = self.roughness_classes[int(rng.integers(len(self.roughness_classes)))]
-        adh = self.adhesion
+        surface = self.adhesion
         if self.adhesion_choices is not None:
-            adh = self.adhesion_choices[int(rng.integers(len(self.adhesion_choices)))]
-        return slope, rc, adh
+            surface = self.adhesion_choices[int(rng.integers(len(self.adhesion_choices)))]
+        return slope, rc, surface
 
 
 #: [m] allowed descent lengths: from one that still holds the JTG vertical curves of a 12 %
@@ -198,6 +210,31 @@ class FixedRoad:
         return self.spec
 
 
+def road_seed_option(options: dict | None) -> int | None:
+    """The ``road_seed`` of a reset's ``options`` (None without one): the seed of the road's
+    random parts, instead of one drawn from the episode's generator. ``ValueError`` naming a
+    bad value or any other key."""
+    if not options:
+        return None
+    if set(options) != {"road_seed"}:
+        raise ValueError(f"options takes only 'road_seed', got {sorted(options)}")
+    k = options["road_seed"]
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
+        raise ValueError(f"options['road_seed'] must be an integer >= 0, got {k!r}")
+    return int(k)
+
+
+def descent_info(road) -> dict | None:
+    """The road's longest descent as ``info["descent"]`` gives it: ``start`` and ``end``
+    stations [m] and the mean ``grade`` [-] (< 0) between them; None for a road without one."""
+    extent = road.downhill_extent
+    if extent is None:
+        return None
+    s0, s1 = extent
+    grade = float(road.elevation(s1) - road.elevation(s0)) / (s1 - s0)
+    return {"start": float(s0), "end": float(s1), "grade": grade}
+
+
 def draw_initial_state(p: ScenarioParams, rng: np.random.Generator) -> tuple[float, float | None]:
     """Initial speed [m/s] and brake temperature [C] (``None``: the brakes' ambient)."""
     speed = float(rng.uniform(*p.initial_speed_range)) / 3.6
@@ -214,5 +251,10 @@ __all__ = [
     "LongDownhill",
     "RandomHighway",
     "ScenarioParams",
+    "adhesion",
+    "descent_info",
     "draw_initial_state",
+    "road_seed_option",
+    "roughness_class",
+    "tire_model",
 ]

@@ -1,17 +1,19 @@
-"""Gymnasium environments: downhill speed policy for the loaded 6x4 truck (issue 6).
+"""Gymnasium environments: downhill speed policy for the loaded 6x4 truck.
 
-:class:`TruckEnv` orchestrates; the pieces live next to it: :mod:`~truckgym.envs.scenario`
-(roads and initial states), :mod:`~truckgym.envs.observation`, :mod:`~truckgym.envs.reward`,
-:mod:`~truckgym.envs.episode` (start, termination, episode metrics) and
+:class:`TruckEnv` orchestrates; the pieces live next to it: :mod:`~truckgym.envs.spec` (what
+an action means), :mod:`~truckgym.envs.scenario` (roads and initial states),
+:mod:`~truckgym.envs.step` (a control step's summary, the driver),
+:mod:`~truckgym.envs.observation`, :mod:`~truckgym.envs.reward`, :mod:`~truckgym.envs.episode`
+(termination, episode metrics), :mod:`~truckgym.envs.rollout` (one episode) and
 :mod:`~truckgym.envs.render`. The concrete environments are in :mod:`~truckgym.envs.downhill`,
 the registered ids in :mod:`~truckgym.envs.registration`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
-from collections import deque
 from collections.abc import Mapping
 from typing import ClassVar
 
@@ -22,27 +24,33 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from truckgym.envs import render
-from truckgym.envs.episode import FAILURES, EpisodeStats, episode_params, termination_reason
+from truckgym.envs.episode import Episode, episode_params, termination
 from truckgym.envs.metrics.iso2631 import ComfortMeter, evaluation_params
 from truckgym.envs.metrics.safety import safety_params
-from truckgym.envs.observation import Observation, RoadTables
-from truckgym.envs.reward import TERMS, RewardWeights, reward_terms, total
+from truckgym.envs.observation import Observation, ObservationBuilder, RoadTables
+from truckgym.envs.reward import RewardWeights, reward_terms, total
 from truckgym.envs.roads import Road
-from truckgym.envs.scenario import ScenarioParams, draw_initial_state
-from truckgym.envs.validation import scalar_in_range
+from truckgym.envs.scenario import (
+    ScenarioParams,
+    descent_info,
+    draw_initial_state,
+    road_seed_option,
+)
+from truckgym.envs.scenario import tire_model as check_tire_model
+from truckgym.envs.spec import ACTION_MODES, decode_action, pedal_levels, target_speed
+from truckgym.envs.step import Driver, StepSummary, reduce_substeps
+from truckgym.envs.validation import rates
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
 from truckgym.envs.vehicle.driver import PathFollower, RateLimiter, SpeedController
 from truckgym.envs.vehicle.ground import PlaneGround
 from truckgym.envs.vehicle.params import G
-from truckgym.envs.vehicle.truck import ALL_TIRE_MODELS, DEFAULT_PHYSICS_HZ
+from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ
 from truckgym.envs.vehicle.vehicle import Controls, Vehicle
 from truckgym.envs.vehicle_draw import VehicleDraw
 
 log = logging.getLogger(__name__)
 
 DEFAULT_CONTROL_HZ = 10.0  # [Hz]
-ACTION_MODES = ("pedal", "target_speed")
-TARGET_SPEED_RANGE = (10.0, 110.0)  # [km/h] what action -1 and +1 ask for in target_speed mode
 
 
 def _copy(d: dict | None) -> dict | None:
@@ -118,6 +126,7 @@ class TruckEnv(gym.Env, EzPickle):
     ambient (or drawn from ``brake_temperature_range``); then 0.2 s are coasted to let the
     suspension settle (not part of the episode). All draws come from ``np_random``; the road
     (roughness included) is reused while the scenario does not change.
+    ``reset(options={"road_seed": k})`` builds the road's random parts from seed ``k`` instead.
 
     ## Episode End
     ``terminated`` with ``info["termination"]`` = ``"rollover"`` (a whole side lifted for 0.1 s or
@@ -156,8 +165,19 @@ class TruckEnv(gym.Env, EzPickle):
     ``axle_loads`` [kg], ``endurance_brake`` (kind), ``endurance_brake_max_power`` [W],
     ``power_to_weight`` [kW/t]; the reset's also holds the ``config`` itself.
 
+    ## One step and the physics-rate hook
+    :meth:`step` is a template (``docs/architecture.md``): the action is decoded,
+    :meth:`_simulate` runs the physics sub-steps with the driver and reduces them to a
+    :class:`~truckgym.envs.step.StepSummary`, which the episode's metrics, the observation
+    builder, the termination, the reward terms and the info read in turn. ``on_substep`` (an
+    attribute, default ``None``; :func:`~truckgym.envs.rollout.rollout` sets it for an episode)
+    is called with every physics sub-step's ``VehicleState`` as it is made (``physics_hz /
+    control_hz`` calls per step, a non-finite last one of a numerical end included): the
+    per-physics-step record of the paper experiments. It must not change the state; an error it
+    raises propagates.
+
     ## Version History
-    * v0: initial version (issue 6). Before the first release (issue 7): a ``time`` term
+    * v0: initial version. Before the first release: a ``time`` term
       (0.2 per second) joined the reward, so that a fixed-length road's return ranks speeds as
       the per-second rates do; the time limits grew from 4000 / 5000 to 6000 / 7500 steps; the
       observation gained the roughness ahead (feature 35), without which a policy could only
@@ -179,15 +199,8 @@ class TruckEnv(gym.Env, EzPickle):
                  **unknown) -> None:  # fmt: skip
         if unknown:
             raise ValueError(f"unknown argument(s) {sorted(unknown)} for {type(self).__name__}")
-        if tire_model not in ALL_TIRE_MODELS:
-            raise ValueError(f"tire_model must be one of {ALL_TIRE_MODELS}, got {tire_model!r}")
-        physics_hz = scalar_in_range("physics_hz", physics_hz, 50.0, 10_000.0)
-        control_hz = scalar_in_range("control_hz", control_hz, 0.0, physics_hz, lo_open=True)
-        n_sub = round(physics_hz / control_hz)
-        if abs(physics_hz / control_hz - n_sub) > 1e-9 * n_sub:
-            raise ValueError(
-                f"control_hz must divide physics_hz = {physics_hz:g} Hz, got {control_hz!r}"
-            )
+        check_tire_model("tire_model", tire_model)
+        control_hz, physics_hz, n_sub = rates(control_hz, physics_hz)
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -222,11 +235,12 @@ class TruckEnv(gym.Env, EzPickle):
             pb.disconnect(physicsClientId=self._cid)
             raise
         self._limiter = RateLimiter.for_steering()
-        self._meter = ComfortMeter(physics_hz)
-        self._k2 = (self._meter.factors**2).tolist()
-        self._ring = deque(maxlen=max(1, round(evaluation_params().mtvv_window * control_hz)))
+        # the seat's running 1 s r.m.s. is taken over whole control steps
+        window = max(1, round(evaluation_params().mtvv_window * control_hz))
+        self._meter = ComfortMeter(physics_hz, running_chunks=window)
         self._brake_limit = safety_params().brake_temperature_limit  # [C]
         self._obs = Observation(self._fleet.n_gears)
+        self._observer = ObservationBuilder(self._obs)
         self.observation_space = self._obs.space
         self.action_space = spaces.Box(-1.0, 1.0, (2 if action_mode == "pedal" else 1,),
                                        dtype=np.float32)  # fmt: skip
@@ -237,9 +251,10 @@ class TruckEnv(gym.Env, EzPickle):
         # rgb_array at the first render of a road: SB3's make_vec_env asks string ids for
         # rgb_array, and a mesh per new road would cost ~1 s and ~120 MB that is never freed
         self._needs_terrain = tire_model == "bullet" or render_mode == "human"
-        self._terrain = self._terrain_key = self.road = self._road_key = None
-        self._warned = False  # about PyBullet's mesh memory (once per env)
-        self._last_obs = None
+        self._terrain = render.Terrain(self._cid, visual=render_mode is not None)
+        self.road = self._road_key = None
+        self._last_obs = self._last = self._episode = None
+        self.on_substep = None  # called with each physics sub-step's VehicleState (see above)
 
     # ------------------------------------------------------------------ vehicle
     def _build_vehicle(self, config: VehicleConfig) -> None:
@@ -278,253 +293,154 @@ class TruckEnv(gym.Env, EzPickle):
         self._tables = RoadTables(road, spec.cross_section.lane_centre)
         self._follower = PathFollower(road)
         if self._needs_terrain:
-            self._load_terrain(road, (spec, road_seed))
+            self._terrain.load(road, (spec, road_seed))
         self.vehicle.set_ground(road)
         self.road = road
-        extent = road.downhill_extent
-        if extent is None:
-            self._descent = None
-        else:  # what a brake-temperature-aware controller plans with (GSRS)
-            s0, s1 = extent
-            grade = float(road.elevation(s1) - road.elevation(s0)) / (s1 - s0)
-            self._descent = {"start": float(s0), "end": float(s1), "grade": grade}
+        self._descent = descent_info(road)  # what a brake-aware controller plans with (GSRS)
         self._lane_width = spec.cross_section.lane_width  # [m]
-        self._departure = ep.lane_departure_fraction * self._lane_width  # [m]
         self._road_key = (spec, road_seed)
 
     # ------------------------------------------------------------------ reset
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode (``seed``: Gymnasium's). ``options={"road_seed": k}`` builds the
+        road's random parts (its roughness profile) from the integer ``k`` >= 0 instead of a
+        seed drawn from the episode's generator, which draws it all the same (the episode's
+        other draws do not change): an experiment can meet one road with several episodes."""
         super().reset(seed=seed)
-        if options:
-            raise ValueError(f"options takes no keys, got {sorted(options)}")
+        fixed = road_seed_option(options)
         rng = self.np_random
         # always drawn, so the stream does not depend on whether the road is rebuilt
         road_seed = int(rng.integers(2**63 - 1))
+        if fixed is not None:
+            road_seed = fixed
         spec = self._source.draw(rng)
         speed, brake_t = draw_initial_state(self._scenario, rng)
         self._build_vehicle(self._fleet.draw(rng))  # draws only when randomised
         key = self._road_key
         # reuse the road while the spec stays the same; a seeded reset gets the road of its seed
-        if key is None or spec != key[0] or (seed is not None and road_seed != key[1]):
+        seeded = seed is not None or fixed is not None
+        if key is None or spec != key[0] or (seeded and road_seed != key[1]):
             self._load_road(spec, road_seed)
         road, tables, s0 = self.road, self._tables, self._ep.start_station
         pos, yaw = road.pose(s0)
         pitch = math.atan(-tables.grade_at(s0))  # [rad] nose down positive on a descent
         self.vehicle.reset(pos, yaw, speed, pitch, brake_temperature=brake_t)
-        self._follower.reset()
-        self._limiter.reset(0.0)
-        self._cruise.reset()
-        self._meter.reset()
-        self._ring.clear()
-        x, y = self._tandem(pos, yaw, math.cos(pitch))
-        steer = self._limiter.step(self._follower.steer(x, y, yaw, speed), self._dt_drv)
+        drv = self._driver = Driver(self._follower, self._limiter, self._cruise, tables,
+                                    self._tandem_x, self._dt_drv)  # fmt: skip
+        drv.reset()
+        steer = drv.steer_from(pos, yaw, math.cos(pitch), speed)
         # The truck is placed level on a cambered road with every joint at design height: its
         # suspension and tires take ~0.1 s to settle (a wheel-load swing of |LTR| 0.5). That
         # placement transient is coasted through before the episode starts.
         coast = Controls(steer=steer)
         for _ in range(max(1, round(self._ep.settle_time * self.physics_hz))):
             s = self.vehicle.step(coast)
-        self._pos, self._yaw = s.position, s.yaw
-        x, y = self._tandem(s.position, s.yaw, math.cos(s.pitch))
-        self._follower.reset()
-        self._steer = self._limiter.step(self._follower.steer(x, y, s.yaw, s.speed),
-                                         self._dt_drv)  # fmt: skip
-        self._station = self._follower.station + self._wheelbase  # [m] front axle
-        self._speed, self._pedal, self._retarder, self._lift = s.speed, 0.0, 0.0, 0
-        self._stats = EpisodeStats(road.downhill_extent)
-        self._comfort()
-        self._fill(s.speed, 0.0, 0.0, float(s.tires.theta.mean()), s.brake_temperature,
-                   s.retarder_power, s.gear, s.engine_speed * 30.0 / math.pi, s.ltr,
-                   float(np.abs(s.ltr_axle).max()), self._follower.lateral_error, 0.0)  # fmt: skip
-        obs = self._obs.build()
+        drv.follower.reset()
+        self._steer = drv.steer(s)
+        self._last = StepSummary.start(s, drv.station, drv.offset)
+        config = self.vehicle.config
+        self._episode = Episode(self._ep, road_length=road.length, lane_width=self._lane_width,
+                                downhill=road.downhill_extent, brake_limit=self._brake_limit,
+                                brake_failure=self._brake_fail, comfort=self._meter,
+                                n_wheels=len(config.wheels), physics_hz=self.physics_hz,
+                                n_brakes=len(s.brake_temperature))  # fmt: skip
+        self._observer.start(tables, road.length, self._wheel_groups)
+        obs = self._observer.build(self._last, self._episode.a_v, self._episode.a_w_1s)
         if obs is None:
             raise RuntimeError("the initial state is outside the observation's valid range")
         self._last_obs = obs.copy()
         if self.render_mode == "human":
             self.render()
-        return obs, {"metrics": self.episode_metrics(), "termination": None,
-                     "station": self._station, "speed": self._speed,
+        return obs, {"metrics": self._episode.metrics(), "termination": None,
+                     "station": self._last.station, "speed": s.speed,
                      "descent": _copy(self._descent),
-                     "vehicle": {**self._vehicle_info, "config": self.vehicle.config}}  # fmt: skip
-
-    def _tandem(self, pos, yaw: float, cos_pitch: float) -> tuple[float, float]:
-        """World (x, y) [m] of the follower's reference, the tandem centre behind the front
-        axle ``pos``."""
-        d = self._tandem_x * cos_pitch
-        return float(pos[0]) + d * math.cos(yaw), float(pos[1]) + d * math.sin(yaw)
-
-    def _comfort(self) -> None:
-        """Episode seat values so far: a_w per axis and the total value a_v [m/s^2]."""
-        a = self._a_w = self._meter.a_w
-        self._a_v = math.sqrt(sum(k * x * x for k, x in zip(self._k2, a, strict=True)))
-
-    def _fill(self, speed, accel_long, accel_lat, theta, brake_t, retarder_w, gear, rpm, ltr,
-              ltr_axle, offset, a_w) -> None:  # fmt: skip
-        """Write this step's values into the raw observation (units of the Feature table)."""
-        raw = self._obs.raw
-        raw[0], raw[1], raw[2] = speed, accel_long, accel_lat
-        self._tables.preview(self._station, raw, slice(3, 9), slice(9, 15), slice(16, 21))
-        raw[15] = theta
-        t = brake_t.tolist()
-        g0, g1, g2 = self._wheel_groups  # the hottest drum of each axle group
-        raw[21], raw[22], raw[23] = (max(t[i] for i in g0), max(t[i] for i in g1),
-                                     max(t[i] for i in g2))  # fmt: skip
-        raw[24], raw[25], raw[26] = retarder_w / 1000.0, gear, rpm
-        raw[27], raw[28], raw[29] = ltr, ltr_axle, offset
-        raw[30], raw[31] = self._a_v, a_w
-        raw[32] = self.road.length - self._station
-        raw[33], raw[34] = self._pedal, self._retarder
-        raw[35] = self._tables.roughness_ahead(self._station)
+                     "vehicle": {**self._vehicle_info, "config": config}}  # fmt: skip
 
     # ------------------------------------------------------------------ step
-    def _action(self, action) -> tuple[float, float]:
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"action must be numeric, got {action!r}") from exc
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
-        a0, a1 = float(a[0]), float(a[-1])
-        if not (-1.0 <= a0 <= 1.0 and -1.0 <= a1 <= 1.0):  # NaN fails the comparison too
-            raise ValueError(f"action must be finite and in [-1, 1], got {a.tolist()}")
-        return a0, a1
-
     def step(self, action):
-        a0, a1 = self._action(action)
-        target = None
+        """The template of a control step: decode the action, :meth:`_simulate` the physics
+        sub-steps into a :class:`~truckgym.envs.step.StepSummary`, and let the small consumers
+        read it: the episode's metrics, the observation, the termination, the reward, the info."""
+        a0, a1 = decode_action(action, self.action_space.shape)
+        last, target = self._last, None
         if self.action_mode == "pedal":
-            throttle, brake, retarder = max(a0, 0.0), max(-a0, 0.0), 0.5 * (a1 + 1.0)
+            throttle, brake, retarder = pedal_levels(a0, a1)
         else:
-            lo, hi = TARGET_SPEED_RANGE
-            target = (lo + 0.5 * (a0 + 1.0) * (hi - lo)) / 3.6  # [m/s]
-            throttle, brake, retarder = self._cruise_cmd(target, self._speed, self._station)
-        veh_step, follower, limiter = self.vehicle.step, self._follower, self._limiter
+            target = target_speed(a0)  # [m/s]
+            throttle, brake, retarder = self._driver.pedals(target, last.state.speed,
+                                                            last.station)  # fmt: skip
+        s = self._simulate(throttle, brake, retarder, target)
+        ep, obs = self._episode, None
+        if not s.numerical:
+            ep.add(s)
+            obs = self._observer.build(s, ep.a_v, ep.a_w_1s)
+            if obs is None:  # a value the physics cannot produce: the episode ends numerical
+                s = dataclasses.replace(s, numerical=True, state=last.state)
+        if obs is None:
+            obs = self._last_obs.copy()
+        else:
+            # a copy: the caller may change the array it gets, the fallback must not change
+            self._last_obs = obs.copy()
+        ep.reason = reason = termination(ep, s)
+        terms = reward_terms(self._weights, s, ep)
+        self._last = s
+        if self.render_mode == "human":
+            self.render()
+        return obs, total(terms), reason is not None, False, self._info(s, terms, reason)
+
+    def _simulate(self, throttle: float, brake: float, retarder: float,
+                  target: float | None) -> StepSummary:  # fmt: skip
+        """Run the control step's physics sub-steps from the pedal levels (with a ``target``
+        [m/s], the cruise controller replans them at every driver tick) and reduce them.
+        ``on_substep`` sees every sub-step's state as it is made."""
+        veh_step, drv, hook = self.vehicle.step, self._driver, self.on_substep
         states, n, ticks = self._states, self._n_sub, self._ticks
         vlim = self._ep.numerical_speed_limit  # [m/s]
-        steer, tx, m, numerical, offset = self._steer, self._tandem_x, 0, False, 0.0
+        steer, m, numerical, offset, in_hook = self._steer, 0, False, 0.0, False
         controls = Controls(throttle, brake, retarder, steer)
         try:
             for i in range(n):
                 s = veh_step(controls)
                 states[i] = s
                 m = i + 1
+                if hook is not None:
+                    in_hook = True
+                    hook(s)
+                    in_hook = False
                 v = s.speed
                 if not -vlim < v < vlim:  # also catches NaN
                     numerical = True
                     break
                 if ticks[i]:
-                    pos, yaw = s.position, s.yaw
-                    d = tx * math.cos(s.pitch)
-                    x, y = float(pos[0]) + d * math.cos(yaw), float(pos[1]) + d * math.sin(yaw)
-                    steer = limiter.step(follower.steer(x, y, yaw, v), self._dt_drv)
-                    offset = max(offset, abs(follower.lateral_error))
+                    steer = drv.steer(s)
+                    offset = max(offset, abs(drv.offset))
                     if m < n:
                         if target is not None:
-                            throttle, brake, retarder = self._cruise_cmd(
-                                target, v, follower.station + self._wheelbase)
+                            throttle, brake, retarder = drv.pedals(target, v, drv.station)
                         controls = Controls(throttle, brake, retarder, steer)
         except ValueError as exc:  # a vehicle layer refused a non-finite or out-of-range state
+            if in_hook:
+                raise
             log.warning("physics left its valid range: %s", exc)
             numerical = True
         self._steer = steer
-        return self._finish(states[:m], numerical, offset, throttle - brake, retarder)
-
-    def _cruise_cmd(self, target: float, speed: float, station: float):
-        """Cruise controller: (throttle, brake, retarder) for ``target`` and ``speed`` [m/s] with
-        the grade feed-forward at the front axle's ``station`` [m]."""
-        grade = self._tables.grade_at(station)
-        c = self._cruise.control(target, speed, self._dt_drv, grade=grade)
-        return c.throttle, c.brake, c.retarder
-
-    def _finish(self, sts, numerical, offset, pedal, retarder):
-        dt = len(sts) / self.physics_hz  # [s] simulated in this step
-        terms = dict.fromkeys(TERMS, 0.0)
-        obs, s = None, sts[-1] if sts else None
-        if s is not None and not numerical:
-            seat = np.array([r.seat_accel for r in sts])
-            if np.isfinite(seat).all():
-                w = self._meter.update_chunk(seat[:, 0], seat[:, 1], seat[:, 2])
-                sq = (w * w).sum(axis=1).tolist()
-                self._ring.append((sum(k * q for k, q in zip(self._k2, sq, strict=True)),
-                                   len(sts)))  # fmt: skip
-                a_w = math.sqrt(sum(q for q, _ in self._ring) / sum(c for _, c in self._ring))
-                self._comfort()
-                ltr_axle = np.abs(np.array([r.ltr_axle for r in sts])).max(axis=0)
-                lift = self._lift  # physics steps in a row with one side fully lifted
-                for r in sts:
-                    lift = lift + 1 if abs(r.ltr) >= 1.0 else 0
-                self._lift = lift
-                beta = max([abs(r.sideslip) for r in sts])  # [rad]
-                roll = max([abs(r.roll) for r in sts])  # [rad]
-                ay = sum([r.accel_lat for r in sts])  # [m/s^2] summed over the step
-                station = self._follower.station + self._wheelbase
-                ds, self._station = station - self._station, station
-                t_brake = float(s.brake_temperature.max())
-                tires = s.tires
-                theta = float(tires.theta.mean())
-                rpm = s.engine_speed * 30.0 / math.pi
-                accel = (s.speed - self._speed) / dt
-                self._stats.add(dt, ds, station, ltr_axle, beta, t_brake, s.speed)
-                d_pedal, d_ret = (pedal - self._pedal) / dt, (retarder - self._retarder) / dt
-                self._pedal, self._retarder = pedal, retarder
-                self._fill(s.speed, accel, ay / len(sts), theta, s.brake_temperature,
-                           s.retarder_power, s.gear, rpm, s.ltr, float(ltr_axle.max()),
-                           self._follower.lateral_error, a_w)  # fmt: skip
-                obs = self._obs.build()
-        reason = None
-        if obs is None:
-            numerical, obs = True, self._last_obs.copy()
-        else:
-            # a copy: the caller may change the array it gets, the fallback must not change
-            self._last_obs = obs.copy()
-            self._speed, self._pos, self._yaw = s.speed, s.position, s.yaw
-            reason = termination_reason(
-                self._ep, numerical=False, lift_time=lift / self.physics_hz, roll=roll,
-                offset=offset, lane_width=self._lane_width,
-                brake_failed=s.brake_failed, speed=s.speed,
-                distance_to_go=self.road.length - self._station,
-            )  # fmt: skip
-            locked = int(np.count_nonzero(tires.slip_ratio <= -self._weights.lock_slip)) / 6.0
-            terms = reward_terms(
-                self._weights, dt=dt, distance=ds, a_w=a_w, ltr=float(ltr_axle.max()),
-                sideslip=beta, offset=offset, departure_offset=self._departure,
-                brake_temperature=t_brake, brake_limit=self._brake_limit,
-                brake_failure=self._brake_fail, locked_fraction=locked, pedal_rate=d_pedal,
-                retarder_rate=d_ret, failed=reason in FAILURES,
-            )  # fmt: skip
         if numerical:
-            reason = "numerical"
-            terms["safety_failure"] = -self._weights.failure
-        info = {
+            return self._last.numerical_end(m, m / self.physics_hz)
+        return reduce_substeps(states[:m], self._last, self.physics_hz, station=drv.station,
+                               offset=drv.offset, offset_max=offset, pedal=throttle - brake,
+                               retarder=retarder)  # fmt: skip
+
+    def _info(self, s: StepSummary, terms: dict | None, reason: str | None) -> dict:
+        """``info`` after step ``s`` (a fresh dict every time: callers keep what they get)."""
+        return {
             "reward_terms": terms,
             "termination": reason,
-            "metrics": self.episode_metrics(),
-            "station": self._station,  # [m] front axle
-            "speed": self._speed,  # [m/s]
+            "metrics": self._episode.metrics(),
+            "station": s.station,  # [m] front axle
+            "speed": s.state.speed,  # [m/s]
             "descent": _copy(self._descent),  # the longest descent: stations [m], mean grade
             "vehicle": dict(self._vehicle_info),
         }
-        if self.render_mode == "human":
-            self.render()
-        return obs, total(terms), reason is not None, False, info
-
-    def _load_terrain(self, road: Road, key) -> None:
-        from truckgym.envs.roads.terrain import load_terrain
-
-        if self._terrain is not None:
-            self._terrain.remove()  # its bodies leave the client (their memory does not)
-            self._terrain = self._terrain_key = None
-            if not self._warned:
-                self._warned = True
-                log.warning(
-                    "a new road for a terrain: PyBullet keeps the memory of removed meshes "
-                    "(about 120 MB per 3.7 km road), so a scenario that changes every "
-                    "episode grows this process with rendering or 'bullet' tires"
-                )
-        # The whole road at once: streaming tiles would load (and leak) meshes every
-        # episode, and nothing is gained for a road that is reused
-        self._terrain = load_terrain(road, self._cid, visual=self.render_mode is not None)
-        self._terrain_key = key
 
     # ------------------------------------------------------------------ render, close
     def render(self):
@@ -532,10 +448,10 @@ class TruckEnv(gym.Env, EzPickle):
             return None
         self.vehicle.truck.sync_visual_wheels()
         if self.render_mode == "rgb_array":
-            if self.road is not None and self._terrain_key != self._road_key:
-                self._load_terrain(self.road, self._road_key)
-            return self._camera.rgb(self._pos, self._yaw)
-        render.follow(self._cid, self._pos, self._yaw)
+            if self.road is not None and self._terrain.key != self._road_key:
+                self._terrain.load(self.road, self._road_key)
+            return self._camera.rgb(self._last.state.position, self._last.state.yaw)
+        render.follow(self._cid, self._last.state.position, self._last.state.yaw)
         return None
 
     def close(self) -> None:
@@ -564,7 +480,7 @@ class TruckEnv(gym.Env, EzPickle):
 
     def episode_metrics(self) -> dict:
         """The episode metrics so far (as in ``info["metrics"]``)."""
-        return self._stats.metrics(self._a_w, self._a_v)
+        return self._episode.metrics()
 
 
-__all__ = ["ACTION_MODES", "TARGET_SPEED_RANGE", "TruckEnv"]
+__all__ = ["DEFAULT_CONTROL_HZ", "TruckEnv"]

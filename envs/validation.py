@@ -55,3 +55,20 @@ def scalar_in_range(
         right = ")" if hi_open or hi == math.inf else "]"
         raise ValueError(f"{name} must be in {left}{lo:g}, {hi:g}{right}, got {value!r}")
     return x
+
+
+#: [Hz] the physics rates the vehicle accepts (its time-step study covers this range)
+PHYSICS_HZ_RANGE = (50.0, 10_000.0)
+
+
+def rates(control_hz, physics_hz) -> tuple[float, float, int]:
+    """(control_hz, physics_hz [Hz], physics sub-steps per control step): the physics rate in
+    :data:`PHYSICS_HZ_RANGE`, the control rate in (0, physics_hz] and dividing it."""
+    physics_hz = scalar_in_range("physics_hz", physics_hz, *PHYSICS_HZ_RANGE)
+    control_hz = scalar_in_range("control_hz", control_hz, 0.0, physics_hz, lo_open=True)
+    n_sub = round(physics_hz / control_hz)
+    if abs(physics_hz / control_hz - n_sub) > 1e-9 * n_sub:
+        raise ValueError(
+            f"control_hz must divide physics_hz = {physics_hz:g} Hz, got {control_hz!r}"
+        )
+    return control_hz, physics_hz, n_sub

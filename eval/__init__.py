@@ -7,7 +7,7 @@
 * :mod:`~truckgym.eval.learnt_limits` - ``truckgym learnt-limits``: the speed a policy settles
   at per slope, against JTG and the sweep;
 * helpers: :mod:`~truckgym.eval.sweep` (validated settings), :mod:`~truckgym.eval.tables` (the
-  reference data and the derivation rule), :mod:`~truckgym.eval.drive` (runs with per-step
-  records), :mod:`~truckgym.eval.backend` (local processes or Ray),
-  :mod:`~truckgym.eval.report` (Markdown, CSV, figures).
+  reference data and the derivation rule), :mod:`~truckgym.eval.runs` (constant-speed runs of
+  the env with per-physics-step records), :mod:`~truckgym.eval.backend` (local processes or
+  Ray), :mod:`~truckgym.eval.report` (Markdown, CSV, figures).
 """

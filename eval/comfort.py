@@ -1,7 +1,7 @@
 """Ride comfort vs speed without slope (seed paper section 5.1, Figs. 20-23).
 
 The truck drives the paper road with a level profile (``paper_road(slope=0)``) at constant
-speed (:mod:`truckgym.eval.drive`: the envs' path follower and cruise controller), from the
+speed (:mod:`truckgym.eval.runs`: the env with its path follower and cruise controller), from the
 lead-in through the S-curve; the ISO 2631-1 seat values (a_w per axis, total value a_v, L_aw)
 are taken over the S-curve (front axle from 160 m to 1260 m), for each speed and road class,
 beside the values the paper quotes (``assets/eval/paper_tables.toml`` [section5_1]). The truck
@@ -24,12 +24,13 @@ from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval import tables
-from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
-from truckgym.eval.drive import (
+from truckgym.eval.backend import check_backend, run_tasks
+from truckgym.eval.runs import (
     DriveCase,
     RoadCase,
-    drive,
+    add_run_arguments,
     paper_sections,
+    record_run,
     seat_values,
     vehicle_config,
     vehicle_text,
@@ -46,7 +47,7 @@ COLUMNS = ("road_class", "speed_kmh", "seed", "outcome", "reason", "a_w_x", "a_w
 
 def run_case(case: DriveCase) -> dict:
     """One run: seat values over the S-curve."""
-    rec = drive(case)
+    rec = record_run(case)
     s0, s1 = paper_sections()["s_curve"]
     m = rec.window(s0, s1)
     out = {**case.tag, "seed": case.road_seed, "speed_kmh": case.speed_kmh,
@@ -92,15 +93,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="ISO 8608 road classes (default B C)")  # fmt: skip
     parser.add_argument("--seeds", type=int, default=1, help="road seeds per case")
     parser.add_argument("--seed", type=int, default=0, help="first road seed")
-    parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
-    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
-                        help="vehicle preset or TOML (default %(default)s, the paper's "
-                             "kind)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
-    parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
-    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    parser.add_argument("--address", default=None, help="Ray cluster address")
+    add_run_arguments(parser)
 
 
 def run(out: str = "out/paper/comfort", speeds=None, classes=DEFAULT_CLASSES, seeds: int = 1,

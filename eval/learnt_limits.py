@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import logging
 import math
-import re
 import time
 from dataclasses import dataclass
 from importlib.resources import files
@@ -41,6 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
+from truckgym.agents.controllers import LOADABLE_ALGOS, PolicyController, vecnormalize_path
+from truckgym.envs.scenario import INITIAL_SPEED_MAX
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
@@ -49,7 +50,7 @@ from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
 
 log = logging.getLogger(__name__)
 
-ALGOS = ("ppo", "a2c", "sac", "td3", "ddpg")
+ALGOS = LOADABLE_ALGOS
 DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
 DEFAULT_MAX_TIME = 600.0  # [s] the registered time limit of LongDownhill-v0 (6000 steps, 10 Hz)
 #: env arguments taken from a training config.yaml (the rest of the scenario is ours)
@@ -113,13 +114,12 @@ def resolve_policy(model: str | None, algo: str | None, deterministic: bool = Tr
     if not isinstance(name, str) or name.lower() not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
     env = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in ENV_KEYS}
-    m = re.fullmatch(r"model_(\d+)_steps\.zip", path.name)
-    vn = path.with_name(f"vecnormalize_{m.group(1)}_steps.pkl" if m else "vecnormalize.pkl")
+    vn = vecnormalize_path(path)
     repeat = cfg.get("action_repeat", 1)
     if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
         raise ValueError(f"action_repeat in the config.yaml beside {str(path)!r} must be an "
                          f"integer >= 1, got {repeat!r}")  # fmt: skip
-    return Policy(str(path), name.lower(), str(vn) if vn.is_file() else None,
+    return Policy(str(path), name.lower(), None if vn is None else str(vn),
                   tuple(sorted(env.items())), bool(deterministic), repeat)  # fmt: skip
 
 
@@ -128,7 +128,7 @@ def with_vehicle(policy: Policy, vehicle: str | None = None,
     """``policy`` with the env's vehicle and payload set (None: the policy's own). A given
     vehicle replaces ``vehicle_choices``, a given payload ``payload_range``; the result is
     validated (``ValueError`` naming ``vehicle`` or ``payload``)."""
-    from truckgym.eval.drive import vehicle_config
+    from truckgym.eval.runs import vehicle_config
 
     env = dict(policy.env_kwargs)
     if vehicle is not None:
@@ -144,7 +144,7 @@ def with_vehicle(policy: Policy, vehicle: str | None = None,
 
 def vehicle_note(env_kwargs) -> str:
     """The truck of the runs, for the report."""
-    from truckgym.eval.drive import vehicle_config, vehicle_text
+    from truckgym.eval.runs import vehicle_config, vehicle_text
 
     env = dict(env_kwargs)
     text = vehicle_text(vehicle_config(env.get("vehicle", DEFAULT_VEHICLE), env.get("payload")))
@@ -164,7 +164,7 @@ def with_action_mode(policy: Policy) -> Policy:
     config naming it, take the env's action mode from the model's action space: (1,) is
     ``target_speed``, (2,) ``pedal``."""
     try:
-        model, _ = load(policy)
+        model = load(policy).model
     except Exception as exc:
         raise ValueError(f"model {policy.path!r} does not load as algo {policy.algo!r}: "
                          f"{type(exc).__name__}: {exc}") from exc  # fmt: skip
@@ -180,25 +180,19 @@ def with_action_mode(policy: Policy) -> Policy:
                   policy.deterministic, policy.action_repeat)  # fmt: skip
 
 
-def load(policy: Policy):
-    """(model, VecNormalize or None), cached per process."""
-    key = (policy.path, policy.algo, policy.vecnormalize)
+def load(policy: Policy) -> PolicyController:
+    """The policy as a controller (:meth:`PolicyController.load`: the frozen observation
+    statistics, the action held for the trained ``action_repeat``, clipped to the model's
+    space), loaded once per process and policy."""
+    mode = dict(policy.env_kwargs).get("action_mode")
+    key = (policy.path, policy.algo, policy.vecnormalize, mode, policy.action_repeat,
+           policy.deterministic)  # fmt: skip
     if key not in _LOADED:
-        import pickle
-
-        import stable_baselines3 as sb3
-
-        cls = {"ppo": sb3.PPO, "a2c": sb3.A2C, "sac": sb3.SAC, "td3": sb3.TD3,
-               "ddpg": sb3.DDPG}[policy.algo]  # fmt: skip
-        model = cls.load(policy.path, device="cpu")
-        norm = None
-        if policy.vecnormalize is not None:
-            # what VecNormalize.load does, without the env it would attach (not needed here)
-            with open(policy.vecnormalize, "rb") as fh:
-                norm = pickle.load(fh)
-            norm.training = False
-            norm.norm_reward = False
-        _LOADED[key] = (model, norm)
+        _LOADED[key] = PolicyController.load(
+            policy.path, algo=policy.algo, vecnormalize=policy.vecnormalize,
+            action_mode=mode, action_repeat=policy.action_repeat,
+            deterministic=policy.deterministic, name=policy.path,
+        )  # fmt: skip
     return _LOADED[key]
 
 
@@ -216,42 +210,34 @@ class PolicyRun:
 
 def run_policy(task: PolicyRun) -> dict:
     """One episode of the policy on the slope; the run's row (``RUN_COLUMNS``)."""
-    from truckgym.agents.controllers import PolicyController
     from truckgym.envs.downhill import LongDownhillEnv
+    from truckgym.envs.rollout import rollout
 
-    model, norm = load(task.policy)
+    ctrl = load(task.policy)
     kw = dict(task.policy.env_kwargs)
     if task.initial_speed_range is not None:
         kw["initial_speed_range"] = task.initial_speed_range
     env = LongDownhillEnv(slope=task.slope_pct / 100.0, roughness_class=task.roughness_class,
                           adhesion=task.adhesion, **kw)  # fmt: skip
+    settled = []  # [km/h] speeds over the second half of the descent
+
+    def settle(obs, reward, terminated, truncated, info) -> None:
+        descent = info["descent"]
+        if 0.5 * (descent["start"] + descent["end"]) <= info["station"] <= descent["end"]:
+            settled.append(3.6 * info["speed"])
+
     try:
-        if env.action_space.shape != model.action_space.shape:
+        if env.action_space.shape != ctrl.model.action_space.shape:
             raise ValueError(
-                f"model's action space {model.action_space.shape} does not match the env's "
+                f"model's action space {ctrl.model.action_space.shape} does not match the env's "
                 f"{env.action_space.shape} (action_mode {env.action_mode!r}); the model's "
                 "config.yaml should name its action_mode"
             )
-        # the benchmark's SB3 adapter: the frozen observation statistics, the action held for
-        # the trained action_repeat, the action clipped to the model's space
-        ctrl = PolicyController(model, norm, action_mode=env.action_mode,
-                                action_repeat=task.policy.action_repeat,
-                                deterministic=task.policy.deterministic, name=task.policy.path)
-        obs, info = env.reset(seed=task.seed)
-        ctrl.reset(task.seed)
-        descent = info["descent"]
-        mid = 0.5 * (descent["start"] + descent["end"])
-        settled = []
-        reason = "timeout"
-        for _ in range(math.ceil(task.max_time * env.control_hz)):
-            obs, _, terminated, _, info = env.step(ctrl.act(obs, info))
-            if mid <= info["station"] <= descent["end"]:
-                settled.append(3.6 * info["speed"])
-            if terminated:
-                reason = info["termination"]
-                break
+        rec = rollout(env, ctrl, on_step=settle, seed=task.seed,
+                      max_steps=math.ceil(task.max_time * env.control_hz))  # fmt: skip
     finally:
         env.close()
+    reason, info = rec.reason, rec.info
     m = info["metrics"]
     down = m["mean_downhill_speed"]
     veh = info.get("vehicle") or {}
@@ -338,7 +324,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--address", default=None, help="Ray cluster address")
 
 
-def run(model: str | None = None, algo: str | None = None, out: str = "out/learnt-limits",
+def run(model: str | None = None, algo: str | None = None, out: str = "out/learnt-limits", *,
         slopes=None, seeds: int = 5, seed: int = 0, roughness_class: str | None = "B",
         adhesion: str | float = "dry_asphalt", initial_speed_range=None,
         speed_tolerance: float = 2.0, max_time: float = DEFAULT_MAX_TIME,
@@ -358,11 +344,12 @@ def run(model: str | None = None, algo: str | None = None, out: str = "out/learn
     if initial_speed_range is not None:
         isr = sw.values("initial_speed_range", list(initial_speed_range) if
                         initial_speed_range[0] != initial_speed_range[1] else
-                        [initial_speed_range[0]], 0.0, 110.0, unit="km/h")  # fmt: skip
+                        [initial_speed_range[0]], 0.0, INITIAL_SPEED_MAX,
+                        unit="km/h")  # fmt: skip
         initial_speed_range = (isr[0], isr[-1])
     rule = tables.SlopeRule.named(comfort_limit)
     if vehicle is not None or payload is not None:  # fail before the model loads
-        from truckgym.eval.drive import vehicle_config
+        from truckgym.eval.runs import vehicle_config
 
         vehicle_config(DEFAULT_VEHICLE if vehicle is None else vehicle,
                        1.0 if payload is None else payload)  # fmt: skip
@@ -399,8 +386,9 @@ def run(model: str | None = None, algo: str | None = None, out: str = "out/learn
     runs_csv = rp.write_csv(out_path / "learnt_limits_runs.csv", runs, RUN_COLUMNS)
     slopes_csv = rp.write_csv(out_path / "learnt_limits.csv", slope_rows, SLOPE_COLUMNS)
     fig = _figure(out_path / "learnt_limits.png", slope_rows, sweep_limits)
-    rep = _report(out_path / "report.md", policy, slope_rows, limits, sweep_limits, rule, tol,
-                  rc, adh, seeds, wall, fig, sweep)  # fmt: skip
+    rep = _report(out_path / "report.md", policy, slope_rows, limits, sweep_limits, rule,
+                  tol=tol, rc=rc, adh=adh, seeds=seeds, wall=wall, fig=fig,
+                  sweep=sweep)  # fmt: skip
     log.info("learnt limits: %d runs in %.0f s wall; report %s", len(runs), wall, rep)
     return {"runs": runs, "slopes": slope_rows, "limits": limits, "sweep_limits": sweep_limits,
             "csv": slopes_csv, "runs_csv": runs_csv, "report": rep, "figures": {"limits": fig},
@@ -443,8 +431,8 @@ def _figure(path, slope_rows, sweep_limits):
     return rp.save(fig, path)
 
 
-def _report(path, policy, slope_rows, limits, sweep_limits, rule, tol, rc, adh, seeds, wall, fig,
-            sweep) -> Path:  # fmt: skip
+def _report(path, policy, slope_rows, limits, sweep_limits, rule, *, tol, rc, adh, seeds, wall,
+            fig, sweep) -> Path:  # fmt: skip
     jtg_rows, _ = tables.jtg_limits()
     L = ["# Learnt limits vs JTG D20", ""]
     L += [f"Policy: `{policy.path}` ({policy.algo}, "

@@ -3,7 +3,7 @@
 The paper checked its ADAMS truck against road measurements: full load, class-B road, 40 km/h,
 velocity sensors (TSC-D3, 1-500 Hz) on the left axle heads of the front, middle and rear axle;
 it compares the maximum lateral and vertical velocity and the dominant frequency. We drive our
-truck the same way on a straight level class-B road (:mod:`truckgym.eval.drive`), record the
+truck the same way on a straight level class-B road (:mod:`truckgym.eval.runs`), record the
 velocity of the left wheel hubs (the axle heads) at every physics step - lateral: horizontal,
 perpendicular to the heading; vertical: world z - and process each signal alike:
 
@@ -30,12 +30,20 @@ import time
 
 import numpy as np
 
+from truckgym.envs.episode import episode_params
 from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval import tables
-from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
-from truckgym.eval.drive import DriveCase, RoadCase, drive, vehicle_config, vehicle_text
+from truckgym.eval.backend import check_backend, run_tasks
+from truckgym.eval.runs import (
+    DriveCase,
+    RoadCase,
+    add_run_arguments,
+    record_run,
+    vehicle_config,
+    vehicle_text,
+)
 
 log = logging.getLogger(__name__)
 
@@ -82,7 +90,7 @@ def analyse(x: np.ndarray, fs: float, start: int,
 
 
 def run_case(case: DriveCase) -> dict:
-    rec = drive(case)
+    rec = record_run(case)
     start, tail = round(SETTLE * rec.fs), round(TAIL * rec.fs)
     out = {"seed": case.road_seed, "outcome": "completed" if rec.completed else "failed",
            "reason": rec.reason, "values": {}, "psd": {}, "vehicle": rec.vehicle["name"],
@@ -101,15 +109,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="first road seed")
     parser.add_argument("--duration", type=float, default=DURATION,
                         help="analysed time [s] (default 60)")  # fmt: skip
-    parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
-    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
-                        help="vehicle preset or TOML (default %(default)s, the paper's "
-                             "kind)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
-    parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
-    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    parser.add_argument("--address", default=None, help="Ray cluster address")
+    add_run_arguments(parser)
 
 
 def run(out: str = "out/paper/model-check", seeds: int = 3, seed: int = 0,
@@ -124,11 +124,11 @@ def run(out: str = "out/paper/model-check", seeds: int = 3, seed: int = 0,
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     v = SPEED / 3.6
-    start = 20.0  # [m]
+    start = episode_params().start_station  # [m] where the env starts the truck
     stop = start + v * (SETTLE + duration + TAIL)  # [m] front axle
     road = RoadCase("straight", 0.0, "B", length=stop + 50.0)
-    cases = [DriveCase(road, SPEED, road_seed=k, start_station=start, stop_station=stop,
-                       tire_model=tm, hubs=True, vehicle=vehicle, payload=veh.payload)
+    cases = [DriveCase(road, SPEED, road_seed=k, stop_station=stop, tire_model=tm, hubs=True,
+                       vehicle=vehicle, payload=veh.payload)
              for k in range(seed, seed + seeds)]  # fmt: skip
     t0 = time.perf_counter()
     res = run_tasks(run_case, cases, backend=backend, jobs=jobs, address=address,

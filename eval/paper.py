@@ -25,8 +25,7 @@ import time
 
 from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
-from truckgym.eval.backend import BACKENDS
-from truckgym.eval.drive import vehicle_config, vehicle_text
+from truckgym.eval.runs import add_run_arguments, vehicle_config, vehicle_text
 
 log = logging.getLogger(__name__)
 
@@ -46,15 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         module.add_arguments(p)
     p = sub.add_parser("all", help="all three experiments with their defaults")
     p.add_argument("--out", default="out/paper", help="output directory (one folder each)")
-    p.add_argument("--tire-model", default="lugre", help="tire model of the truck")
-    p.add_argument("--vehicle", default=PAPER_VEHICLE,
-                   help="vehicle preset or TOML (default %(default)s, the paper's "
-                        "kind)")  # fmt: skip
-    p.add_argument("--payload", type=float, default=1.0,
-                   help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
-    p.add_argument("--jobs", type=int, default=None, help="local worker processes")
-    p.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    p.add_argument("--address", default=None, help="Ray cluster address")
+    add_run_arguments(p)
 
 
 def run(experiment: str, **kwargs):

@@ -1,7 +1,7 @@
 """Safety indexes vs speed and vs slope (seed paper section 6, Figs. 25-36).
 
-Two sweeps of constant-speed runs on the paper road (:mod:`truckgym.eval.drive`), class B, dry
-asphalt, with a record of every physics step:
+Two sweeps of constant-speed runs of the env on the paper road (:mod:`truckgym.eval.runs`),
+class B, dry asphalt, with a record of every physics step:
 
 * vs speed (section 6.1): level profile, S-curve window (front axle 160-1260 m);
 * vs slope (section 6.2): 40 km/h, the descent of each slope (the window where the slope acts;
@@ -30,13 +30,14 @@ import numpy as np
 from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
-from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
-from truckgym.eval.drive import (
+from truckgym.eval.backend import check_backend, run_tasks
+from truckgym.eval.runs import (
     PAPER_WHEELS,
     DriveCase,
     RoadCase,
-    drive,
+    add_run_arguments,
     paper_sections,
+    record_run,
     vehicle_config,
     vehicle_text,
 )
@@ -69,13 +70,10 @@ PAPER_STATEMENTS = {
 }  # fmt: skip
 
 
-def _rms(x: np.ndarray) -> np.ndarray:
-    return np.sqrt(np.mean(x * x, axis=0))
-
-
 def run_case(case: DriveCase) -> list[dict]:
-    """One run: a row per window and wheel."""
-    rec = drive(case)
+    """One run: a row per window and wheel, the r.m.s. values of the metrics library's
+    :class:`~truckgym.envs.metrics.safety.SafetySummary` over the window."""
+    rec = record_run(case)
     sections = paper_sections()
     names = ("s_curve",) if case.tag["sweep"] == "speed" else ("s_curve", "descent")
     rows = []
@@ -83,16 +81,16 @@ def run_case(case: DriveCase) -> list[dict]:
         m = rec.window(*sections[name])
         if not m.any():
             continue
-        sig = {"fx": rec.fx[m], "fy": rec.fy[m], "fz": rec.fz[m], "mz": rec.mz[m],
-               "slip_angle": rec.slip_angle[m], "wheel_roll": rec.wheel_inclination[m]}  # fmt: skip
-        rms = {k: _rms(v) for k, v in sig.items()}
-        body_roll = math.degrees(float(np.sqrt(np.mean(rec.roll[m] ** 2))))
-        body_beta = math.degrees(float(np.sqrt(np.mean(rec.sideslip[m] ** 2))))
+        s = rec.safety(m)
+        rms = {"fx": s.tires.rms_fx, "fy": s.tires.rms_fy, "fz": s.tires.rms_fz,
+               "mz": s.tires.rms_mz, "slip_angle": s.rms_slip_angle,
+               "wheel_roll": s.rms_wheel_roll}  # fmt: skip
         for w, wheel in enumerate(PAPER_WHEELS):
             row = {**case.tag, "speed_kmh": case.speed_kmh, "slope_pct": case.road.slope_pct,
                    "section": name, "wheel": wheel, "seed": case.road_seed,
                    "outcome": "completed" if rec.completed else "failed", "reason": rec.reason,
-                   "body_roll_rms_deg": body_roll, "body_sideslip_rms_deg": body_beta,
+                   "body_roll_rms_deg": math.degrees(s.rms_roll),
+                   "body_sideslip_rms_deg": math.degrees(s.rms_sideslip),
                    "vehicle": rec.vehicle["name"], "payload": rec.vehicle["payload"]}  # fmt: skip
             for k, _, _, scale in INDEXES:
                 row[f"{k}_rms"] = float(rms[k][w]) * scale
@@ -110,15 +108,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="speed of the slope sweep [km/h] (default 40)")  # fmt: skip
     parser.add_argument("--roughness-class", default="B", help="ISO 8608 class (default B)")
     parser.add_argument("--seed", type=int, default=0, help="road seed")
-    parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
-    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
-                        help="vehicle preset or TOML (default %(default)s, the paper's "
-                             "kind)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
-    parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
-    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    parser.add_argument("--address", default=None, help="Ray cluster address")
+    add_run_arguments(parser)
 
 
 def run(out: str = "out/paper/safety", speeds=None, slopes=None,

@@ -7,10 +7,11 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-#: [km/h] what the env's target_speed action can ask for (envs.truck_env.TARGET_SPEED_RANGE)
-SPEED_RANGE = (10.0, 110.0)
-#: [%] steepest descent the roads library builds (envs.roads.alignment.MAX_GRADE = 0.12)
-MAX_SLOPE_PCT = 12.0
+from truckgym.envs import scenario
+from truckgym.envs.spec import MAX_SLOPE_PCT
+from truckgym.envs.spec import TARGET_SPEED_RANGE as SPEED_RANGE  # what the sweeps may ask for
+from truckgym.envs.validation import PHYSICS_HZ_RANGE, rates, scalar_in_range
+from truckgym.envs.vehicle.config import PAPER_VEHICLE, VehicleConfig
 
 
 def values(name: str, v, lo: float, hi: float, *, lo_open: bool = False,
@@ -41,47 +42,52 @@ def positive_int(name: str, v, lo: int = 1) -> int:
 
 
 def roughness(name: str, v) -> str | None:
-    """ISO 8608 class A-H, or None / "smooth" for a road without roughness."""
-    from truckgym.envs.roads.roughness import CLASSES
-
-    if v is None or v == "smooth":
-        return None
-    if isinstance(v, str) and v.upper() in CLASSES:
-        return v.upper()
-    raise ValueError(f"{name} must be one of {', '.join(CLASSES)} or 'smooth', got {v!r}")
+    """ISO 8608 class A-H (any case), or None / "smooth" for a road without roughness: the
+    command line's forms of the envs' ``roughness_class``."""
+    if v == "smooth":
+        v = None
+    elif isinstance(v, str):
+        v = v.upper()
+    return scenario.roughness_class(name, v)
 
 
 def adhesion(name: str, v) -> str | float:
     """A surface condition name or theta in (0, 1.2] (a numeric string is a theta)."""
-    from truckgym.envs.roads.surface import theta_of
-
     if isinstance(v, str):
         with contextlib.suppress(ValueError):
             v = float(v)
-    theta_of(v, name)  # raises naming the argument
-    return v if isinstance(v, str) else float(v)
+    return scenario.adhesion(name, v)
 
 
 def tire_model(name: str, v) -> str:
-    from truckgym.envs.vehicle.truck import ALL_TIRE_MODELS
-
-    if v not in ALL_TIRE_MODELS:
-        raise ValueError(f"{name} must be one of {ALL_TIRE_MODELS}, got {v!r}")
-    return v
+    return scenario.tire_model(name, v)
 
 
 def rate(name: str, v, physics_hz: float) -> float:
-    """A control rate [Hz] that divides the physics rate."""
+    """A control rate [Hz] that divides the physics rate (the envs' check)."""
     try:
-        f = float(v)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number of Hz, got {v!r}") from None
-    if not (math.isfinite(f) and 0.0 < f <= physics_hz):
-        raise ValueError(f"{name} must be in (0, {physics_hz:g}] Hz, got {v!r}")
-    n = round(physics_hz / f)
-    if abs(physics_hz / f - n) > 1e-9 * n:
-        raise ValueError(f"{name} must divide the physics rate {physics_hz:g} Hz, got {v!r}")
-    return f
+        return rates(v, physics_hz)[0]
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("control_hz", name, 1)) from None
+
+
+def vehicle_config(vehicle, payload: float = 1.0) -> VehicleConfig:
+    """``vehicle`` (a preset name or a vehicle TOML path) at ``payload``; ``ValueError`` naming
+    ``vehicle`` or ``payload``."""
+    try:
+        return VehicleConfig.coerce(vehicle, payload)
+    except ValueError as exc:
+        text = str(exc)
+        if text.startswith(("vehicle", "payload")):
+            raise
+        # a vehicle TOML that does not build: its errors name the file, not the argument
+        raise ValueError(f"vehicle {vehicle!r}: {text}") from exc
+
+
+def vehicle_text(config: VehicleConfig) -> str:
+    """A vehicle for a report: name, gross mass, payload fraction, endurance brake."""
+    return (f"`{config.name}` ({config.gross_mass / 1000:.1f} t at payload {config.payload:g}, "
+            f"{config.endurance_brake_kind} endurance brake)")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -93,7 +99,7 @@ class SweepConfig:
     roughness_class: str | None = "B"  # ISO 8608 class, None = smooth
     adhesion: str | float = "dry_asphalt"  # condition name or theta [-]
     tire_model: str = "lugre"
-    vehicle: str = "rigid_6x4_exhaust"  # preset name or vehicle TOML path (the paper's truck)
+    vehicle: str = PAPER_VEHICLE  # preset name or vehicle TOML path (the paper's kind of truck)
     payload: float = 1.0  # [-] fraction of the rated payload
     seeds: int = 1  # runs per cell (env seeds seed, seed + 1, ...)
     seed: int = 0
@@ -117,28 +123,17 @@ class SweepConfig:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
         phys = DEFAULT_PHYSICS_HZ if self.physics_hz is None else self.physics_hz
-        try:
-            phys = float(phys)
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"physics_hz must be a number of Hz, got {self.physics_hz!r}"
-            ) from None
-        if not (math.isfinite(phys) and 50.0 <= phys <= 10_000.0):
-            raise ValueError(f"physics_hz must be in [50, 10000] Hz, got {self.physics_hz!r}")
+        phys = scalar_in_range("physics_hz", phys, *PHYSICS_HZ_RANGE)
         put("physics_hz", phys)
         put("control_hz", rate("control_hz", self.control_hz, phys))
 
     @property
-    def vehicle_config(self):
-        from truckgym.envs.vehicle.config import VehicleConfig
-
-        return VehicleConfig.coerce(self.vehicle, self.payload)
+    def vehicle_config(self) -> VehicleConfig:
+        return vehicle_config(self.vehicle, self.payload)
 
     @property
     def vehicle_text(self) -> str:
-        c = self.vehicle_config
-        return (f"`{c.name}` ({c.gross_mass / 1000:.1f} t at payload {c.payload:g}, "
-                f"{c.endurance_brake_kind} endurance brake)")  # fmt: skip
+        return vehicle_text(self.vehicle_config)
 
     @property
     def seed_list(self) -> tuple[int, ...]:
@@ -150,4 +145,5 @@ class SweepConfig:
         return f"{rc}, adhesion {self.adhesion}"
 
 
-__all__ = ["MAX_SLOPE_PCT", "SPEED_RANGE", "SweepConfig", "values"]
+__all__ = ["MAX_SLOPE_PCT", "SPEED_RANGE", "SweepConfig", "adhesion", "positive_int", "rate",
+           "roughness", "tire_model", "values", "vehicle_config", "vehicle_text"]  # fmt: skip

@@ -12,7 +12,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy import signal as _signal
 
-from truckgym.envs.metrics import iso2631, safety
+from truckgym.envs.metrics import iso2631, safety, weighting
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +47,7 @@ def run(fs: float = 240.0, seconds: float = 20.0, repeat: int = 5, seed: int = 0
     out: dict[str, float] = {"fs": fs, "samples": float(n)}
 
     # Uncached design, as a new sample rate costs it once.
-    out["design_wk_us"] = 1e6 * _best(lambda: iso2631._design.__wrapped__("Wk", fs, True), repeat)
+    out["design_wk_us"] = 1e6 * _best(lambda: weighting._design.__wrapped__("Wk", fs, True), repeat)
 
     meter = iso2631.ComfortMeter(fs)
 

@@ -128,3 +128,13 @@ def test_bad_parameters_are_named():
         JTGRule(min_speed=90.0)
     with pytest.raises(ValueError, match="obs must be the 36-feature observation"):
         JTGRule().act(np.zeros(3), {})
+
+
+def test_the_controllers_read_the_observation_by_feature_name():
+    from truckgym.agents import controllers as c
+    from truckgym.envs.observation import FEATURE_NAMES
+
+    assert FEATURE_NAMES[c.OBS_SPEED] == "speed" and FEATURE_NAMES[c.OBS_GRADE_HERE] == "grade"
+    assert FEATURE_NAMES[c.OBS_GRADE] == ("grade", *(f"grade_{d:g}m" for d in c.PREVIEW[1:]))
+    assert FEATURE_NAMES[c.OBS_CURVATURE][0] == "curvature" and len(c.PREVIEW) == 6
+    assert all(n.startswith("brake_temperature_") for n in FEATURE_NAMES[c.OBS_BRAKE_T])

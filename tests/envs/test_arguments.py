@@ -73,10 +73,26 @@ def test_bad_actions_raise_naming_the_action(make, action, message):
         env.step(action)
 
 
-def test_target_speed_actions_have_one_component_and_reset_takes_no_options(make):
+def test_target_speed_actions_have_one_component_and_reset_takes_only_a_road_seed(make):
     env = make(LongDownhillEnv, action_mode="target_speed")
     env.reset(seed=0, options={})
     with pytest.raises(ValueError, match=r"action must have shape \(1,\)"):
         env.step(np.zeros(2))
-    with pytest.raises(ValueError, match=r"options takes no keys, got \['slope'\]"):
+    with pytest.raises(ValueError, match=r"options takes only 'road_seed', got \['slope'\]"):
         env.reset(options={"slope": 0.1})
+    for bad in (-1, 1.5, "3", True):
+        with pytest.raises(ValueError, match=r"options\['road_seed'\] must be an integer"):
+            env.reset(options={"road_seed": bad})
+
+
+def test_a_road_seed_gives_the_same_road_whatever_the_episode_seed(make):
+    env = make(LongDownhillEnv)
+    env.reset(seed=0, options={"road_seed": 5})
+    profile = env.unwrapped.road.profiles.copy()
+    env.reset(seed=1, options={"road_seed": 5})
+    assert np.array_equal(env.unwrapped.road.profiles, profile)  # the road of seed 5
+    drawn = env.unwrapped.np_random.bit_generator.state
+    env.reset(seed=1)
+    assert not np.array_equal(env.unwrapped.road.profiles, profile)  # seed 1's own road
+    # the episode's generator made the same draws either way (the road seed among them)
+    assert env.unwrapped.np_random.bit_generator.state == drawn

@@ -9,7 +9,17 @@ import numpy as np
 import pytest
 
 from truckgym.envs.downhill import LongDownhillEnv, RandomHighwayEnv
-from truckgym.envs.observation import PREVIEW_DISTANCES, Observation, RoadTables
+from truckgym.envs.observation import (
+    FEATURE_NAMES,
+    PREVIEW_DISTANCES,
+    Observation,
+    ObservationBuilder,
+    RoadTables,
+    brake_names,
+    feature_index,
+    feature_slice,
+    preview_names,
+)
 from truckgym.envs.roads import Road, paper_road, random_highway
 from truckgym.envs.roads.roughness import roughness_class, spectrum_constants
 
@@ -120,3 +130,44 @@ def test_observations_stay_inside_the_box_over_an_episode(make, factory):
         assert np.isfinite(reward)
         if term:
             obs, _ = env.reset()
+
+
+def test_features_are_found_by_name():
+    assert feature_index("speed") == 0 and FEATURE_NAMES[feature_index("gear")] == "gear"
+    grade = preview_names("grade")
+    assert grade == ("grade", *(f"grade_{d:g}m" for d in PREVIEW_DISTANCES))
+    sl = feature_slice(grade)
+    assert FEATURE_NAMES[sl] == grade
+    assert FEATURE_NAMES[feature_slice(brake_names())] == brake_names()
+    with pytest.raises(ValueError, match="no observation feature 'gradient'"):
+        feature_index("gradient")
+    with pytest.raises(ValueError, match="not consecutive"):
+        feature_slice(("speed", "gear"))
+
+
+def test_the_builder_writes_every_feature_by_name(by_hand):
+    road = Road.build(paper_road(slope=0.06, road_class="B"), np.random.default_rng(0))
+    tables = RoadTables(road, 0.0)
+    obs = Observation(12)
+    builder = ObservationBuilder(obs)
+    builder.start(tables, road.length, ((0, 1), (2, 3), (4, 5)))
+    state = by_hand.state(speed=14.0, brake_temperature=np.array([50, 60, 70, 90, 80, 75.0]),
+                          retarder_power=123e3, gear=9, engine_speed=150.0, ltr=-0.2,
+                          tires={"theta": np.full(6, 0.8)})  # fmt: skip
+    s = by_hand.summary(state, station=1500.0, accel_long=-0.3, accel_lat=0.4, offset=0.25,
+                        ltr_axle=np.array([0.1, 0.3, 0.2]), pedal=-0.5, retarder=0.75)
+    y = builder.build(s, 0.4, 0.6)
+    assert y is not None
+    got = {name: float(y[i]) for i, name in enumerate(obs.names)}
+    expect = {"speed": 14.0, "accel_long": -0.3, "accel_lat": 0.4, "adhesion": 0.8,
+              "brake_temperature_front": 60.0, "brake_temperature_middle": 90.0,
+              "brake_temperature_rear": 80.0, "retarder_power": 123.0, "gear": 9.0,
+              "engine_speed": 150.0 * 30.0 / np.pi, "ltr": -0.2, "ltr_axle_max": 0.3,
+              "lateral_offset": 0.25, "comfort_a_v": 0.4, "comfort_a_w_1s": 0.6,
+              "distance_to_go": road.length - 1500.0, "pedal": -0.5, "retarder": 0.75,
+              "roughness_100m": tables.roughness_ahead(1500.0),
+              "grade": tables.grade_at(1500.0)}  # fmt: skip
+    for name, v in expect.items():
+        assert got[name] == pytest.approx(v, rel=1e-6), name
+    with pytest.raises(ValueError, match="wheel_groups must hold 3 axle groups"):
+        builder.start(tables, road.length, ((0, 1), (2, 3)))

@@ -42,15 +42,15 @@ def test_rgb_array_loads_the_terrain_at_the_first_render_and_leaves_the_physics_
     a = np.array([0.4, -1.0], dtype=np.float32)
     for env in (quiet, shown):
         env.reset(seed=3)
-    assert shown._terrain is None  # reset alone (SB3's make_vec_env default) loads no mesh
+    assert shown._terrain.mesh is None  # reset alone (SB3's make_vec_env default) loads no mesh
     for _ in range(15):
         o1, r1, *_ = quiet.step(a)
         o2, r2, *_ = shown.step(a)
         shown.render()
         np.testing.assert_allclose(o2, o1, rtol=1e-5, atol=1e-5)
         assert r2 == pytest.approx(r1, rel=1e-6, abs=1e-9)
-    terrain = shown._terrain
+    terrain = shown._terrain.mesh
     assert terrain is not None
     shown.reset(seed=3)  # the same scenario: the same road and mesh
     shown.render()
-    assert shown._terrain is terrain
+    assert shown._terrain.mesh is terrain

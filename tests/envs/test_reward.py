@@ -3,18 +3,38 @@
 from __future__ import annotations
 
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from truckgym.assets import load_toml
 from truckgym.envs.downhill import CustomRoadEnv, LongDownhillEnv
-from truckgym.envs.reward import TERMS, RewardWeights, reward_terms, total
+from truckgym.envs.reward import TERM_FUNCTIONS, TERMS, RewardWeights, reward_terms, total
 
-BASE = {"dt": 0.1, "distance": 1.5, "a_w": 0.2, "ltr": 0.1, "sideslip": 0.005, "offset": 0.1,
-        "departure_offset": 1.875, "brake_temperature": 100.0, "brake_limit": 260.0,
-        "brake_failure": 455.0, "locked_fraction": 0.0, "pedal_rate": 0.0,
-        "retarder_rate": 0.0, "failed": False}  # fmt: skip
+#: the episode values the reward reads: running seat a_w [m/s^2], lane-departure offset [m],
+#: the brakes' fade limit and failure temperature [C], whether it ended in a failure
+EPISODE = {"a_w_1s": 0.2, "departure_offset": 1.875, "brake_limit": 260.0,
+           "brake_failure": 455.0, "failed": False}  # fmt: skip
+
+
+def _terms(by_hand, w, **change):
+    """The terms of a hand-built step: ``change`` sets summary fields, the episode's values
+    (``a_w_1s``, ``failed``), or the end-of-step ``brake_temperature`` [C] and the
+    ``locked_fraction`` of the wheels."""
+    episode = {k: change.pop(k) if k in change else v for k, v in EPISODE.items()}
+    state = {}
+    if "brake_temperature" in change:
+        state["brake_temperature"] = np.full(6, change.pop("brake_temperature"))
+    if "locked_fraction" in change:
+        locked = round(6 * change.pop("locked_fraction"))
+        state["tires"] = {"slip_ratio": np.where(np.arange(6) < locked, -1.0, 0.0)}
+    if "ltr" in change:
+        change["ltr_axle"] = np.array([change.pop("ltr"), 0.0, 0.0])
+    if "offset" in change:
+        change["offset_max"] = change.pop("offset")
+    s = by_hand.summary(by_hand.state(**state), **change)
+    return reward_terms(w, s, SimpleNamespace(**episode))
 
 
 def test_weights_come_from_the_asset_with_units_and_sources():
@@ -45,7 +65,7 @@ def test_bad_weights_raise_naming_the_field(value, message):
 @pytest.mark.parametrize(
     ("term", "field", "worse"),
     [
-        ("comfort", "a_w", 0.9),
+        ("comfort", "a_w_1s", 0.9),
         ("safety_ltr", "ltr", 0.6),
         ("safety_sideslip", "sideslip", 0.05),
         ("safety_lane", "offset", 1.2),
@@ -56,38 +76,50 @@ def test_bad_weights_raise_naming_the_field(value, message):
         ("safety_failure", "failed", True),
     ],
 )
-def test_each_term_gets_worse_in_its_direction(term, field, worse):
+def test_each_term_gets_worse_in_its_direction(by_hand, term, field, worse):
     w = RewardWeights.from_asset()
-    good = reward_terms(w, **BASE)
-    bad = reward_terms(w, **{**BASE, field: worse})
+    good = _terms(by_hand, w)
+    bad = _terms(by_hand, w, **{field: worse})
     assert bad[term] < good[term] <= 0.0
     assert all(bad[t] == good[t] for t in TERMS if t != term)  # and only that term moves
 
 
-def test_progress_grows_with_distance_and_every_rate_term_scales_with_dt():
+def test_progress_grows_with_distance_and_every_rate_term_scales_with_dt(by_hand):
     w = RewardWeights.from_asset()
-    assert reward_terms(w, **{**BASE, "distance": 3.0})["progress"] > reward_terms(w, **BASE)[
-        "progress"
-    ] > 0.0
-    bad = {**BASE, "a_w": 0.9, "ltr": 0.5, "brake_temperature": 300.0, "pedal_rate": 2.0}
-    one, two = reward_terms(w, **bad), reward_terms(w, **{**bad, "dt": 0.2})
+    assert _terms(by_hand, w, distance=3.0)["progress"] > _terms(by_hand, w)["progress"] > 0.0
+    bad = {"a_w_1s": 0.9, "ltr": 0.5, "brake_temperature": 300.0, "pedal_rate": 2.0}
+    one, two = _terms(by_hand, w, **bad), _terms(by_hand, w, **bad, dt=0.2)
     for t in ("time", "comfort", "safety_ltr", "safety_brake", "smoothness"):
         assert two[t] == pytest.approx(2.0 * one[t])
 
 
-def test_time_costs_the_same_every_second_whatever_else_happens():
+def test_time_costs_the_same_every_second_whatever_else_happens(by_hand):
     w = RewardWeights.from_asset()
     assert w.time > 0.0
-    base = reward_terms(w, **BASE)["time"]
-    assert base == pytest.approx(-w.time * BASE["dt"])
-    for field, worse in [("distance", 0.0), ("a_w", 0.9), ("ltr", 0.6), ("failed", True),
+    base = _terms(by_hand, w)["time"]
+    assert base == pytest.approx(-w.time * 0.1)
+    for field, worse in [("distance", 0.0), ("a_w_1s", 0.9), ("ltr", 0.6), ("failed", True),
                          ("brake_temperature", 350.0)]:  # fmt: skip
-        assert reward_terms(w, **{**BASE, field: worse})["time"] == base
-    assert reward_terms(w, **{**BASE, "dt": 0.2})["time"] == pytest.approx(2.0 * base)
+        assert _terms(by_hand, w, **{field: worse})["time"] == base
+    assert _terms(by_hand, w, dt=0.2)["time"] == pytest.approx(2.0 * base)
+
+
+def test_a_numerical_step_earns_only_the_failure_penalty(by_hand):
+    w = RewardWeights.from_asset()
+    terms = _terms(by_hand, w, numerical=True, a_w_1s=3.0, distance=5.0)
+    assert tuple(terms) == TERMS and terms["safety_failure"] == -w.failure
+    assert all(v == 0.0 for k, v in terms.items() if k != "safety_failure")
+
+
+def test_a_term_is_one_function_of_the_weights_the_step_and_the_episode(by_hand):
+    w = RewardWeights.from_asset()
+    s, e = by_hand.summary(), SimpleNamespace(**EPISODE)
+    assert tuple(TERM_FUNCTIONS) == TERMS
+    assert reward_terms(w, s, e) == {name: f(w, s, e) for name, f in TERM_FUNCTIONS.items()}
 
 
 @pytest.mark.parametrize("length", [1000.0, 3700.0])
-def test_with_the_time_term_a_fixed_road_pays_more_the_faster_it_is_driven(length):
+def test_with_the_time_term_a_fixed_road_pays_more_the_faster_it_is_driven(by_hand, length):
     """Closed form: a road of ``length`` driven at constant v in n steps of dt earns
     length / v_ref - w_t length / v from progress and time (nothing else costing); without the
     time term every speed earns the same, so only penalties would rank speeds."""
@@ -97,8 +129,8 @@ def test_with_the_time_term_a_fixed_road_pays_more_the_faster_it_is_driven(lengt
 
     def road_return(v: float, weights: RewardWeights) -> float:
         n = round(length / (v * dt))
-        step = reward_terms(weights, **{**BASE, "dt": dt, "distance": length / n, "a_w": 0.0,
-                                        "ltr": 0.0, "sideslip": 0.0, "offset": 0.0})
+        step = _terms(by_hand, weights, dt=dt, distance=length / n, a_w_1s=0.0, ltr=0.0,
+                      sideslip=0.0, offset=0.0)
         return n * (step["progress"] + step["time"])
 
     speeds = [5.0, 10.0, 20.0, 25.0]  # [m/s]: a whole number of 0.1 s steps over either road

@@ -6,13 +6,19 @@ import numpy as np
 import pytest
 
 from truckgym.envs.downhill import LongDownhillEnv
+from truckgym.envs.roads import Road, paper_road
 from truckgym.envs.scenario import (
     FixedRoad,
     LongDownhill,
     RandomHighway,
     ScenarioParams,
+    adhesion,
+    descent_info,
     draw_initial_state,
+    road_seed_option,
+    roughness_class,
 )
+from truckgym.envs.validation import rates
 
 
 def test_long_downhill_uses_the_arguments_and_is_fixed_without_ranges():
@@ -70,3 +76,27 @@ def test_fixed_road_and_initial_state():
     draws = [draw_initial_state(p, rng) for _ in range(50)]
     assert all(10.0 <= v <= 20.0 and 100.0 <= t <= 200.0 for v, t in draws)  # [m/s], [C]
     assert draw_initial_state(ScenarioParams(), rng)[1] is None  # ambient
+
+
+def test_the_reset_option_and_the_descent_info():
+    assert road_seed_option(None) is None and road_seed_option({}) is None
+    assert road_seed_option({"road_seed": np.int64(7)}) == 7
+    with pytest.raises(ValueError, match="options takes only 'road_seed'"):
+        road_seed_option({"road_seed": 1, "slope": 0.1})
+    road = Road.build(paper_road(slope=0.06, road_class=None), np.random.default_rng(0))
+    d = descent_info(road)
+    assert d["start"] < d["end"] and d["grade"] == pytest.approx(-0.06, rel=0.05)
+
+
+def test_the_validators_the_evaluator_shares_name_the_argument():
+    assert roughness_class("c", None) is None and roughness_class("c", "D") == "D"
+    with pytest.raises(ValueError, match="classes must be one of A"):
+        roughness_class("classes", "b")  # the env's exact form; the CLI's forms: eval.sweep
+    assert adhesion("a", 0.5) == 0.5 and adhesion("a", "ice") == "ice"
+    with pytest.raises(ValueError, match="surface"):
+        adhesion("surface", "lava")
+    assert rates(10.0, 240.0) == (10.0, 240.0, 24)
+    with pytest.raises(ValueError, match="control_hz must divide physics_hz = 240 Hz"):
+        rates(7.0, 240.0)
+    with pytest.raises(ValueError, match="physics_hz must be in"):
+        rates(10.0, 20.0)

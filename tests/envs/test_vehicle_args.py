@@ -128,5 +128,5 @@ def test_the_tractor_semitrailer_overloaded_passes_the_checkers(make):
         "tractor_semitrailer_6axle", 1.2).gross_mass)  # fmt: skip
     assert len(v["axle_loads"]) == 6 and v["endurance_brake"] == "exhaust"
     for _ in range(20):
-        obs, reward, terminated, truncated, info = env.step(np.array([0.0, 1.0], np.float32))
+        obs, reward, terminated, _, info = env.step(np.array([0.0, 1.0], np.float32))
     assert np.isfinite(obs).all() and np.isfinite(reward) and not terminated

@@ -10,6 +10,7 @@ import gymnasium
 import numpy as np
 import pytest
 
+from truckgym.agents import policy
 from truckgym.envs.observation import N_FEATURES
 from truckgym.eval import learnt_limits as ll
 from truckgym.eval import report as rp
@@ -57,7 +58,7 @@ def test_policy_arguments_are_checked(tmp_path):
         ll.run(model=str(tmp_path), sweep=str(tmp_path / "missing.csv"), out=str(tmp_path / "o"))
 
 
-def test_the_policy_holds_its_action_as_in_training(tmp_path):
+def test_the_policy_holds_its_action_as_in_training(tmp_path, monkeypatch):
     (tmp_path / "model.zip").write_bytes(b"stand-in")
     (tmp_path / "config.yaml").write_text(
         "algo: ppo\naction_repeat: 10\nenv_kwargs:\n  action_mode: target_speed\n")
@@ -73,11 +74,10 @@ def test_the_policy_holds_its_action_as_in_training(tmp_path):
             Counting.calls += 1
             return np.array([-0.2], dtype=np.float32), None  # 50 km/h
 
-    ll._LOADED[(p.path, p.algo, p.vecnormalize)] = (Counting(), None)
-    try:
-        row = ll.run_policy(ll.PolicyRun(p, 6.0, 0, "B", "dry_asphalt", 2.0, None))
-    finally:
-        ll._LOADED.pop((p.path, p.algo, p.vecnormalize))
+    # the policy loads through PolicyController.load; only the SB3 zip reader is stood in for
+    monkeypatch.setattr(policy, "load_model", lambda path, algo: Counting())
+    monkeypatch.setattr(ll, "_LOADED", {})
+    row = ll.run_policy(ll.PolicyRun(p, 6.0, 0, "B", "dry_asphalt", 2.0, None))
     assert Counting.calls == 2 and row["reason"] == "timeout"  # 20 env steps, 2 actions
     (tmp_path / "config.yaml").write_text("algo: ppo\naction_repeat: 0\n")
     with pytest.raises(ValueError, match=r"action_repeat .* must be an integer >= 1, got 0"):

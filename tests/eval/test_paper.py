@@ -1,5 +1,5 @@
-"""truckgym paper: the per-step driver, comfort (5.1), safety (6) and the model check (Table 1)
-in short modes, each report quoting the paper's values with their sources."""
+"""truckgym paper: comfort (5.1), safety (6) and the model check (Table 1) in short modes, each
+report quoting the paper's values with their sources (the runs themselves: test_runs.py)."""
 
 from __future__ import annotations
 
@@ -10,41 +10,7 @@ import pytest
 
 from truckgym import cli
 from truckgym.eval import comfort, model_check, paper, safety, tables
-from truckgym.eval.drive import DriveCase, RoadCase, drive, paper_sections, seat_values
-
-
-def test_drive_records_every_physics_step_at_the_cruise_speed():
-    case = DriveCase(RoadCase("straight", 0.0, "B", length=400.0), 60.0, start_station=20.0,
-                     stop_station=200.0, hubs=True)  # fmt: skip
-    rec = drive(case)
-    assert rec.completed and rec.reason == "end"
-    n = len(rec.speed)
-    assert rec.fx.shape == rec.fz.shape == rec.wheel_inclination.shape == (n, 6)
-    assert rec.hub_velocity.shape == (n, 6, 3) and rec.seat.shape == (n, 3)
-    assert n == pytest.approx((200.0 - 20.0) / (60 / 3.6) * rec.fs, rel=0.05)
-    assert np.all(np.diff(rec.station) > 0) and rec.station[-1] >= 200.0
-    # the first seconds include the driveline's start (gear selection, the PI loop settling)
-    assert rec.speed.mean() * 3.6 == pytest.approx(60.0, abs=2.5)
-    # the tires carry the truck: sum of F_z = its weight (25 t) within 2 %
-    assert rec.fz.sum(axis=1).mean() == pytest.approx(25000 * 9.80665, rel=0.02)
-    # hubs move with the truck
-    assert np.linalg.norm(rec.hub_velocity[:, 0, :2], axis=1).mean() == pytest.approx(
-        rec.speed.mean(), rel=0.01)
-    v = seat_values(rec, rec.window(50.0, 200.0))
-    assert 0.05 < v["a_v"] < 2.0 and v["comfort_label"]
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "name"),
-    [({"speed_kmh": 200.0}, "speed_kmh"), ({"tire_model": "slick"}, "tire_model"),
-     ({"stop_station": 10.0}, "stop_station")],
-)
-def test_bad_drive_cases_name_the_field(kwargs, name):
-    base = {"road": RoadCase(), "speed_kmh": 40.0}
-    with pytest.raises(ValueError, match=name):
-        DriveCase(**{**base, **kwargs})
-    with pytest.raises(ValueError, match="roughness_class"):
-        RoadCase(roughness_class="Q")
+from truckgym.eval.runs import paper_sections
 
 
 def test_paper_sections_follow_the_road_preset():

@@ -11,7 +11,6 @@ from PIL import Image
 
 from truckgym import cli
 from truckgym.envs.episode import REASONS
-from truckgym.envs.truck_env import TARGET_SPEED_RANGE
 from truckgym.eval import slope_table as st
 from truckgym.eval import tables
 from truckgym.eval.sweep import SweepConfig
@@ -97,13 +96,6 @@ def test_report_and_figures_from_synthetic_cells(tmp_path):
     # 80 km/h: ours 6 against JTG's 5 and the paper's 4; the paper's 0.62 at 2 % is above 0.45
     assert "| 80 | 5 | 5 | 4 | < 2 | 6 | < 2 | +1 | +2 |" in text
     assert "Agreement: the outcome (failed or completed) agrees in" in text
-
-
-def test_speed_action_asks_for_the_speed():
-    lo, hi = TARGET_SPEED_RANGE
-    for v in (10.0, 20.0, 55.0, 100.0, 110.0):
-        a = st.speed_action(v)
-        assert -1.0 <= a <= 1.0 and lo + 0.5 * (a + 1.0) * (hi - lo) == pytest.approx(v)
 
 
 @pytest.mark.parametrize(

@@ -1,4 +1,4 @@
-"""``--vehicle`` and ``--payload`` of the evaluator: the per-step driver builds the case's truck,
+"""``--vehicle`` and ``--payload`` of the evaluator: the per-step runs build the case's truck,
 bad values are named before any run, every command's parser takes them."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from truckgym.envs.vehicle.config import PAPER_VEHICLE, VehicleConfig
 from truckgym.envs.vehicle.params import G
 from truckgym.eval import comfort, model_check, paper, safety
 from truckgym.eval import learnt_limits as ll
-from truckgym.eval.drive import DriveCase, RoadCase, drive
+from truckgym.eval.runs import DriveCase, RoadCase, record_run
 
 #: (argument, bad value, what the error names)
 BAD = [("vehicle", "no_such_truck", "vehicle"), ("vehicle", "missing.toml", "vehicle"),
@@ -30,10 +30,10 @@ def test_drive_case_defaults_to_the_paper_vehicle():
     assert case.vehicle_config == VehicleConfig.from_preset(PAPER_VEHICLE, 0.5)
 
 
-def test_drive_builds_the_case_vehicle_at_its_payload():
+def test_a_run_builds_the_case_vehicle_at_its_payload():
     case = DriveCase(RoadCase("straight", 0.0, "B", length=200.0), 40.0, stop_station=60.0,
                      vehicle="rigid_6x4_retarder", payload=0.5)  # fmt: skip
-    rec = drive(case)
+    rec = record_run(case)
     cfg = VehicleConfig.from_preset("rigid_6x4_retarder", 0.5)
     assert rec.completed
     assert rec.vehicle["name"] == "rigid_6x4_retarder" and rec.vehicle["payload"] == 0.5
@@ -48,8 +48,8 @@ def test_the_exhaust_truck_brakes_on_its_drums_where_the_retarder_holds():
     road = RoadCase("straight", 8.0, None, length=300.0)  # 200 m level, then the descent
     t = {}
     for v in ("rigid_6x4_retarder", "rigid_6x4_exhaust"):
-        rec = drive(DriveCase(road, 60.0, start_station=200.0, stop_station=400.0, vehicle=v,
-                              physics_hz=120.0))  # fmt: skip
+        rec = record_run(DriveCase(road, 60.0, stop_station=400.0, vehicle=v,
+                                   physics_hz=120.0))  # fmt: skip
         assert rec.completed and rec.vehicle["name"] == v
         t[v] = rec.brake_temperature[-1] - rec.brake_temperature[0]
     assert t["rigid_6x4_retarder"] < 1.0 and t["rigid_6x4_exhaust"] > 5.0
@@ -122,10 +122,11 @@ def test_learnt_limits_takes_the_policy_vehicle_unless_told(tmp_path):
         ll.with_vehicle(p, payload=3.0)
 
 
-def test_learnt_limits_runs_drive_the_given_vehicle(tmp_path):
+def test_learnt_limits_runs_drive_the_given_vehicle(tmp_path, monkeypatch):
     import gymnasium
     import numpy as np
 
+    from truckgym.agents import policy
     from truckgym.envs.observation import N_FEATURES
 
     (tmp_path / "model.zip").write_bytes(b"stand-in")
@@ -139,10 +140,8 @@ def test_learnt_limits_runs_drive_the_given_vehicle(tmp_path):
         def predict(self, obs, deterministic=True):
             return np.array([-0.2], dtype=np.float32), None
 
-    ll._LOADED[(p.path, p.algo, p.vecnormalize)] = (Hold(), None)
-    try:
-        row = ll.run_policy(ll.PolicyRun(p, 6.0, 0, "B", "dry_asphalt", 1.0, None))
-    finally:
-        ll._LOADED.pop((p.path, p.algo, p.vecnormalize))
+    monkeypatch.setattr(policy, "load_model", lambda path, algo: Hold())
+    monkeypatch.setattr(ll, "_LOADED", {})
+    row = ll.run_policy(ll.PolicyRun(p, 6.0, 0, "B", "dry_asphalt", 1.0, None))
     assert row["vehicle"] == "rigid_6x4_exhaust" and row["payload"] == 0.5
     assert set(row) == set(ll.RUN_COLUMNS)

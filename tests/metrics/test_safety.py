@@ -187,6 +187,8 @@ def test_accumulator_per_step_equals_summary():
         if isinstance(x, dict):
             for kk in x:
                 close(x[kk], y[kk], f"{path}.{kk}")
+        elif x is None or y is None:  # a channel not tracked
+            assert x is y, path
         else:
             np.testing.assert_allclose(x, y, rtol=1e-9, atol=0, err_msg=path)
 
@@ -222,3 +224,46 @@ def test_accumulator_empty_optional_channels_and_errors():
         safety.SafetyAccumulator(0.0)
     with pytest.raises(ValueError, match="n_wheels must be an even integer"):
         safety.SafetyAccumulator(0.01, n_wheels=3)
+
+
+def test_body_and_slip_angle_rms_and_the_wheel_roll_channel():
+    rng = np.random.default_rng(5)
+    n, dt = 800, 1 / 240
+    run = _run(rng, n)
+    wroll = rng.normal(0, 0.01, (n, 6))
+    s = safety.summarize(dt, **run, wheel_roll=wroll)
+    assert s.rms_roll == pytest.approx(np.sqrt(np.mean(run["roll"] ** 2)), rel=1e-12)
+    assert s.rms_sideslip == pytest.approx(np.sqrt(np.mean(run["sideslip"] ** 2)), rel=1e-12)
+    np.testing.assert_allclose(s.rms_slip_angle, np.sqrt(np.mean(run["slip_angle"] ** 2, 0)),
+                               rtol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(s.rms_wheel_roll, np.sqrt(np.mean(wroll**2, 0)), rtol=1e-12)
+    np.testing.assert_allclose(s.max_abs_wheel_roll, np.abs(wroll).max(0))
+    assert safety.summarize(dt, **run).rms_wheel_roll is None  # not tracked without it
+    acc = safety.SafetyAccumulator(dt, track_wheel_roll=True)
+    for k in range(n):
+        acc.update(**{key: v[k] for key, v in run.items()}, wheel_roll=wroll[k])
+    np.testing.assert_allclose(acc.summary().rms_wheel_roll, s.rms_wheel_roll, rtol=1e-9)
+    with pytest.raises(ValueError, match="wheel_roll must be given"):
+        acc.update(**{key: v[0] for key, v in run.items()})
+    with pytest.raises(ValueError, match="wheel_roll must hold 6 values"):
+        acc.update(**{key: v[0] for key, v in run.items()}, wheel_roll=np.zeros(4))
+
+
+def test_reduced_chunks_keep_the_maxima_and_the_brakes_of_their_samples():
+    """The env's fast path: maxima reduced per control step, brake temperatures at its end."""
+    acc = safety.SafetyAccumulator(0.01, track_lateral_offset=False)
+    assert acc.max_brake_temperature == -math.inf and acc.max_abs_ltr_axle == (0.0,) * 3
+    acc.update_reduced(10, ltr_axle=np.array([0.2, 0.1, 0.3]), sideslip=0.01, roll=0.02,
+                       brake_temperature=np.full(6, 250.0))  # fmt: skip
+    acc.update_reduced(10, ltr_axle=np.array([0.1, 0.4, 0.1]), sideslip=0.005, roll=0.03,
+                       brake_temperature=np.array([270.0, *[250.0] * 5]))  # fmt: skip
+    assert acc.max_abs_ltr_axle == (0.2, 0.4, 0.3)
+    assert acc.max_abs_sideslip == 0.01 and acc.max_abs_roll == 0.03
+    assert acc.max_brake_temperature == 270.0
+    s = acc.summary()
+    assert s.n_samples == 20 and s.duration == pytest.approx(0.2)
+    assert s.max_abs_ltr_axle == (0.2, 0.4, 0.3) and s.max_abs_roll == 0.03
+    assert s.brakes.time_any_above_limit == pytest.approx(0.1)  # the second chunk: 10 x 0.01 s
+    assert s.brakes.mean[0] == pytest.approx(260.0) and s.brakes.final[0] == 270.0
+    # no tire data in reduced chunks: their statistics stay empty, not made up
+    assert s.tires.rms_fx == (0.0,) * 6 and s.rms_lateral_acceleration == 0.0

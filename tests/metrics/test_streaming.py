@@ -143,3 +143,26 @@ def test_meter_reset_empty_and_errors():
         iso2631.ComfortMeter(0.0)
     with pytest.raises(ValueError, match="x must be 1-D"):
         iso2631.WeightingFilter("Wk", 240.0).process(np.zeros((2, 2)))
+
+
+def test_the_running_total_value_spans_the_last_chunks():
+    """The env's 1 s window: the total value of the r.m.s. over the last ``running_chunks``
+    updates (whole chunks, divided by the samples they hold)."""
+    fs = 240.0
+    rng = np.random.default_rng(3)
+    x = rng.normal(0.0, 1.0, (3, 24 * 25))
+    meter = iso2631.ComfortMeter(fs, running_chunks=10)
+    assert meter.a_v_running == 0.0
+    w = np.concatenate([meter.update_chunk(*x[:, k:k + 24]) for k in range(0, x.shape[1], 24)],
+                       axis=1)  # fmt: skip
+    last = w[:, -240:]  # the last 10 chunks of 24 samples
+    assert meter.a_v_running == pytest.approx(np.sqrt((last**2).sum() / 240), rel=1e-12)
+    one = iso2631.ComfortMeter(fs, running_chunks=10)
+    w1 = one.update_chunk(*x[:, :12])  # before the window fills: over the samples it holds
+    assert one.a_v_running == pytest.approx(np.sqrt((w1**2).sum() / 12), rel=1e-12)
+    meter.reset()
+    assert meter.a_v_running == 0.0
+    with pytest.raises(ValueError, match="a_v_running needs"):
+        _ = iso2631.ComfortMeter(fs).a_v_running
+    with pytest.raises(ValueError, match="running_chunks must be an integer"):
+        iso2631.ComfortMeter(fs, running_chunks=0)
