@@ -322,7 +322,7 @@ class GSRSRule:
             min(downgrade, 0.12), length, c.gross_mass, temperature_limit=p.temperature_limit,
             retarder=p.retarder, initial_temperature=temperature,
             ambient_temperature=self._ambient, brakes=c.brakes, driveline=self._driveline,
-            road=c.road_loads,
+            road=c.road_loads, brake_torques=c.brake_torques,
             speed_range=(p.min_speed / 3.6, p.max_speed / 3.6), resolution=p.resolution / 3.6,
         )  # fmt: skip
         return min(max(v * 3.6, p.min_speed), p.max_speed)
