@@ -193,7 +193,7 @@ def _logger(out: Path):
     return configure(str(out), formats)
 
 
-def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", timesteps: int | None = None,
+def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *, timesteps: int | None = None,
         seed: int = 0, n_envs: int | None = None, out: str = "out/train",
         config: str | None = None, hyperparams=None, env_kwargs=None,
         eval_freq: int | None = None, eval_episodes: int | None = None,
