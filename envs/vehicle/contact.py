@@ -153,6 +153,8 @@ class FusedContact:
         self._args = (ground, ws.kernel_tables, ws.n_iter, par, t.envelope_offsets,
                       t.suspension.tables, self.carriers, self.work)  # fmt: skip
         self._entry = None  # the compiled kernel for these types, once resolved
+        self._n = n
+        self._joints = t.index.joint_idx
 
     @classmethod
     def build(cls, truck) -> FusedContact | None:
@@ -184,11 +186,11 @@ class FusedContact:
         t = self.truck
         cid, body = t.cid, t.body
         flat = t.state()
-        d, b, e = (_own(a, buf) for a, buf in zip((drive, brake, extra_inertia), self._io,
-                                                  strict=True))  # fmt: skip
+        buf = self._io
         ws = t.wheels
-        rec = np.empty((_step.N_RECORD, len(drive)))
-        io = _step.WheelIO(d, b, e, ws.omega, ws.model.z, t.spin_angle, rec)
+        rec = np.empty((_step.N_RECORD, self._n))
+        io = _step.WheelIO(_own(drive, buf[0]), _own(brake, buf[1]), _own(extra_inertia, buf[2]),
+                           ws.omega, ws.model.z, t.spin_angle, rec)  # fmt: skip
         args = (flat, float(left), float(right), io, *self._args)
         if self._entry is None:
             status = _step.tire_step(*args)
@@ -204,10 +206,8 @@ class FusedContact:
                 check_torques(drive, brake)
             return None
         wrench, gen = self.work.wrench, self.work.gen
-        pb.setJointMotorControlArray(
-            body, t.index.joint_idx, pb.TORQUE_CONTROL, forces=gen.tolist(),
-            physicsClientId=cid,
-        )  # fmt: skip
+        pb.setJointMotorControlArray(body, self._joints, pb.TORQUE_CONTROL, forces=gen.tolist(),
+                                     physicsClientId=cid)  # fmt: skip
         world = pb.WORLD_FRAME
         rows = wrench.tolist()
         for link_index, w in zip(self.links, rows, strict=True):

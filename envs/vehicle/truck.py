@@ -27,6 +27,7 @@ three ways through a step are the backends of ``contact.py``; the suspension's j
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 import pybullet as pb
@@ -177,6 +178,7 @@ class Truck:
         self.spin_angle = np.zeros(n)  # [rad] for display
         # layout of state(): chassis, carriers, cab (13 each), q and qd of the forced joints
         self._state_links = [*self.index.carrier_links, self.index.links["cab"]]
+        self._joint_idx = self.index.joint_idx
         self.s_cab = S_CARRIERS + 13 * len(self.index.carrier_links)
         self.s_q = self.s_cab + 13
         self.s_qd = self.s_q + len(self.index.joint_idx)
@@ -398,12 +400,10 @@ class Truck:
         # the last step's position update (one step old, v dt = 5.6 cm at 60 km/h and 300 Hz)
         links = pb.getLinkStates(body, self._state_links, computeLinkVelocity=1,
                                  computeForwardKinematics=1, physicsClientId=cid)  # fmt: skip
-        js = pb.getJointStates(body, self.index.joint_idx, physicsClientId=cid)
-        values = [*com, *quat, *vel, *ang]
-        for link in links:
-            values += [*link[0], *link[1], *link[6], *link[7]]
-        values += [j[0] for j in js]
-        values += [j[1] for j in js]
+        js = pb.getJointStates(body, self._joint_idx, physicsClientId=cid)
+        values = chain(com, quat, vel, ang,
+                       chain.from_iterable(chain(k[0], k[1], k[6], k[7]) for k in links),
+                       [j[0] for j in js], [j[1] for j in js])  # fmt: skip
         flat = np.fromiter(values, dtype=np.float64, count=self._s_size)
         flat.flags.writeable = False
         return flat
