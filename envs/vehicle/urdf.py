@@ -113,20 +113,26 @@ def _box_inertia(m, size):
     return np.array([b * b + c * c, a * a + c * c, a * a + b * b]) * m / 12.0
 
 
-def chassis_mass_properties(p: TruckParams):
-    """Mass [kg], CG (x, z) [m] and inertia [kg m^2] about the CG of frame + payload."""
-    m_f, m_p = p.frame_mass, p.payload_mass
-    xf, zf = p.frame_cg
+def with_payload_block(m_f, cg_f, inertia_f, p):
+    """Mass [kg], CG (x, z) [m] and inertia [kg m^2] about the CG of a body (``m_f`` at
+    ``cg_f`` with ``inertia_f``) carrying the payload block of ``p`` (a uniform box)."""
+    m_p = p.payload_mass
+    xf, zf = cg_f
     xp, zp = p.payload_cg
     box = (p.payload_box[0], p.payload_box[1], p.payload_height)
     m = m_f + m_p
     x = (m_f * xf + m_p * xp) / m
     z = (m_f * zf + m_p * zp) / m
-    inertia = np.array(p.frame_inertia) + _box_inertia(m_p, box)
+    inertia = np.array(inertia_f) + _box_inertia(m_p, box)
     for mi, xi, zi in ((m_f, xf, zf), (m_p, xp, zp)):  # parallel-axis shifts to the joint CG
         dx, dz = xi - x, zi - z
         inertia += mi * np.array([dz * dz, dx * dx + dz * dz, dx * dx])
     return m, (x, z), inertia
+
+
+def chassis_mass_properties(p: TruckParams):
+    """Mass [kg], CG (x, z) [m] and inertia [kg m^2] about the CG of frame + payload."""
+    return with_payload_block(p.frame_mass, p.frame_cg, p.frame_inertia, p)
 
 
 def design_wheel_centre_heights(p: TruckParams) -> tuple[float, float]:

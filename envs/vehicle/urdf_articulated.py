@@ -16,13 +16,10 @@ the pair's centre (one tire contact per pair, of twice a tire's stiffness).
 
 from __future__ import annotations
 
-import numpy as np
-
 from truckgym.envs.vehicle.articulated import ArticulatedParams
 from truckgym.envs.vehicle.urdf import (
     TIRE_WIDTH,
     _box,
-    _box_inertia,
     _cylinder_y,
     _inertial,
     _joint,
@@ -33,6 +30,7 @@ from truckgym.envs.vehicle.urdf import (
     frame_rails,
     front_axle_links,
     tandem_links,
+    with_payload_block,
 )
 
 ARTICULATION_LIMIT = 1.5  # [rad] fifth-wheel yaw travel either way (jackknife stop)
@@ -43,18 +41,7 @@ DECK_THICKNESS = 0.3  # [m] visual and collision deck
 def trailer_mass_properties(p: ArticulatedParams):
     """Mass [kg], CG (x from the kingpin, z above ground) [m] and inertia [kg m^2] about the CG
     of the trailer's deck + payload."""
-    m_b, m_p = p.trailer_body_mass, p.payload_mass
-    xb, zb = p.trailer_body_cg
-    xp, zp = p.payload_cg
-    box = (p.payload_box[0], p.payload_box[1], p.payload_height)
-    m = m_b + m_p
-    x = (m_b * xb + m_p * xp) / m
-    z = (m_b * zb + m_p * zp) / m
-    inertia = np.array(p.trailer_body_inertia) + _box_inertia(m_p, box)
-    for mi, xi, zi in ((m_b, xb, zb), (m_p, xp, zp)):  # parallel-axis shifts to the joint CG
-        dx, dz = xi - x, zi - z
-        inertia += mi * np.array([dz * dz, dx * dx + dz * dz, dx * dx])
-    return m, (x, z), inertia
+    return with_payload_block(p.trailer_body_mass, p.trailer_body_cg, p.trailer_body_inertia, p)
 
 
 def build_articulated_urdf(p: ArticulatedParams) -> str:
