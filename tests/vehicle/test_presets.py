@@ -222,7 +222,14 @@ def test_speed_ramp_on_the_circle_lifts_a_wheel_below_the_static_stability_facto
     record_property("lift", {"a_y_g": lifted[0] / G_CLIENT, "ssf": cfg.static_stability_factor(),
                              "ratio": ratio, "ltr": lifted[1].tolist()})
     assert 0.55 < ratio < 1.0, ratio
-    assert np.all(lifted[1] > 0.0)  # left turn: every axle leans on its right wheels
+    ltr = lifted[1]
+    trailer = np.array([ax.unit == "trailer" for ax in cfg.axles])
+    # left turn: the unit that lifts leans hard on its right wheels (as test_vehicle.py's
+    # rigid truck, every axle > 0.7); a tractor-semitrailer's trailer lifts first and its
+    # tractor, coupled through the fifth wheel's roll, leans less but the same way
+    lifting = trailer if trailer.any() else ~trailer
+    assert np.all(ltr[lifting] > 0.7), ltr
+    assert np.all(ltr > 0.0), ltr
 
 
 # ------------------------------------------------------------------------------ time step
