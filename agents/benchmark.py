@@ -88,8 +88,9 @@ class Scenario:
         return f"{self.env.split('/')[-1]} " + ", ".join(parts)
 
 
-def with_vehicle(sc: Scenario, vehicle: str | None = None,
-                 payload: float | None = None) -> Scenario:  # fmt: skip
+def with_vehicle(
+    sc: Scenario, vehicle: str | None = None, payload: float | None = None
+) -> Scenario:
     """``sc`` driving ``vehicle`` at ``payload`` (None: the scenario's own); a given vehicle
     replaces the scenario's ``vehicle_choices``, a given payload its ``payload_range``."""
     kw = dict(sc.kwargs)
@@ -124,8 +125,10 @@ def load_suite(suite: str) -> list[Scenario]:
     for g in spec["groups"]:
         unknown = sorted(set(g) - {"env", "kwargs", "grid"})
         if unknown or "env" not in g:
-            raise ValueError(f"suite {source!r}: each group needs 'env' (and may have 'kwargs', "
-                             f"'grid'), got keys {sorted(g)}")  # fmt: skip
+            raise ValueError(
+                f"suite {source!r}: each group needs 'env' (and may have 'kwargs', "
+                f"'grid'), got keys {sorted(g)}"
+            )
         grid = g.get("grid") or {}
         keys = list(grid)
         for values in itertools.product(*(grid[k] for k in keys)):
@@ -233,21 +236,24 @@ def summarise(rows: list[dict], controllers: list[str]) -> list[dict]:
         mine = [r for r in rows if r["controller"] == spec]
         done = [r for r in mine if r["completed"]]
         fails = {k: sum(r["end"] == k for r in mine) for k in FAILURES}
-        out.append({
-            "controller": spec,
-            "episodes": len(mine),
-            "completion_rate": 100.0 * len(done) / len(mine),
-            "mean_return": float(np.mean([r["return"] for r in mine])),
-            "mean_speed_kmh": float(np.mean([r["mean_speed_kmh"] for r in mine])),
-            "travel_time_s": (float(np.mean([r["travel_time_s"] for r in done])) if done
-                              else float("nan")),
-            "a_w_z": float(np.mean([r["a_w_z"] for r in mine])),
-            "a_v": float(np.mean([r["a_v"] for r in mine])),
-            "max_ltr": float(max(r["max_ltr"] for r in mine)),
-            "max_brake_temperature": float(max(r["max_brake_temperature"] for r in mine)),
-            "failures": ", ".join(f"{k} {n}" for k, n in fails.items() if n) or "-",
-            "time_limit": sum(r["end"] == "time_limit" for r in mine),
-        })
+        out.append(
+            {
+                "controller": spec,
+                "episodes": len(mine),
+                "completion_rate": 100.0 * len(done) / len(mine),
+                "mean_return": float(np.mean([r["return"] for r in mine])),
+                "mean_speed_kmh": float(np.mean([r["mean_speed_kmh"] for r in mine])),
+                "travel_time_s": (
+                    float(np.mean([r["travel_time_s"] for r in done])) if done else float("nan")
+                ),
+                "a_w_z": float(np.mean([r["a_w_z"] for r in mine])),
+                "a_v": float(np.mean([r["a_v"] for r in mine])),
+                "max_ltr": float(max(r["max_ltr"] for r in mine)),
+                "max_brake_temperature": float(max(r["max_brake_temperature"] for r in mine)),
+                "failures": ", ".join(f"{k} {n}" for k, n in fails.items() if n) or "-",
+                "time_limit": sum(r["end"] == "time_limit" for r in mine),
+            }
+        )
     return out
 
 
@@ -290,8 +296,11 @@ def plot(rows: list[dict], controllers: list[str], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(10.0, 7.0), dpi=100)
-    panels = (("return", "episode return"), ("mean_speed_kmh", "mean speed [km/h]"),
-              ("max_brake_temperature", "max brake temperature [C]"))  # fmt: skip
+    panels = (
+        ("return", "episode return"),
+        ("mean_speed_kmh", "mean speed [km/h]"),
+        ("max_brake_temperature", "max brake temperature [C]"),
+    )
     sloped = [r for r in rows if r["slope"] != ""]
     for ax, (key, ylabel) in zip(axes.flat[:3], panels, strict=True):
         for c in controllers:
@@ -306,8 +315,10 @@ def plot(rows: list[dict], controllers: list[str], path: Path) -> Path:
     classes = sorted({r["roughness_class"] for r in rows if r["roughness_class"] != ""})
     width = 0.8 / max(1, len(controllers))
     for i, c in enumerate(controllers):
-        ys = [np.mean([r["a_v"] for r in rows if r["controller"] == c
-                       and r["roughness_class"] == k]) for k in classes]  # fmt: skip
+        ys = [
+            np.mean([r["a_v"] for r in rows if r["controller"] == c and r["roughness_class"] == k])
+            for k in classes
+        ]
         ax.bar(np.arange(len(classes)) + i * width, ys, width, label=c)
     ax.set_xticks(np.arange(len(classes)) + 0.4 - width / 2, classes)
     ax.set_xlabel("ISO 8608 class (all scenarios)")
@@ -322,35 +333,57 @@ def plot(rows: list[dict], controllers: list[str], path: Path) -> Path:
 
 # ------------------------------------------------------------------------------ CLI
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--controllers", default=DEFAULT_CONTROLLERS,
-                        help="comma-separated controller specs (cruise:60, cruise_pedal:60, jtg, "
-                             "gsrs, ppo, sb3:<zip>, module:Class[:args])")  # fmt: skip
-    parser.add_argument("--suite", default="standard",
-                        help="suite name in assets/agents/suites.yaml or a YAML file")  # fmt: skip
+    parser.add_argument(
+        "--controllers",
+        default=DEFAULT_CONTROLLERS,
+        help="comma-separated controller specs (cruise:60, cruise_pedal:60, jtg, "
+        "gsrs, ppo, sb3:<zip>, module:Class[:args])",
+    )
+    parser.add_argument(
+        "--suite", default="standard", help="suite name in assets/agents/suites.yaml or a YAML file"
+    )
     parser.add_argument("--quick", action="store_true", help="the two-scenario 'quick' suite")
-    parser.add_argument("--max-steps", type=int, default=None,
-                        help="cap every episode at this many control steps")  # fmt: skip
-    parser.add_argument("--vehicle", default=None,
-                        help="vehicle preset or TOML for every scenario (default: each "
-                             "scenario's own)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=None,
-                        help="fraction of the rated payload, 0-1.5, for every scenario "
-                             "(default: each scenario's own)")  # fmt: skip
+    parser.add_argument(
+        "--max-steps", type=int, default=None, help="cap every episode at this many control steps"
+    )
+    parser.add_argument(
+        "--vehicle",
+        default=None,
+        help="vehicle preset or TOML for every scenario (default: each scenario's own)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=None,
+        help="fraction of the rated payload, 0-1.5, for every scenario "
+        "(default: each scenario's own)",
+    )
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (1: in process)")
     parser.add_argument("--out", default="out/benchmark", help="output directory")
-    parser.add_argument("--no-progress", dest="progress", action="store_false",
-                        help="no progress bar")  # fmt: skip
+    parser.add_argument(
+        "--no-progress", dest="progress", action="store_false", help="no progress bar"
+    )
 
 
-def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standard",
-        quick: bool = False, max_steps: int | None = None, jobs: int = 2,
-        out: str = "out/benchmark", progress: bool = True, vehicle: str | None = None,
-        payload: float | None = None) -> dict:  # fmt: skip
+def run(
+    controllers: str | list[str] = DEFAULT_CONTROLLERS,
+    suite: str = "standard",
+    quick: bool = False,
+    max_steps: int | None = None,
+    jobs: int = 2,
+    out: str = "out/benchmark",
+    progress: bool = True,
+    vehicle: str | None = None,
+    payload: float | None = None,
+) -> dict:
     """Run the benchmark; returns the summary rows and the paths written."""
     from truckgym.agents.controllers import make_controller
 
-    specs = [s.strip() for s in controllers.split(",")] if isinstance(controllers, str) else [
-        str(s).strip() for s in controllers]  # fmt: skip
+    specs = (
+        [s.strip() for s in controllers.split(",")]
+        if isinstance(controllers, str)
+        else [str(s).strip() for s in controllers]
+    )
     specs = [s for s in specs if s]
     if not specs:
         raise ValueError("controllers must name at least one controller")
@@ -358,8 +391,9 @@ def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standa
         raise ValueError(f"controllers must not repeat, got {specs}")
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
-    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
-                                  or max_steps < 1):  # fmt: skip
+    if max_steps is not None and (
+        isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
+    ):
         raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
     if vehicle is not None or payload is not None:  # fail early on a bad vehicle or payload
         cfg = VehicleConfig.coerce(DEFAULT_VEHICLE if vehicle is None else vehicle, payload)
@@ -368,8 +402,10 @@ def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standa
         make_controller(s)
     scenarios = load_suite("quick" if quick else suite)
     if max_steps is not None:
-        scenarios = [Scenario(s.index, s.env, {**s.kwargs, "max_episode_steps": max_steps},
-                              s.seed) for s in scenarios]  # fmt: skip
+        scenarios = [
+            Scenario(s.index, s.env, {**s.kwargs, "max_episode_steps": max_steps}, s.seed)
+            for s in scenarios
+        ]
     if vehicle is not None or payload is not None:
         scenarios = [with_vehicle(s, vehicle, payload) for s in scenarios]
     # every scenario's vehicle at the payload it will drive, checked here rather than in a worker
@@ -380,8 +416,13 @@ def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standa
             checked.add(repr((v, f)))
             VehicleConfig.coerce(v, f)
     work = [(c, s) for s in scenarios for c in specs]
-    log.info("%d controllers x %d scenarios = %d episodes on %d process(es)", len(specs),
-             len(scenarios), len(work), jobs)  # fmt: skip
+    log.info(
+        "%d controllers x %d scenarios = %d episodes on %d process(es)",
+        len(specs),
+        len(scenarios),
+        len(work),
+        jobs,
+    )
     t0 = time.perf_counter()
     rows: list[dict] = []
     bar = tqdm(total=len(work), desc="episodes", disable=None if progress else True)
@@ -417,12 +458,21 @@ def run(controllers: str | list[str] = DEFAULT_CONTROLLERS, suite: str = "standa
         f"Mean over the suite's episodes; travel time over completed episodes; max LTR and max "
         f"brake temperature are the worst episode's. {len(work)} episodes in {wall:.0f} s on "
         f"{jobs} process(es).\n"
-    )  # fmt: skip
+    )
     png = plot(rows, specs, out_dir / "benchmark.png")
     log.info("benchmark (%d episodes, %.0f s):\n%s", len(work), wall, table)
-    return {"summary": summary, "rows": rows, "table": table, "wall_s": wall,
-            "paths": {"episodes": out_dir / "episodes.csv", "summary_csv": out_dir / "summary.csv",
-                      "summary_md": out_dir / "summary.md", "plot": png}}  # fmt: skip
+    return {
+        "summary": summary,
+        "rows": rows,
+        "table": table,
+        "wall_s": wall,
+        "paths": {
+            "episodes": out_dir / "episodes.csv",
+            "summary_csv": out_dir / "summary.csv",
+            "summary_md": out_dir / "summary.md",
+            "plot": png,
+        },
+    }
 
 
 if __name__ == "__main__":

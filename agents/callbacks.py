@@ -66,8 +66,14 @@ class ProgressBar(BaseCallback):
         self._total, self._initial, self._bar = total, initial, None
 
     def _on_training_start(self) -> None:
-        self._bar = tqdm(total=self._total, initial=self._initial, desc="training",
-                         unit="step", disable=None, dynamic_ncols=True)  # fmt: skip
+        self._bar = tqdm(
+            total=self._total,
+            initial=self._initial,
+            desc="training",
+            unit="step",
+            disable=None,
+            dynamic_ncols=True,
+        )
 
     def _on_step(self) -> bool:
         if self._bar is not None:

@@ -200,8 +200,9 @@ class TrainConfig:
             put(name, copy.deepcopy(dict(v)))
         put("normalize", _normalize_kwargs(self.normalize))
         if "seed" in self.hyperparams or "env" in self.hyperparams:
-            raise ValueError("TrainConfig.hyperparams must not set 'seed' or 'env' "
-                             "(use --seed and --env)")  # fmt: skip
+            raise ValueError(
+                "TrainConfig.hyperparams must not set 'seed' or 'env' (use --seed and --env)"
+            )
 
     @property
     def action_mode(self) -> str:
@@ -236,8 +237,7 @@ class TrainConfig:
         return cls.from_dict({k: v for k, v in doc.items() if k in cls.__dataclass_fields__})
 
 
-def read_hyperparams(algo: str, env_id: str,
-                     config: str | Path | None = None) -> tuple[dict, str]:  # fmt: skip
+def read_hyperparams(algo: str, env_id: str, config: str | Path | None = None) -> tuple[dict, str]:
     """The parsed YAML of ``config`` (a path) or of the packaged file for ``algo`` on
     ``env_id``, and where it came from; ``ValueError`` naming a missing file."""
     if config is not None:
@@ -250,8 +250,10 @@ def read_hyperparams(algo: str, env_id: str,
         try:
             text = asset(rel).read_text()
         except FileNotFoundError as exc:
-            raise ValueError(f"no hyperparameter file for {algo} on {plain_env_id(env_id)}: "
-                             f"{exc}; pass --config PATH") from exc  # fmt: skip
+            raise ValueError(
+                f"no hyperparameter file for {algo} on {plain_env_id(env_id)}: "
+                f"{exc}; pass --config PATH"
+            ) from exc
         source = f"truckgym.assets/{rel}"
     try:
         doc = yaml.safe_load(text) or {}
@@ -262,13 +264,22 @@ def read_hyperparams(algo: str, env_id: str,
     return doc, source
 
 
-def resolve_config(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *,
-                   config: str | Path | None = None, timesteps: int | None = None,
-                   seed: int = 0, n_envs: int | None = None, hyperparams=None,
-                   env_kwargs=None, eval_freq: int | None = None,
-                   eval_episodes: int | None = None, checkpoint_freq: int | None = None,
-                   vec_env: str | None = None,
-                   action_repeat: int | None = None) -> TrainConfig:  # fmt: skip
+def resolve_config(
+    algo: str = "ppo",
+    env: str = "truckgym/LongDownhill-v0",
+    *,
+    config: str | Path | None = None,
+    timesteps: int | None = None,
+    seed: int = 0,
+    n_envs: int | None = None,
+    hyperparams=None,
+    env_kwargs=None,
+    eval_freq: int | None = None,
+    eval_episodes: int | None = None,
+    checkpoint_freq: int | None = None,
+    vec_env: str | None = None,
+    action_repeat: int | None = None,
+) -> TrainConfig:
     """The hyperparameter file merged with the command line (``None``: the file's value)."""
     algo = check_algo(algo)
     doc, source = read_hyperparams(algo, env, config)
@@ -282,8 +293,17 @@ def resolve_config(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *,
     _merge(hp, parse_overrides(hyperparams, "hyperparams"))
     ekw = dict(zoo.get("env_kwargs") or {})
     _merge(ekw, parse_overrides(env_kwargs, "env_kwargs"))
-    unknown = sorted(set(own) - {"eval_freq", "eval_episodes", "checkpoint_freq",
-                                 "torch_threads", "vec_env", "action_repeat"})  # fmt: skip
+    unknown = sorted(
+        set(own)
+        - {
+            "eval_freq",
+            "eval_episodes",
+            "checkpoint_freq",
+            "torch_threads",
+            "vec_env",
+            "action_repeat",
+        }
+    )
     if unknown:
         raise ValueError(f"config file {source!r}: unknown truckgym key(s) {unknown}")
 
@@ -295,8 +315,10 @@ def resolve_config(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *,
     for w in wrappers if isinstance(wrappers, list) else [wrappers]:
         name, kw = (w, {}) if isinstance(w, str) else next(iter(dict(w).items()))
         if name != _REPEAT:
-            raise ValueError(f"config file {source!r}: env_wrapper {name!r} is not supported "
-                             f"by truckgym train (only {_REPEAT})")  # fmt: skip
+            raise ValueError(
+                f"config file {source!r}: env_wrapper {name!r} is not supported "
+                f"by truckgym train (only {_REPEAT})"
+            )
         repeat = int((kw or {}).get("repeat", 10))
 
     return TrainConfig(

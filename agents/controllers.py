@@ -85,8 +85,9 @@ class Controller(Protocol):
 def _check_obs(obs) -> np.ndarray:
     a = np.asarray(obs, dtype=np.float64)
     if a.shape != (N_FEATURES,):
-        raise ValueError(f"obs must be the {N_FEATURES}-feature observation of docs/envs.md, "
-                         f"got shape {a.shape}")  # fmt: skip
+        raise ValueError(
+            f"obs must be the {N_FEATURES}-feature observation of docs/envs.md, got shape {a.shape}"
+        )
     return a
 
 
@@ -96,8 +97,9 @@ def _speed_range(obj, lo: str, hi: str) -> None:
     t0, t1 = TARGET_SPEED_RANGE
     for name, v in ((lo, a), (hi, b)):
         if not t0 <= v <= t1:
-            raise ValueError(f"{type(obj).__name__}.{name} must be in [{t0:g}, {t1:g}] km/h, "
-                             f"got {v!r}")  # fmt: skip
+            raise ValueError(
+                f"{type(obj).__name__}.{name} must be in [{t0:g}, {t1:g}] km/h, got {v!r}"
+            )
     if a > b:
         raise ValueError(f"{type(obj).__name__}.{lo} must be <= {hi}, got {a!r} > {b!r}")
 
@@ -112,8 +114,9 @@ class CruiseParams:
     def __post_init__(self) -> None:
         t0, t1 = TARGET_SPEED_RANGE
         if not t0 <= self.speed <= t1:
-            raise ValueError(f"CruiseParams.speed must be in [{t0:g}, {t1:g}] km/h, "
-                             f"got {self.speed!r}")  # fmt: skip
+            raise ValueError(
+                f"CruiseParams.speed must be in [{t0:g}, {t1:g}] km/h, got {self.speed!r}"
+            )
         check_positive(self, "control_dt")
 
     @classmethod
@@ -134,8 +137,9 @@ class JTGParams:
         _speed_range(self, "min_speed", "max_speed")
         check_positive(self, "deceleration")
         if not isinstance(self.general_radius, bool):
-            raise ValueError(f"JTGParams.general_radius must be true or false, "
-                             f"got {self.general_radius!r}")  # fmt: skip
+            raise ValueError(
+                f"JTGParams.general_radius must be true or false, got {self.general_radius!r}"
+            )
 
     @classmethod
     def from_asset(cls, **overrides) -> JTGParams:
@@ -156,8 +160,7 @@ class GSRSParams:
 
     def __post_init__(self) -> None:
         _speed_range(self, "min_speed", "max_speed")
-        check_positive(self, "deceleration", "temperature_limit", "replan_distance",
-                       "resolution")  # fmt: skip
+        check_positive(self, "deceleration", "temperature_limit", "replan_distance", "resolution")
         if not 0.0 <= self.retarder <= 1.0:
             raise ValueError(f"GSRSParams.retarder must be in [0, 1], got {self.retarder!r}")
 
@@ -213,8 +216,12 @@ class PedalCruise:
         if "config" in vehicle and vehicle["config"].driver != self._pi.params:
             self._pi = SpeedController(vehicle["config"].driver)  # a new episode's vehicle
         o = _check_obs(obs)
-        c = self._pi.control(self.params.speed / 3.6, float(o[OBS_SPEED]),
-                             self.params.control_dt, grade=float(o[OBS_GRADE_HERE]))  # fmt: skip
+        c = self._pi.control(
+            self.params.speed / 3.6,
+            float(o[OBS_SPEED]),
+            self.params.control_dt,
+            grade=float(o[OBS_GRADE_HERE]),
+        )
         pedal = min(max(c.throttle - c.brake, -1.0), 1.0)
         retarder = min(max(2.0 * c.retarder - 1.0, -1.0), 1.0)
         return np.array([pedal, retarder], dtype=np.float32)
@@ -263,8 +270,9 @@ class JTGRule:
 
     def act(self, obs, info) -> np.ndarray:
         o = _check_obs(obs)
-        limits = [self.design_speed(g, k) for g, k in zip(o[OBS_GRADE], o[OBS_CURVATURE],
-                                                          strict=True)]  # fmt: skip
+        limits = [
+            self.design_speed(g, k) for g, k in zip(o[OBS_GRADE], o[OBS_CURVATURE], strict=True)
+        ]
         return target_action(braking_curve(limits, PREVIEW, self.params.deceleration))
 
 
@@ -299,8 +307,9 @@ class GSRSRule:
             return
         self._vehicle = config
         # the driveline's long-downgrade gear choice with the wheel asset's rolling radius
-        self._driveline = Driveline(config.driveline, wheel_radius=config.wheel.radius,
-                                    endurance=config.endurance)  # fmt: skip
+        self._driveline = Driveline(
+            config.driveline, wheel_radius=config.wheel.radius, endurance=config.endurance
+        )
         self._ambient = config.brakes.ambient_temperature  # [C]
 
     def reset(self, seed: int | None = None) -> None:
@@ -321,12 +330,20 @@ class GSRSRule:
         self.plans += 1
         c = self._vehicle
         v = safe_descent_speed(
-            min(downgrade, 0.12), length, c.gross_mass, temperature_limit=p.temperature_limit,
-            retarder=p.retarder, initial_temperature=temperature,
-            ambient_temperature=self._ambient, brakes=c.brakes, driveline=self._driveline,
-            road=c.road_loads, brake_torques=c.brake_torques,
-            speed_range=(p.min_speed / 3.6, p.max_speed / 3.6), resolution=p.resolution / 3.6,
-        )  # fmt: skip
+            min(downgrade, 0.12),
+            length,
+            c.gross_mass,
+            temperature_limit=p.temperature_limit,
+            retarder=p.retarder,
+            initial_temperature=temperature,
+            ambient_temperature=self._ambient,
+            brakes=c.brakes,
+            driveline=self._driveline,
+            road=c.road_loads,
+            brake_torques=c.brake_torques,
+            speed_range=(p.min_speed / 3.6, p.max_speed / 3.6),
+            resolution=p.resolution / 3.6,
+        )
         return min(max(v * 3.6, p.min_speed), p.max_speed)
 
     def act(self, obs, info) -> np.ndarray:
@@ -398,12 +415,20 @@ def register_controller(name: str, factory: Callable[..., Controller]) -> None:
     CONTROLLERS[name] = factory
 
 
-for _name, _factory in (("cruise", Cruise), ("cruise_pedal", PedalCruise), ("jtg", JTGRule),
-                        ("gsrs", GSRSRule), ("ppo", _ppo), ("sb3", _sb3)):  # fmt: skip
+for _name, _factory in (
+    ("cruise", Cruise),
+    ("cruise_pedal", PedalCruise),
+    ("jtg", JTGRule),
+    ("gsrs", GSRSRule),
+    ("ppo", _ppo),
+    ("sb3", _sb3),
+):
     register_controller(_name, _factory)
 del _name, _factory
-SPEC_HELP = ("cruise[:km/h], cruise_pedal[:km/h], jtg, gsrs, ppo (the reference policy), "
-             "ppo:<model.zip>, sb3:<model.zip>, or an import path module:attr[:args]")  # fmt: skip
+SPEC_HELP = (
+    "cruise[:km/h], cruise_pedal[:km/h], jtg, gsrs, ppo (the reference policy), "
+    "ppo:<model.zip>, sb3:<model.zip>, or an import path module:attr[:args]"
+)
 
 
 def make_controller(spec: str) -> Controller:
@@ -419,8 +444,9 @@ def make_controller(spec: str) -> Controller:
         try:
             module = importlib.import_module(head)
         except ImportError as exc:
-            raise ValueError(f"unknown controller {spec!r}: cannot import {head!r} "
-                             f"({exc})") from exc  # fmt: skip
+            raise ValueError(
+                f"unknown controller {spec!r}: cannot import {head!r} ({exc})"
+            ) from exc
         factory = getattr(module, parts[1], None)
         if factory is None or not callable(factory):
             raise ValueError(f"unknown controller {spec!r}: {head!r} has no callable {parts[1]!r}")
@@ -433,8 +459,10 @@ def make_controller(spec: str) -> Controller:
     except (TypeError, ValueError) as exc:
         raise ValueError(f"controller {spec!r}: {exc}") from exc
     if not isinstance(ctrl, Controller) or getattr(ctrl, "action_mode", None) not in ACTION_MODES:
-        raise ValueError(f"controller {spec!r} does not satisfy the Controller protocol "
-                         f"(reset, act, action_mode in {ACTION_MODES})")  # fmt: skip
+        raise ValueError(
+            f"controller {spec!r} does not satisfy the Controller protocol "
+            f"(reset, act, action_mode in {ACTION_MODES})"
+        )
     if not hasattr(ctrl, "name"):
         with contextlib.suppress(AttributeError):
             ctrl.name = spec

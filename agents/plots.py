@@ -22,8 +22,10 @@ def read_monitor(monitor_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
     ``monitor_dir``, merged in wall-clock order. A resumed run's earlier parts
     (``monitor_until_{n}`` beside it, renamed by ``--resume``) come first."""
     monitor_dir = Path(monitor_dir)
-    parts = sorted(monitor_dir.parent.glob(f"{monitor_dir.name}_until_*"),
-                   key=lambda p: int(p.name.rsplit("_", 1)[1]))  # fmt: skip
+    parts = sorted(
+        monitor_dir.parent.glob(f"{monitor_dir.name}_until_*"),
+        key=lambda p: int(p.name.rsplit("_", 1)[1]),
+    )
     rows = [row for d in [*parts, monitor_dir] for row in _monitor_rows(d)]
     if not rows:
         return np.zeros(0), np.zeros(0)
@@ -31,9 +33,13 @@ def read_monitor(monitor_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return np.cumsum(length), r
 
 
-def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None,
-                        window: int = 20, repeat: int = 1,
-                        title: str | None = None) -> Path:  # fmt: skip
+def plot_learning_curve(
+    run_dir: str | Path,
+    out: str | Path | None = None,
+    window: int = 20,
+    repeat: int = 1,
+    title: str | None = None,
+) -> Path:
     """``learning_curve.png`` of a ``truckgym train`` output directory: training episode
     returns (and their running mean over ``window`` episodes) and the seeded evaluations'
     mean return with its spread, against env steps (``repeat``: env steps per agent step, for
@@ -45,8 +51,9 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None,
 
     run_dir = Path(run_dir)
     steps, returns = read_monitor(run_dir / "monitor")
-    evals = sorted(run_dir.glob("eval/evaluations_until_*.npz"),
-                   key=lambda p: int(p.stem.rsplit("_", 1)[1]))  # fmt: skip
+    evals = sorted(
+        run_dir.glob("eval/evaluations_until_*.npz"), key=lambda p: int(p.stem.rsplit("_", 1)[1])
+    )
     evals += [p for p in [run_dir / "eval" / "evaluations.npz"] if p.is_file()]
     if steps.size == 0 and not evals:
         raise ValueError(f"no finished episode in {str(run_dir)!r}")
@@ -55,15 +62,14 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path | None = None,
         ax.plot(steps, returns, ".", ms=2.5, color="0.7", label="training episodes")
         w = min(window, steps.size)
         run = np.convolve(returns, np.ones(w) / w, mode="valid")
-        ax.plot(steps[w - 1:], run, color="C0", label=f"training, mean of {w}")
+        ax.plot(steps[w - 1 :], run, color="C0", label=f"training, mean of {w}")
     if evals:
         loaded = [np.load(p) for p in evals]
         ts = np.concatenate([np.asarray(d["timesteps"]) for d in loaded])
         res = np.concatenate([np.asarray(d["results"], dtype=float) for d in loaded])
         mean, std = res.mean(axis=1), res.std(axis=1)
         label = f"evaluation ({res.shape[1]} seeded episodes, deterministic)"
-        ax.errorbar(ts * repeat, mean, yerr=std, fmt="o-", color="C3",
-                    capsize=3, label=label)
+        ax.errorbar(ts * repeat, mean, yerr=std, fmt="o-", color="C3", capsize=3, label=label)
     ax.set_xlabel("env steps")
     ax.set_ylabel("episode return")
     ax.set_title(run_dir.name if title is None else title)

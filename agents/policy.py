@@ -25,8 +25,12 @@ def _zero(_progress: float) -> float:
 
 #: training-only objects not unpickled for inference (schedules pickled by other packages, such
 #: as RL Zoo's linear schedule, would need those packages installed)
-_INFERENCE_ONLY = {"learning_rate": 0.0, "lr_schedule": _zero, "clip_range": _zero,
-                   "clip_range_vf": None}  # fmt: skip
+_INFERENCE_ONLY = {
+    "learning_rate": 0.0,
+    "lr_schedule": _zero,
+    "clip_range": _zero,
+    "clip_range_vf": None,
+}
 
 
 #: the SB3 algorithms a policy zip is loaded for (training supports a subset, agents/config.py)
@@ -38,8 +42,7 @@ def load_model(path: Path, algo: str):
     objects: inference needs none of them)."""
     import stable_baselines3 as sb3
 
-    return getattr(sb3, algo.upper()).load(str(path), device="cpu",
-                                           custom_objects=_INFERENCE_ONLY)  # fmt: skip
+    return getattr(sb3, algo.upper()).load(str(path), device="cpu", custom_objects=_INFERENCE_ONLY)
 
 
 def vecnormalize_path(path: str | Path) -> Path | None:
@@ -67,8 +70,9 @@ def _algo_of(path: Path) -> str:
             return str(algo).lower()
     from stable_baselines3.common.save_util import load_from_zip_file
 
-    data, _, _ = load_from_zip_file(path, load_data=True, device="cpu",
-                                    custom_objects=_INFERENCE_ONLY)  # fmt: skip
+    data, _, _ = load_from_zip_file(
+        path, load_data=True, device="cpu", custom_objects=_INFERENCE_ONLY
+    )
     module = getattr(data.get("policy_class"), "__module__", "")
     for algo in ("sac", "td3"):
         if f".{algo}." in module:
@@ -86,9 +90,16 @@ class PolicyController:
     observation (as in training, never updated). ``action_mode`` defaults to the training
     config's, else to the action space's shape (2: pedal, 1: target_speed)."""
 
-    def __init__(self, model, vecnormalize=None, *, action_mode: str | None = None,
-                 action_repeat: int = 1, deterministic: bool = True,
-                 name: str = "sb3"):  # fmt: skip
+    def __init__(
+        self,
+        model,
+        vecnormalize=None,
+        *,
+        action_mode: str | None = None,
+        action_repeat: int = 1,
+        deterministic: bool = True,
+        name: str = "sb3",
+    ):
         self.model = model
         if isinstance(vecnormalize, (str, Path)):
             # what VecNormalize.load does, without the env it would attach (not needed here)
@@ -102,8 +113,11 @@ class PolicyController:
         if mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {mode!r}")
         self.action_mode = mode
-        if isinstance(action_repeat, bool) or not isinstance(action_repeat, int) or (
-                action_repeat < 1):  # fmt: skip
+        if (
+            isinstance(action_repeat, bool)
+            or not isinstance(action_repeat, int)
+            or (action_repeat < 1)
+        ):
             raise ValueError(f"action_repeat must be an integer >= 1, got {action_repeat!r}")
         self.action_repeat = action_repeat  # env steps each action is held, as in training
         self.deterministic = bool(deterministic)
@@ -111,10 +125,17 @@ class PolicyController:
         self._held, self._age = None, 0
 
     @classmethod
-    def load(cls, path: str | Path, *, algo: str | None = None,
-             vecnormalize: str | Path | None = None, action_mode: str | None = None,
-             action_repeat: int | None = None, deterministic: bool = True,
-             name: str | None = None) -> PolicyController:  # fmt: skip
+    def load(
+        cls,
+        path: str | Path,
+        *,
+        algo: str | None = None,
+        vecnormalize: str | Path | None = None,
+        action_mode: str | None = None,
+        action_repeat: int | None = None,
+        deterministic: bool = True,
+        name: str | None = None,
+    ) -> PolicyController:
         """The one way a policy is loaded (the benchmark's ``ppo`` / ``sb3:`` specs, the learnt
         limits): an SB3 model zip for ``algo`` (one of :data:`LOADABLE_ALGOS`; default the
         ``config.yaml`` beside it, else the policy class). Its VecNormalize statistics:
@@ -124,8 +145,7 @@ class PolicyController:
         path = Path(path)
         if not path.is_file():
             raise ValueError(f"model file {str(path)!r} does not exist")
-        if algo is not None and (not isinstance(algo, str) or algo.lower() not in
-                                 LOADABLE_ALGOS):  # fmt: skip
+        if algo is not None and (not isinstance(algo, str) or algo.lower() not in LOADABLE_ALGOS):
             raise ValueError(f"algo must be one of {LOADABLE_ALGOS}, got {algo!r}")
         if vecnormalize is not None:
             vn = Path(vecnormalize)
@@ -136,8 +156,9 @@ class PolicyController:
         try:
             model = load_model(path, _algo_of(path) if algo is None else algo.lower())
         except Exception as exc:  # any failure to read it is a bad model file
-            raise ValueError(f"model file {str(path)!r} is not a loadable SB3 model: "
-                             f"{exc}") from exc  # fmt: skip
+            raise ValueError(
+                f"model file {str(path)!r} is not a loadable SB3 model: {exc}"
+            ) from exc
         mode, repeat = None, 1
         cfg = path.with_name("config.yaml")
         if cfg.is_file():
@@ -150,19 +171,29 @@ class PolicyController:
             mode = action_mode
         if action_repeat is not None:
             repeat = action_repeat
-        return cls(model, vn, action_mode=mode, action_repeat=repeat,
-                   deterministic=deterministic, name=name or f"sb3:{path}")  # fmt: skip
+        return cls(
+            model,
+            vn,
+            action_mode=mode,
+            action_repeat=repeat,
+            deterministic=deterministic,
+            name=name or f"sb3:{path}",
+        )
 
     def check_spaces(self, observation_space, action_space) -> None:
         """``ValueError`` naming the model if the env's spaces differ from the model's."""
         mo, ma = self.model.observation_space, self.model.action_space
         if mo.shape != observation_space.shape:
-            raise ValueError(f"model {self.name!r} was trained on observation space "
-                             f"{_space(mo)} but the env has observation space "
-                             f"{_space(observation_space)}")  # fmt: skip
+            raise ValueError(
+                f"model {self.name!r} was trained on observation space "
+                f"{_space(mo)} but the env has observation space "
+                f"{_space(observation_space)}"
+            )
         if ma.shape != action_space.shape:
-            raise ValueError(f"model {self.name!r} was trained on action space {_space(ma)} but "
-                             f"the env has action space {_space(action_space)}")  # fmt: skip
+            raise ValueError(
+                f"model {self.name!r} was trained on action space {_space(ma)} but "
+                f"the env has action space {_space(action_space)}"
+            )
 
     def reset(self, seed: int | None = None) -> None:
         self._held, self._age = None, 0
@@ -174,8 +205,10 @@ class PolicyController:
         o = np.asarray(obs, dtype=np.float32)
         shape = self.model.observation_space.shape
         if o.shape != shape:
-            raise ValueError(f"model {self.name!r} expects observation space shape {shape}, "
-                             f"got an observation of shape {o.shape}")  # fmt: skip
+            raise ValueError(
+                f"model {self.name!r} expects observation space shape {shape}, "
+                f"got an observation of shape {o.shape}"
+            )
         if self.vecnormalize is not None:
             o = self.vecnormalize.normalize_obs(o).astype(np.float32)
         action, _ = self.model.predict(o, deterministic=self.deterministic)
@@ -195,5 +228,10 @@ def reference_model_path() -> Path:
         raise ValueError(f"the reference policy is not installed: {exc}") from exc
 
 
-__all__ = ["LOADABLE_ALGOS", "PolicyController", "load_model", "reference_model_path",
-           "vecnormalize_path"]  # fmt: skip
+__all__ = [
+    "LOADABLE_ALGOS",
+    "PolicyController",
+    "load_model",
+    "reference_model_path",
+    "vecnormalize_path",
+]

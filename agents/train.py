@@ -44,35 +44,66 @@ log = logging.getLogger(__name__)
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--algo", default="ppo", help=f"algorithm: {', '.join(ALGOS)}")
     parser.add_argument("--env", default="truckgym/LongDownhill-v0", help="registered env id")
-    parser.add_argument("--timesteps", type=int, default=None,
-                        help="total env steps (default: the config's n_timesteps)")  # fmt: skip
+    parser.add_argument(
+        "--timesteps",
+        type=int,
+        default=None,
+        help="total env steps (default: the config's n_timesteps)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the model and the envs")
     parser.add_argument("--n-envs", type=int, default=None, help="parallel envs (processes)")
     parser.add_argument("--out", default="out/train", help="output directory")
-    parser.add_argument("--config", default=None,
-                        help="hyperparameter YAML (default: the packaged one)")  # fmt: skip
-    parser.add_argument("--hyperparams", nargs="*", default=None, metavar="KEY=VALUE",
-                        help="override algorithm arguments (YAML values)")  # fmt: skip
-    parser.add_argument("--env-kwargs", nargs="*", default=None, metavar="KEY=VALUE",
-                        help="env arguments: key=value items or one YAML/JSON mapping")  # fmt: skip
-    parser.add_argument("--vehicle", default=None,
-                        help="vehicle preset or TOML of the envs (default: the config's, else "
-                             "the envs' default)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=None,
-                        help="fraction of the rated payload, 0-1.5 (default: the config's, else "
-                             "1)")  # fmt: skip
+    parser.add_argument(
+        "--config", default=None, help="hyperparameter YAML (default: the packaged one)"
+    )
+    parser.add_argument(
+        "--hyperparams",
+        nargs="*",
+        default=None,
+        metavar="KEY=VALUE",
+        help="override algorithm arguments (YAML values)",
+    )
+    parser.add_argument(
+        "--env-kwargs",
+        nargs="*",
+        default=None,
+        metavar="KEY=VALUE",
+        help="env arguments: key=value items or one YAML/JSON mapping",
+    )
+    parser.add_argument(
+        "--vehicle",
+        default=None,
+        help="vehicle preset or TOML of the envs (default: the config's, else the envs' default)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=None,
+        help="fraction of the rated payload, 0-1.5 (default: the config's, else 1)",
+    )
     parser.add_argument("--eval-freq", type=int, default=None, help="env steps between evals")
     parser.add_argument("--eval-episodes", type=int, default=None, help="episodes per eval")
-    parser.add_argument("--checkpoint-freq", type=int, default=None,
-                        help="env steps between checkpoints (0: none)")  # fmt: skip
-    parser.add_argument("--vec-env", choices=("subproc", "dummy"), default=None,
-                        help="subproc: a process per env; dummy: all in this one")  # fmt: skip
-    parser.add_argument("--action-repeat", type=int, default=None,
-                        help="env steps each action is held (default: the config's)")  # fmt: skip
-    parser.add_argument("--resume", action="store_true",
-                        help="continue from the newest checkpoint in --out")  # fmt: skip
-    parser.add_argument("--no-progress", dest="progress", action="store_false",
-                        help="no progress bar")  # fmt: skip
+    parser.add_argument(
+        "--checkpoint-freq", type=int, default=None, help="env steps between checkpoints (0: none)"
+    )
+    parser.add_argument(
+        "--vec-env",
+        choices=("subproc", "dummy"),
+        default=None,
+        help="subproc: a process per env; dummy: all in this one",
+    )
+    parser.add_argument(
+        "--action-repeat",
+        type=int,
+        default=None,
+        help="env steps each action is held (default: the config's)",
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="continue from the newest checkpoint in --out"
+    )
+    parser.add_argument(
+        "--no-progress", dest="progress", action="store_false", help="no progress bar"
+    )
 
 
 def algo_class(algo: str):
@@ -116,8 +147,9 @@ def algo_kwargs(cfg: TrainConfig, n_actions: int) -> dict:
     return kw
 
 
-def make_env(cfg: TrainConfig, n_envs: int, seed: int, monitor_dir: Path | None,
-             vec_env: str | None = None):  # fmt: skip
+def make_env(
+    cfg: TrainConfig, n_envs: int, seed: int, monitor_dir: Path | None, vec_env: str | None = None
+):
     """The vectorised env (Monitor-wrapped, ``module:id`` so workers find the ids)."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -174,10 +206,13 @@ def _versions() -> dict:
 
     import truckgym
 
-    return {"truckgym": str(truckgym.__version__),
-            "stable_baselines3": str(stable_baselines3.__version__),
-            "gymnasium": str(gymnasium.__version__), "torch": str(torch.__version__),
-            "python": platform.python_version()}  # fmt: skip
+    return {
+        "truckgym": str(truckgym.__version__),
+        "stable_baselines3": str(stable_baselines3.__version__),
+        "gymnasium": str(gymnasium.__version__),
+        "torch": str(torch.__version__),
+        "python": platform.python_version(),
+    }
 
 
 def _logger(out: Path):
@@ -193,14 +228,27 @@ def _logger(out: Path):
     return configure(str(out), formats)
 
 
-def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *, timesteps: int | None = None,
-        seed: int = 0, n_envs: int | None = None, out: str = "out/train",
-        config: str | None = None, hyperparams=None, env_kwargs=None,
-        eval_freq: int | None = None, eval_episodes: int | None = None,
-        checkpoint_freq: int | None = None, vec_env: str | None = None,
-        action_repeat: int | None = None, resume: bool = False,
-        progress: bool = True, vehicle: str | None = None,
-        payload: float | None = None) -> dict:  # fmt: skip
+def run(
+    algo: str = "ppo",
+    env: str = "truckgym/LongDownhill-v0",
+    *,
+    timesteps: int | None = None,
+    seed: int = 0,
+    n_envs: int | None = None,
+    out: str = "out/train",
+    config: str | None = None,
+    hyperparams=None,
+    env_kwargs=None,
+    eval_freq: int | None = None,
+    eval_episodes: int | None = None,
+    checkpoint_freq: int | None = None,
+    vec_env: str | None = None,
+    action_repeat: int | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    vehicle: str | None = None,
+    payload: float | None = None,
+) -> dict:
     """Train and save; returns a summary dict (paths, timesteps, wall time, steps/s, the last
     evaluation)."""
     import torch
@@ -219,10 +267,21 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *, timesteps: 
 
     out_dir = Path(out)
     env_kwargs = _with_vehicle(env_kwargs, vehicle, payload)
-    cfg = resolve_config(algo, env, config=config, timesteps=timesteps, seed=seed, n_envs=n_envs,
-                         hyperparams=hyperparams, env_kwargs=env_kwargs, eval_freq=eval_freq,
-                         eval_episodes=eval_episodes, checkpoint_freq=checkpoint_freq,
-                         vec_env=vec_env, action_repeat=action_repeat)  # fmt: skip
+    cfg = resolve_config(
+        algo,
+        env,
+        config=config,
+        timesteps=timesteps,
+        seed=seed,
+        n_envs=n_envs,
+        hyperparams=hyperparams,
+        env_kwargs=env_kwargs,
+        eval_freq=eval_freq,
+        eval_episodes=eval_episodes,
+        checkpoint_freq=checkpoint_freq,
+        vec_env=vec_env,
+        action_repeat=action_repeat,
+    )
     if vehicle is not None or payload is not None:  # the flags replace the file's draws
         ekw = dict(cfg.env_kwargs)
         if vehicle is not None:
@@ -240,8 +299,10 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *, timesteps: 
             prev = TrainConfig.load(old)
             for name in ("algo", "env", "env_kwargs", "normalize", "policy", "action_repeat"):
                 if getattr(prev, name) != getattr(cfg, name):
-                    raise ValueError(f"resume: {name} {getattr(cfg, name)!r} differs from the "
-                                     f"checkpoint's {getattr(prev, name)!r} ({old})")  # fmt: skip
+                    raise ValueError(
+                        f"resume: {name} {getattr(cfg, name)!r} differs from the "
+                        f"checkpoint's {getattr(prev, name)!r} ({old})"
+                    )
     _check_env(cfg)
     torch.set_num_threads(cfg.torch_threads)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -269,8 +330,14 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *, timesteps: 
         cls = algo_class(cfg.algo)
         n_actions = int(np.prod(venv.action_space.shape))
         if start is None:
-            model = cls(cfg.policy, venv, seed=cfg.seed, verbose=0, device="cpu",
-                        **algo_kwargs(cfg, n_actions))  # fmt: skip
+            model = cls(
+                cfg.policy,
+                venv,
+                seed=cfg.seed,
+                verbose=0,
+                device="cpu",
+                **algo_kwargs(cfg, n_actions),
+            )
             done0 = 0
         else:
             model = cls.load(str(start[0]), env=venv, device="cpu")
@@ -288,23 +355,38 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *, timesteps: 
         if cfg.eval_freq > 0:
             eval_env = make_env(cfg, 1, cfg.seed + 10_000, None, vec_env="dummy")
             if norm is not None:
-                eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
-                                        **{k: v for k, v in cfg.normalize.items()
-                                           if k not in ("norm_reward", "training")})  # fmt: skip
-            ev = SeededEval(eval_env, eval_seed=cfg.seed + 10_000,
-                            n_eval_episodes=cfg.eval_episodes,
-                            eval_freq=max(1, cfg.eval_freq // cfg.n_envs),
-                            log_path=str(out_dir / "eval"),
-                            best_model_save_path=str(out_dir / "eval"), deterministic=True,
-                            verbose=0)  # fmt: skip
+                eval_env = VecNormalize(
+                    eval_env,
+                    training=False,
+                    norm_reward=False,
+                    **{
+                        k: v
+                        for k, v in cfg.normalize.items()
+                        if k not in ("norm_reward", "training")
+                    },
+                )
+            ev = SeededEval(
+                eval_env,
+                eval_seed=cfg.seed + 10_000,
+                n_eval_episodes=cfg.eval_episodes,
+                eval_freq=max(1, cfg.eval_freq // cfg.n_envs),
+                log_path=str(out_dir / "eval"),
+                best_model_save_path=str(out_dir / "eval"),
+                deterministic=True,
+                verbose=0,
+            )
             callbacks.append(ev)
         if progress:
             callbacks.append(ProgressBar(cfg.timesteps, done0))
         remaining = cfg.timesteps - done0
         t0 = time.perf_counter()
         if remaining > 0:
-            model.learn(remaining, callback=CallbackList(callbacks),
-                        reset_num_timesteps=start is None, progress_bar=False)  # fmt: skip
+            model.learn(
+                remaining,
+                callback=CallbackList(callbacks),
+                reset_num_timesteps=start is None,
+                progress_bar=False,
+            )
         wall = time.perf_counter() - t0
         steps = model.num_timesteps - done0
         model_path = out_dir / "model.zip"
@@ -335,9 +417,16 @@ def run(algo: str = "ppo", env: str = "truckgym/LongDownhill-v0", *, timesteps: 
         summary["learning_curve"] = str(plot_learning_curve(out_dir, repeat=cfg.action_repeat))
     except ValueError as exc:  # too few episodes to plot
         log.info("no learning curve: %s", exc)
-    log.info("%s on %s: %d agent steps (%d env steps) in %.0f s (%.0f env steps/s) -> %s",
-             cfg.algo, cfg.env, steps, steps * cfg.action_repeat, wall,
-             summary["env_steps_per_s"], model_path)  # fmt: skip
+    log.info(
+        "%s on %s: %d agent steps (%d env steps) in %.0f s (%.0f env steps/s) -> %s",
+        cfg.algo,
+        cfg.env,
+        steps,
+        steps * cfg.action_repeat,
+        wall,
+        summary["env_steps_per_s"],
+        model_path,
+    )
     return summary
 
 

@@ -31,8 +31,9 @@ ENV_ID = "truckgym/LongDownhill-v0"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, default=2000, help="timed env steps, one env")
-    parser.add_argument("--vec-steps", type=int, default=500,
-                        help="timed steps of the SubprocVecEnv of 2 (0: skip)")  # fmt: skip
+    parser.add_argument(
+        "--vec-steps", type=int, default=500, help="timed steps of the SubprocVecEnv of 2 (0: skip)"
+    )
     parser.add_argument("--resets", type=int, default=1000, help="resets per reset series")
     parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
     parser.add_argument("--control-hz", type=float, default=10.0, help="agent rate [Hz]")
@@ -56,8 +57,11 @@ class _Timer:
 
 def _action(env) -> np.ndarray:
     # light throttle, retarder half on: keeps the truck rolling on the level and the descent
-    return np.array([0.1, 0.0], dtype=np.float32) if env.action_space.shape == (2,) else (
-        np.array([0.0], dtype=np.float32))  # fmt: skip
+    return (
+        np.array([0.1, 0.0], dtype=np.float32)
+        if env.action_space.shape == (2,)
+        else (np.array([0.0], dtype=np.float32))
+    )
 
 
 def _make(**kwargs):
@@ -112,8 +116,11 @@ def _single(steps: int, seed: int, rounds: int = 10, **kwargs) -> dict:
         elapsed = time.perf_counter() - t0
     finally:
         env.close()
-    per = {"vehicle": vehicle.total / done * 1e6, "comfort": comfort.total / done * 1e6,
-           "driver": sum(d.total for d in drivers) / done * 1e6}  # fmt: skip
+    per = {
+        "vehicle": vehicle.total / done * 1e6,
+        "comfort": comfort.total / done * 1e6,
+        "driver": sum(d.total for d in drivers) / done * 1e6,
+    }
     total = elapsed / done * 1e6
     out = {
         "steps_per_s": 1.0 / best,
@@ -165,19 +172,36 @@ def _resets(n: int, seed: int, desc: str, **kwargs) -> tuple[float, float]:
         env.close()
 
 
-def run(steps: int = 2000, vec_steps: int = 500, resets: int = 1000, tire_model: str = "lugre",
-        control_hz: float = 10.0, seed: int = 0) -> dict:  # fmt: skip
+def run(
+    steps: int = 2000,
+    vec_steps: int = 500,
+    resets: int = 1000,
+    tire_model: str = "lugre",
+    control_hz: float = 10.0,
+    seed: int = 0,
+) -> dict:
     kw = {"tire_model": tire_model, "control_hz": control_hz}
     res = {"single": _single(steps, seed, **kw)}
     s = res["single"]
     log.info("%s, %s tires, %g Hz control:", ENV_ID, tire_model, control_hz)
-    log.info("  one env: %.0f env steps/s (%.1f x real time; median round %.0f /s), %.0f us "
-             "per env step", s["steps_per_s"], s["real_time_factor"], s["steps_per_s_median"],
-             s["us_per_step"])  # fmt: skip
-    log.info("    parts (timed run, %.0f us per step): vehicle physics %.0f us (%.0f us per "
-             "physics step), comfort meter %.0f us, driver %.0f us, rest of the env %.0f us",
-             s["us_per_step_timed"], s["us_vehicle"], s["us_per_physics_step"], s["us_comfort"],
-             s["us_driver"], s["us_env_rest"])  # fmt: skip
+    log.info(
+        "  one env: %.0f env steps/s (%.1f x real time; median round %.0f /s), %.0f us "
+        "per env step",
+        s["steps_per_s"],
+        s["real_time_factor"],
+        s["steps_per_s_median"],
+        s["us_per_step"],
+    )
+    log.info(
+        "    parts (timed run, %.0f us per step): vehicle physics %.0f us (%.0f us per "
+        "physics step), comfort meter %.0f us, driver %.0f us, rest of the env %.0f us",
+        s["us_per_step_timed"],
+        s["us_vehicle"],
+        s["us_per_physics_step"],
+        s["us_comfort"],
+        s["us_driver"],
+        s["us_env_rest"],
+    )
     if vec_steps > 0:
         res["vec2_steps_per_s"] = _vec(vec_steps, seed, **kw)
         log.info("  SubprocVecEnv of 2: %.0f env steps/s in total", res["vec2_steps_per_s"])
@@ -186,10 +210,15 @@ def run(steps: int = 2000, vec_steps: int = 500, resets: int = 1000, tire_model:
         changed = _resets(resets, seed, "resets, new road each", slope_range=(0.02, 0.10), **kw)
         res["reset_same_ms"], res["rss_growth_same_mb"] = same
         res["reset_changed_ms"], res["rss_growth_changed_mb"] = changed
-        log.info("  reset: %.2f ms (same scenario), %.1f ms (new road each time)", same[0],
-                 changed[0])  # fmt: skip
-        log.info("  RSS growth over %d resets: %.1f MB (same scenario), %.1f MB (new road)",
-                 resets, same[1], changed[1])  # fmt: skip
+        log.info(
+            "  reset: %.2f ms (same scenario), %.1f ms (new road each time)", same[0], changed[0]
+        )
+        log.info(
+            "  RSS growth over %d resets: %.1f MB (same scenario), %.1f MB (new road)",
+            resets,
+            same[1],
+            changed[1],
+        )
     return res
 
 

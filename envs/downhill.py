@@ -42,27 +42,43 @@ class LongDownhillEnv(TruckEnv):
     height difference compares slopes at equal potential energy. Giving both it and
     ``descent_length`` is a ``ValueError``; both None is the paper road."""
 
-    def __init__(self, *, slope: float = 0.06, descent_length: float | None = None,
-                 height_difference: float | None = None, roughness_class: str | None = "B",
-                 adhesion: str | float = "dry_asphalt",
-                 slope_range: tuple[float, float] | None = None,
-                 roughness_classes: tuple[str | None, ...] | None = None,
-                 adhesion_choices: tuple[str | float, ...] | None = None,
-                 initial_speed_range: tuple[float, float] = (40.0, 60.0),
-                 brake_temperature_range: tuple[float, float] | None = None,
-                 tire_model: str = "lugre", control_hz: float = DEFAULT_CONTROL_HZ,
-                 physics_hz: float = DEFAULT_PHYSICS_HZ, action_mode: str = "pedal",
-                 reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None,
-                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
-                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-                 payload_range: tuple[float, float] | None = None,
-                 **unknown) -> None:  # fmt: skip
+    def __init__(
+        self,
+        *,
+        slope: float = 0.06,
+        descent_length: float | None = None,
+        height_difference: float | None = None,
+        roughness_class: str | None = "B",
+        adhesion: str | float = "dry_asphalt",
+        slope_range: tuple[float, float] | None = None,
+        roughness_classes: tuple[str | None, ...] | None = None,
+        adhesion_choices: tuple[str | float, ...] | None = None,
+        initial_speed_range: tuple[float, float] = (40.0, 60.0),
+        brake_temperature_range: tuple[float, float] | None = None,
+        tire_model: str = "lugre",
+        control_hz: float = DEFAULT_CONTROL_HZ,
+        physics_hz: float = DEFAULT_PHYSICS_HZ,
+        action_mode: str = "pedal",
+        reward_weights: RewardWeights | Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
+        payload: float | None = None,
+        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+        payload_range: tuple[float, float] | None = None,
+        **unknown,
+    ) -> None:
         kw = _arguments(locals())
-        scen = ScenarioParams(slope, roughness_class, adhesion, slope_range, roughness_classes,
-                              adhesion_choices, initial_speed_range, brake_temperature_range)
-        super().__init__(LongDownhill(scen, descent_length, height_difference), scen,
-                         **_split(kw))  # fmt: skip
+        scen = ScenarioParams(
+            slope,
+            roughness_class,
+            adhesion,
+            slope_range,
+            roughness_classes,
+            adhesion_choices,
+            initial_speed_range,
+            brake_temperature_range,
+        )
+        super().__init__(LongDownhill(scen, descent_length, height_difference), scen, **_split(kw))
         EzPickle.__init__(self, **kw)
 
 
@@ -71,24 +87,40 @@ class RandomHighwayEnv(TruckEnv):
     (5 km, design speed 80 km/h, curves, grades up to 5 %, 70 % of them downhill); ``slope``
     caps abs(grade). See :class:`TruckEnv` for the rest."""
 
-    def __init__(self, *, slope: float | None = None, roughness_class: str | None = "B",
-                 adhesion: str | float = "dry_asphalt",
-                 slope_range: tuple[float, float] | None = None,
-                 roughness_classes: tuple[str | None, ...] | None = None,
-                 adhesion_choices: tuple[str | float, ...] | None = None,
-                 initial_speed_range: tuple[float, float] = (40.0, 60.0),
-                 brake_temperature_range: tuple[float, float] | None = None,
-                 tire_model: str = "lugre", control_hz: float = DEFAULT_CONTROL_HZ,
-                 physics_hz: float = DEFAULT_PHYSICS_HZ, action_mode: str = "pedal",
-                 reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None,
-                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
-                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-                 payload_range: tuple[float, float] | None = None,
-                 **unknown) -> None:  # fmt: skip
+    def __init__(
+        self,
+        *,
+        slope: float | None = None,
+        roughness_class: str | None = "B",
+        adhesion: str | float = "dry_asphalt",
+        slope_range: tuple[float, float] | None = None,
+        roughness_classes: tuple[str | None, ...] | None = None,
+        adhesion_choices: tuple[str | float, ...] | None = None,
+        initial_speed_range: tuple[float, float] = (40.0, 60.0),
+        brake_temperature_range: tuple[float, float] | None = None,
+        tire_model: str = "lugre",
+        control_hz: float = DEFAULT_CONTROL_HZ,
+        physics_hz: float = DEFAULT_PHYSICS_HZ,
+        action_mode: str = "pedal",
+        reward_weights: RewardWeights | Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
+        payload: float | None = None,
+        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+        payload_range: tuple[float, float] | None = None,
+        **unknown,
+    ) -> None:
         kw = _arguments(locals())
-        scen = ScenarioParams(slope, roughness_class, adhesion, slope_range, roughness_classes,
-                              adhesion_choices, initial_speed_range, brake_temperature_range)
+        scen = ScenarioParams(
+            slope,
+            roughness_class,
+            adhesion,
+            slope_range,
+            roughness_classes,
+            adhesion_choices,
+            initial_speed_range,
+            brake_temperature_range,
+        )
         super().__init__(RandomHighway(scen), scen, **_split(kw))
         EzPickle.__init__(self, **kw)
 
@@ -104,25 +136,42 @@ class JtgDowngradeEnv(TruckEnv):
     road, about 13000 steps at the 22 km/h mean of LongDownhill's limit. See :class:`TruckEnv`
     for the rest."""
 
-    def __init__(self, *, average_grade: float = 0.04, height_difference: float = 300.0,
-                 design_speed: float = 80.0, layout_seed: int | None = None,
-                 roughness_class: str | None = "B",
-                 adhesion: str | float = "dry_asphalt",
-                 roughness_classes: tuple[str | None, ...] | None = None,
-                 adhesion_choices: tuple[str | float, ...] | None = None,
-                 initial_speed_range: tuple[float, float] = (40.0, 60.0),
-                 brake_temperature_range: tuple[float, float] | None = None,
-                 tire_model: str = "lugre", control_hz: float = DEFAULT_CONTROL_HZ,
-                 physics_hz: float = DEFAULT_PHYSICS_HZ, action_mode: str = "pedal",
-                 reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None,
-                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
-                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-                 payload_range: tuple[float, float] | None = None,
-                 **unknown) -> None:  # fmt: skip
+    def __init__(
+        self,
+        *,
+        average_grade: float = 0.04,
+        height_difference: float = 300.0,
+        design_speed: float = 80.0,
+        layout_seed: int | None = None,
+        roughness_class: str | None = "B",
+        adhesion: str | float = "dry_asphalt",
+        roughness_classes: tuple[str | None, ...] | None = None,
+        adhesion_choices: tuple[str | float, ...] | None = None,
+        initial_speed_range: tuple[float, float] = (40.0, 60.0),
+        brake_temperature_range: tuple[float, float] | None = None,
+        tire_model: str = "lugre",
+        control_hz: float = DEFAULT_CONTROL_HZ,
+        physics_hz: float = DEFAULT_PHYSICS_HZ,
+        action_mode: str = "pedal",
+        reward_weights: RewardWeights | Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
+        payload: float | None = None,
+        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+        payload_range: tuple[float, float] | None = None,
+        **unknown,
+    ) -> None:
         kw = _arguments(locals())
-        scen = ScenarioParams(None, roughness_class, adhesion, None, roughness_classes,
-                              adhesion_choices, initial_speed_range, brake_temperature_range)
+        scen = ScenarioParams(
+            None,
+            roughness_class,
+            adhesion,
+            None,
+            roughness_classes,
+            adhesion_choices,
+            initial_speed_range,
+            brake_temperature_range,
+        )
         source = JtgDowngrade(scen, average_grade, height_difference, design_speed, layout_seed)
         super().__init__(source, scen, **_split(kw, keep=unknown))  # e.g. slope: unknown here
         EzPickle.__init__(self, **kw)
@@ -132,19 +181,32 @@ class CustomRoadEnv(TruckEnv):
     """The environment on a road the caller specifies in full (``road_spec``: alignment,
     grades, roughness class, adhesion and zones); not registered. See :class:`TruckEnv`."""
 
-    def __init__(self, road_spec, *, initial_speed_range: tuple[float, float] = (40.0, 60.0),
-                 brake_temperature_range: tuple[float, float] | None = None,
-                 tire_model: str = "lugre", control_hz: float = DEFAULT_CONTROL_HZ,
-                 physics_hz: float = DEFAULT_PHYSICS_HZ, action_mode: str = "pedal",
-                 reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None,
-                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
-                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-                 payload_range: tuple[float, float] | None = None,
-                 **unknown) -> None:  # fmt: skip
+    def __init__(
+        self,
+        road_spec,
+        *,
+        initial_speed_range: tuple[float, float] = (40.0, 60.0),
+        brake_temperature_range: tuple[float, float] | None = None,
+        tire_model: str = "lugre",
+        control_hz: float = DEFAULT_CONTROL_HZ,
+        physics_hz: float = DEFAULT_PHYSICS_HZ,
+        action_mode: str = "pedal",
+        reward_weights: RewardWeights | Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
+        payload: float | None = None,
+        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+        payload_range: tuple[float, float] | None = None,
+        **unknown,
+    ) -> None:
         kw = _arguments(locals())
-        scen = ScenarioParams(None, None, "dry_asphalt", initial_speed_range=initial_speed_range,
-                              brake_temperature_range=brake_temperature_range)  # fmt: skip
+        scen = ScenarioParams(
+            None,
+            None,
+            "dry_asphalt",
+            initial_speed_range=initial_speed_range,
+            brake_temperature_range=brake_temperature_range,
+        )
         super().__init__(FixedRoad(road_spec), scen, **_split(kw))
         EzPickle.__init__(self, **kw)
 
@@ -159,10 +221,22 @@ def _arguments(names: dict) -> dict:
 def _split(kw: dict, keep=()) -> dict:
     """The keyword arguments the base class takes (the common ones and any unknown ones, and
     those of ``keep`` even if another env's scenario takes them: the base refuses them)."""
-    scenario = {"slope", "descent_length", "roughness_class", "adhesion", "slope_range",
-                "roughness_classes", "adhesion_choices", "initial_speed_range",
-                "brake_temperature_range", "road_spec", "height_difference", "average_grade",
-                "design_speed", "layout_seed"}  # fmt: skip
+    scenario = {
+        "slope",
+        "descent_length",
+        "roughness_class",
+        "adhesion",
+        "slope_range",
+        "roughness_classes",
+        "adhesion_choices",
+        "initial_speed_range",
+        "brake_temperature_range",
+        "road_spec",
+        "height_difference",
+        "average_grade",
+        "design_speed",
+        "layout_seed",
+    }
     return {k: v for k, v in kw.items() if k not in scenario or k in keep}
 
 

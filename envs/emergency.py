@@ -41,8 +41,16 @@ import numpy as np
 from truckgym.assets import load_toml
 from truckgym.envs.params import check_fields_finite, check_positive, from_asset, unit
 
-__all__ = ["OUTCOMES", "SightDistance", "StopParams", "StopResult", "emergency_stop",
-           "run_stop", "sight_distance", "stop_params"]  # fmt: skip
+__all__ = [
+    "OUTCOMES",
+    "SightDistance",
+    "StopParams",
+    "StopResult",
+    "emergency_stop",
+    "run_stop",
+    "sight_distance",
+    "stop_params",
+]
 
 #: how a stop can end: standstill, or one of the env's failures, or out of time
 OUTCOMES = ("stopped", "timeout", "numerical", "rollover", "lane_departure")
@@ -69,8 +77,7 @@ class StopParams:
             raise ValueError("StopParams.lock_slip must be in (0, 1]")
 
     @classmethod
-    def from_asset(cls, relative_path: str = "envs/emergency_stop.toml",
-                   **overrides) -> StopParams:  # fmt: skip
+    def from_asset(cls, relative_path: str = "envs/emergency_stop.toml", **overrides) -> StopParams:
         return from_asset(cls, relative_path, **overrides)
 
 
@@ -111,8 +118,10 @@ class SightDistance:
         try:
             return self.design_speed.index(float(design_speed))
         except ValueError:
-            raise ValueError(f"design_speed must be one of the JTG classes {self.design_speed} "
-                             f"km/h, got {design_speed!r}") from None  # fmt: skip
+            raise ValueError(
+                f"design_speed must be one of the JTG classes {self.design_speed} "
+                f"km/h, got {design_speed!r}"
+            ) from None
 
     def reaction_time_for(self, design_speed: float) -> float:
         """[s] t of the class."""
@@ -188,9 +197,14 @@ def _unwrap(target):
     raise ValueError(f"emergency_stop needs a Vehicle or a truck env, got {type(target).__name__}")
 
 
-def emergency_stop(env_or_vehicle, at_station: float | None = None, *,
-                   anti_lock: bool | None = None, design_speed: float | None = None,
-                   params: StopParams | None = None) -> dict:  # fmt: skip
+def emergency_stop(
+    env_or_vehicle,
+    at_station: float | None = None,
+    *,
+    anti_lock: bool | None = None,
+    design_speed: float | None = None,
+    params: StopParams | None = None,
+) -> dict:
     """Run the emergency stop (module notes) and return its :class:`StopResult` as a dict.
 
     ``at_station``: an env's road station [m] (a bare vehicle: a distance [m]) to drive to at
@@ -234,10 +248,19 @@ def _cruise_distance(vehicle, distance: float) -> None:
         done += s.speed * dt
 
 
-def run_stop(vehicle, *, steer=None, tick: int = 1, check=None, hook=None, steer0: float = 0.0,
-             offset0: float | None = None, station: float | None = None,
-             design_speed: float | None = None,
-             params: StopParams | None = None):  # fmt: skip
+def run_stop(
+    vehicle,
+    *,
+    steer=None,
+    tick: int = 1,
+    check=None,
+    hook=None,
+    steer0: float = 0.0,
+    offset0: float | None = None,
+    station: float | None = None,
+    design_speed: float | None = None,
+    params: StopParams | None = None,
+):
     """The stop's physics loop and its measurement: ``(states, StopResult)``.
 
     ``steer(state) -> (steer, offset)`` is called every ``tick`` physics steps (an env's
@@ -294,14 +317,47 @@ def run_stop(vehicle, *, steer=None, tick: int = 1, check=None, hook=None, steer
     vehicle.flush_heat()
     temp1 = vehicle.brakes.temperature
     cycles = (vehicle.abs.releases if vehicle.abs is not None else 0) - cycles0
-    return states, _measure(states, v0, dt, p, pos0=pos0, heading=heading, offsets=offsets,
-                            base=base, temp0=temp0, temp1=temp1, fade0=fade0, outcome=outcome,
-                            vehicle=vehicle, cycles=cycles, station=station,
-                            design_speed=design_speed, env_offset=steer is not None)  # fmt: skip
+    return states, _measure(
+        states,
+        v0,
+        dt,
+        p,
+        pos0=pos0,
+        heading=heading,
+        offsets=offsets,
+        base=base,
+        temp0=temp0,
+        temp1=temp1,
+        fade0=fade0,
+        outcome=outcome,
+        vehicle=vehicle,
+        cycles=cycles,
+        station=station,
+        design_speed=design_speed,
+        env_offset=steer is not None,
+    )
 
 
-def _measure(states, v0, dt, p, *, pos0, heading, offsets, base, temp0, temp1, fade0, outcome,
-             vehicle, cycles, station, design_speed, env_offset) -> StopResult:  # fmt: skip
+def _measure(
+    states,
+    v0,
+    dt,
+    p,
+    *,
+    pos0,
+    heading,
+    offsets,
+    base,
+    temp0,
+    temp1,
+    fade0,
+    outcome,
+    vehicle,
+    cycles,
+    station,
+    design_speed,
+    env_offset,
+) -> StopResult:
     v = np.array([v0] + [s.speed for s in states])
     dist = np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt)))  # [m] path
     n = len(states)
@@ -342,17 +398,33 @@ def _measure(states, v0, dt, p, *, pos0, heading, offsets, base, temp0, temp1, f
     total = reaction + braking
     margin = s_jtg - total
     return StopResult(
-        outcome=outcome, anti_lock=vehicle.abs is not None, initial_speed=v0,
-        end_speed=float(v[-1]), duration=n * dt, stopping_distance=float(dist[-1]),
-        peak_deceleration=peak, mfdd=mfdd, wheel_lock_time=lock_time,
-        max_locked_wheels=max_locked, lateral_deviation=lateral,
+        outcome=outcome,
+        anti_lock=vehicle.abs is not None,
+        initial_speed=v0,
+        end_speed=float(v[-1]),
+        duration=n * dt,
+        stopping_distance=float(dist[-1]),
+        peak_deceleration=peak,
+        mfdd=mfdd,
+        wheel_lock_time=lock_time,
+        max_locked_wheels=max_locked,
+        lateral_deviation=lateral,
         max_lane_offset=float(np.max(np.abs(offs))) if env_offset else None,
         max_sideslip=max([abs(s.sideslip) for s in states if s.speed > v_lock], default=0.0),
-        drum_temperature_start=float(temp0.max()), drum_temperature_end=float(temp1.max()),
+        drum_temperature_start=float(temp0.max()),
+        drum_temperature_end=float(temp1.max()),
         drum_temperature_rise=float(np.max(temp1 - temp0)),
-        mean_drum_temperature_rise=float(np.mean(temp1 - temp0)), fade_start=fade0,
-        brake_failed=bool(vehicle.brakes.failed), abs_cycles=int(cycles), grade=grade,
-        station=station, design_speed=cls, reaction_distance=reaction, total_distance=total,
-        sight_distance=s_jtg, margin=margin, overrun=max(0.0, -margin),
+        mean_drum_temperature_rise=float(np.mean(temp1 - temp0)),
+        fade_start=fade0,
+        brake_failed=bool(vehicle.brakes.failed),
+        abs_cycles=int(cycles),
+        grade=grade,
+        station=station,
+        design_speed=cls,
+        reaction_distance=reaction,
+        total_distance=total,
+        sight_distance=s_jtg,
+        margin=margin,
+        overrun=max(0.0, -margin),
         criterion_unverified=sd.unverified,
-    )  # fmt: skip
+    )

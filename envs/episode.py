@@ -114,10 +114,20 @@ class Episode:
     and the trip (time, distance, speeds). ``reason`` is how it ended (``None`` while it
     runs): the env sets it from :func:`termination`, the reward reads it."""
 
-    def __init__(self, params: EpisodeParams, *, road_length: float, lane_width: float,
-                 downhill: tuple[float, float] | None, brake_limit: float,
-                 brake_failure: float, comfort: ComfortMeter, n_wheels: int,
-                 physics_hz: float, n_brakes: int | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        params: EpisodeParams,
+        *,
+        road_length: float,
+        lane_width: float,
+        downhill: tuple[float, float] | None,
+        brake_limit: float,
+        brake_failure: float,
+        comfort: ComfortMeter,
+        n_wheels: int,
+        physics_hz: float,
+        n_brakes: int | None = None,
+    ) -> None:
         self.params = params
         self.road_length = road_length  # [m]
         self.lane_width = lane_width  # [m]
@@ -129,10 +139,13 @@ class Episode:
         self.comfort = comfort
         self._seat()
         # drums: one per wheel unless told (the step's brake temperatures, one per drum)
-        self.safety = SafetyAccumulator(1.0 / physics_hz, n_wheels=n_wheels,
-                                        track_lateral_offset=False,
-                                        n_brakes=n_wheels if n_brakes is None else n_brakes,
-                                        brake_temperature_limit=brake_limit)  # fmt: skip
+        self.safety = SafetyAccumulator(
+            1.0 / physics_hz,
+            n_wheels=n_wheels,
+            track_lateral_offset=False,
+            n_brakes=n_wheels if n_brakes is None else n_brakes,
+            brake_temperature_limit=brake_limit,
+        )
         self.reason: str | None = None
         self.time = 0.0  # [s]
         self.distance = 0.0  # [m] along the road (front axle)
@@ -151,8 +164,13 @@ class Episode:
         seat = s.seat
         self.comfort.update_chunk(seat[:, 0], seat[:, 1], seat[:, 2])
         self._seat()
-        self.safety.update_reduced(s.n, ltr_axle=s.ltr_axle, sideslip=s.sideslip, roll=s.roll,
-                                   brake_temperature=s.state.brake_temperature)  # fmt: skip
+        self.safety.update_reduced(
+            s.n,
+            ltr_axle=s.ltr_axle,
+            sideslip=s.sideslip,
+            roll=s.roll,
+            brake_temperature=s.state.brake_temperature,
+        )
         self.time += s.dt
         self.distance += s.distance
         self.max_speed = max(self.max_speed, s.state.speed)

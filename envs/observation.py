@@ -80,6 +80,7 @@ def _features(n_gears: int) -> tuple[Feature, ...]:
     ahead = [f"{d:g}" for d in PREVIEW_DISTANCES]
     grade, curvature = preview_names("grade"), preview_names("curvature")
     adhesion = preview_names("adhesion", here=False)
+    # fmt: off
     return (
         Feature("speed", "m/s", -10.0, 60.0, -5.0, 40.0, "forward speed of the chassis CG"),
         Feature("accel_long", "m/s^2", -20.0, 20.0, -10.0, 10.0,
@@ -119,7 +120,8 @@ def _features(n_gears: int) -> tuple[Feature, ...]:
         Feature("roughness_100m", "mm/m", 0.0, 2000.0, 0.0, 1000.0,
                 "r.m.s. slope of the travel lane's two wheel-track profiles over the next "
                 "100 m (ISO 8608 roughness preview: about 4, 8, 16 mm/m on classes A, B, C)"),
-    )  # fmt: skip
+    )
+    # fmt: on
 
 
 #: the features' names in the order of the observation vector (the same for every gear count)
@@ -161,8 +163,9 @@ class Observation:
         self._hard_hi = self._lin_hi == self.high
         self._span_lo = np.where(self._hard_lo, 1.0, self._lin_lo - self.low)
         self._span_hi = np.where(self._hard_hi, 1.0, self.high - self._lin_hi)
-        self.space = spaces.Box(self.low.astype(np.float32), self.high.astype(np.float32),
-                                dtype=np.float32)  # fmt: skip
+        self.space = spaces.Box(
+            self.low.astype(np.float32), self.high.astype(np.float32), dtype=np.float32
+        )
         self.raw = np.zeros(len(f))  # filled by the env every step, then build()
 
     def build(self) -> np.ndarray | None:
@@ -197,11 +200,27 @@ class ObservationBuilder:
     def __init__(self, observation: Observation):
         self.observation = observation
         ix = observation.index
-        self._i = {n: ix[n] for n in ("speed", "accel_long", "accel_lat", "adhesion",
-                                      "retarder_power", "gear", "engine_speed", "ltr",
-                                      "ltr_axle_max", "lateral_offset", "comfort_a_v",
-                                      "comfort_a_w_1s", "distance_to_go", "pedal", "retarder",
-                                      "roughness_100m")}  # fmt: skip
+        self._i = {
+            n: ix[n]
+            for n in (
+                "speed",
+                "accel_long",
+                "accel_lat",
+                "adhesion",
+                "retarder_power",
+                "gear",
+                "engine_speed",
+                "ltr",
+                "ltr_axle_max",
+                "lateral_offset",
+                "comfort_a_v",
+                "comfort_a_w_1s",
+                "distance_to_go",
+                "pedal",
+                "retarder",
+                "roughness_100m",
+            )
+        }
         self._grade = feature_slice(preview_names("grade"))
         self._curvature = feature_slice(preview_names("curvature"))
         self._adhesion_ahead = feature_slice(preview_names("adhesion", here=False))
@@ -210,16 +229,21 @@ class ObservationBuilder:
 
     def start(self, tables: RoadTables, road_length: float, wheel_groups) -> None:
         if len(wheel_groups) != len(self._brakes):
-            raise ValueError(f"wheel_groups must hold {len(self._brakes)} axle groups "
-                             f"({BRAKE_GROUPS}), got {len(wheel_groups)}")  # fmt: skip
+            raise ValueError(
+                f"wheel_groups must hold {len(self._brakes)} axle groups "
+                f"({BRAKE_GROUPS}), got {len(wheel_groups)}"
+            )
         self._tables, self._length, self._groups = tables, road_length, tuple(wheel_groups)
 
     def build(self, s, a_v: float, a_w_1s: float) -> np.ndarray | None:
         """The observation after step ``s`` with the episode's seat total value ``a_v`` and its
         running 1 s value ``a_w_1s`` [m/s^2] (see :meth:`Observation.build`)."""
         raw, i, st, tables = self.observation.raw, self._i, s.state, self._tables
-        raw[i["speed"]], raw[i["accel_long"]], raw[i["accel_lat"]] = (st.speed, s.accel_long,
-                                                                       s.accel_lat)  # fmt: skip
+        raw[i["speed"]], raw[i["accel_long"]], raw[i["accel_lat"]] = (
+            st.speed,
+            s.accel_long,
+            s.accel_lat,
+        )
         tables.preview(s.station, raw, self._grade, self._curvature, self._adhesion_ahead)
         raw[i["adhesion"]] = float(st.tires.theta.mean())
         t = st.brake_temperature.tolist()
@@ -304,8 +328,9 @@ class RoadTables:
         g = self._g
         return g[i] + f * (g[i + 1] - g[i])
 
-    def preview(self, s: float, out: np.ndarray, grade: slice, curvature: slice,
-                adhesion: slice) -> None:  # fmt: skip
+    def preview(
+        self, s: float, out: np.ndarray, grade: slice, curvature: slice, adhesion: slice
+    ) -> None:
         """Write grade and curvature at ``s`` and ahead, and adhesion ahead, into ``out``."""
         p = np.add(self._offsets, s, out=self._points)
         st = self.stations
@@ -314,7 +339,20 @@ class RoadTables:
         out[adhesion] = np.interp(p[1:], st, self.theta)
 
 
-__all__ = ["BRAKE_GROUPS", "CURVATURE_BOUND", "FEATURE_NAMES", "N_FEATURES", "PREVIEW_DISTANCES",
-           "ROUGHNESS_WINDOW", "TABLE_STEP", "Feature", "Observation", "ObservationBuilder",
-           "RoadTables", "brake_names", "feature_index", "feature_slice",
-           "preview_names"]  # fmt: skip
+__all__ = [
+    "BRAKE_GROUPS",
+    "CURVATURE_BOUND",
+    "FEATURE_NAMES",
+    "N_FEATURES",
+    "PREVIEW_DISTANCES",
+    "ROUGHNESS_WINDOW",
+    "TABLE_STEP",
+    "Feature",
+    "Observation",
+    "ObservationBuilder",
+    "RoadTables",
+    "brake_names",
+    "feature_index",
+    "feature_slice",
+    "preview_names",
+]

@@ -42,8 +42,9 @@ def from_asset(cls: type[T], relative_path: str, table: str = "params", **overri
     return from_table(cls, entries, relative_path, table, **overrides)
 
 
-def from_table(cls: type[T], entries: dict, where: str, table: str = "params",
-               **overrides: Any) -> T:  # fmt: skip
+def from_table(
+    cls: type[T], entries: dict, where: str, table: str = "params", **overrides: Any
+) -> T:
     """Build ``cls`` from a parsed ``{field: {value, unit, source}}`` table read from ``where``
     (a packaged asset or a user's file; named in the errors). ``overrides`` are plain values."""
     units = field_units(cls)
@@ -65,8 +66,9 @@ def from_table(cls: type[T], entries: dict, where: str, table: str = "params",
         if not isinstance(entry, dict) or "value" not in entry:
             raise ValueError(f"{where}: [{table}.{f.name}] needs a 'value'")
         if "unit" not in entry:
-            raise ValueError(f"{where}: [{table}.{f.name}] has no 'unit' (expected "
-                             f"{units[f.name]!r})")  # fmt: skip
+            raise ValueError(
+                f"{where}: [{table}.{f.name}] has no 'unit' (expected {units[f.name]!r})"
+            )
         file_unit = entry["unit"]
         if file_unit != units[f.name]:
             raise ValueError(

@@ -26,17 +26,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/episode.gif", help="GIF file to write")
     parser.add_argument("--steps", type=int, default=600, help="control steps at most")
     parser.add_argument("--every", type=int, default=5, help="a frame every N control steps")
-    parser.add_argument("--speedup", type=float, default=4.0,
-                        help="playback speed relative to simulated time")  # fmt: skip
+    parser.add_argument(
+        "--speedup", type=float, default=4.0, help="playback speed relative to simulated time"
+    )
     parser.add_argument("--policy", choices=POLICIES, default="cruise", help="who drives")
-    parser.add_argument("--target-speed", type=float, default=60.0,
-                        help="cruise policy: speed limit [km/h], 10-110")  # fmt: skip
+    parser.add_argument(
+        "--target-speed", type=float, default=60.0, help="cruise policy: speed limit [km/h], 10-110"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the episode")
 
 
-def run(env: str = "truckgym/LongDownhill-v0", out: str = "out/episode.gif", steps: int = 600,
-        every: int = 5, speedup: float = 4.0, policy: str = "cruise", target_speed: float = 60.0,
-        seed: int = 0) -> Path:  # fmt: skip
+def run(
+    env: str = "truckgym/LongDownhill-v0",
+    out: str = "out/episode.gif",
+    steps: int = 600,
+    every: int = 5,
+    speedup: float = 4.0,
+    policy: str = "cruise",
+    target_speed: float = 60.0,
+    seed: int = 0,
+) -> Path:
     """Drive one episode (at most ``steps`` control steps) and write every ``every``-th frame;
     returns the GIF's path."""
     import gymnasium as gym
@@ -82,8 +91,13 @@ def run(env: str = "truckgym/LongDownhill-v0", out: str = "out/episode.gif", ste
     images = [Image.fromarray(f) for f in frames]
     duration = round(1000.0 * every / fps / speedup)  # [ms] per frame
     images[0].save(path, save_all=True, append_images=images[1:], duration=duration, loop=0)
-    log.info("%d frames, %d control steps, end: %s -> %s", len(images), k,
-             info.get("termination") or "not terminated", path)  # fmt: skip
+    log.info(
+        "%d frames, %d control steps, end: %s -> %s",
+        len(images),
+        k,
+        info.get("termination") or "not terminated",
+        path,
+    )
     return path
 
 

@@ -56,8 +56,7 @@ def connect(render_mode: str | None) -> int:
 class ChaseCamera:
     """An RGB image from behind the truck, as a (height, width, 3) uint8 array."""
 
-    def __init__(self, client_id: int, width: int = DEFAULT_SIZE[0],
-                 height: int = DEFAULT_SIZE[1]):  # fmt: skip
+    def __init__(self, client_id: int, width: int = DEFAULT_SIZE[0], height: int = DEFAULT_SIZE[1]):
         for name, v in (("width", width), ("height", height)):
             if isinstance(v, bool) or not isinstance(v, int) or not 16 <= v <= 4096:
                 raise ValueError(f"{name} must be an integer in [16, 4096] px, got {v!r}")
@@ -75,9 +74,14 @@ class ChaseCamera:
         target = [x + CAMERA_LOOK_AHEAD * c, y + CAMERA_LOOK_AHEAD * s, z + 1.5]
         view = pb.computeViewMatrix(eye, target, [0.0, 0.0, 1.0], physicsClientId=self.client)
         _, _, rgba, _, _ = pb.getCameraImage(
-            self.width, self.height, view, self._projection, shadow=0,
-            renderer=pb.ER_TINY_RENDERER, physicsClientId=self.client,
-        )  # fmt: skip
+            self.width,
+            self.height,
+            view,
+            self._projection,
+            shadow=0,
+            renderer=pb.ER_TINY_RENDERER,
+            physicsClientId=self.client,
+        )
         img = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)
         return np.ascontiguousarray(img[:, :, :3])
 

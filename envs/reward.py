@@ -38,8 +38,19 @@ if TYPE_CHECKING:
     from truckgym.envs.episode import Episode
     from truckgym.envs.step import StepSummary
 
-_WEIGHTS = ("progress", "time", "comfort", "ltr", "sideslip", "lane", "brake", "wheel_lock",
-            "failure", "emergency_stop", "smoothness")  # fmt: skip
+_WEIGHTS = (
+    "progress",
+    "time",
+    "comfort",
+    "ltr",
+    "sideslip",
+    "lane",
+    "brake",
+    "wheel_lock",
+    "failure",
+    "emergency_stop",
+    "smoothness",
+)
 _SCALES = ("reference_speed", "comfort_threshold", "sideslip_reference", "pedal_rate_reference")
 
 
@@ -161,8 +172,9 @@ def emergency_stop(w: RewardWeights, s: StepSummary, e: Episode) -> float:
     over = r["overrun"]
     if over <= 0.0:
         return 0.0
-    return -w.emergency_stop * (min(1.0, over / r["sight_distance"]) if math.isfinite(over)
-                                else 1.0)  # fmt: skip
+    return -w.emergency_stop * (
+        min(1.0, over / r["sight_distance"]) if math.isfinite(over) else 1.0
+    )
 
 
 def smoothness(w: RewardWeights, s: StepSummary, e: Episode) -> float:
@@ -179,8 +191,9 @@ TERM_FUNCTIONS: dict[str, TermFunction] = {}
 TERM_WEIGHTS: dict[str, float] = {}
 
 
-def register_reward_term(name: str, function: TermFunction,
-                         default_weight: float | None = None) -> None:  # fmt: skip
+def register_reward_term(
+    name: str, function: TermFunction, default_weight: float | None = None
+) -> None:
     """Add the reward term ``name``: ``function(weights, summary, episode) -> float`` is its
     value on every control step (0 on a numerical one), in ``info["reward_terms"][name]`` after
     the terms registered before it, and part of the reward. ``default_weight`` (>= 0): the
@@ -193,15 +206,21 @@ def register_reward_term(name: str, function: TermFunction,
     if name in TERM_FUNCTIONS:
         raise ValueError(f"name {name!r} is taken: the terms are {tuple(TERM_FUNCTIONS)}")
     if not callable(function):
-        raise ValueError(f"function must be callable as function(weights, summary, episode), "
-                         f"got {function!r}")  # fmt: skip
+        raise ValueError(
+            f"function must be callable as function(weights, summary, episode), got {function!r}"
+        )
     if default_weight is not None:
         if name in {f.name for f in dataclasses.fields(RewardWeights)}:
             raise ValueError(f"name {name!r} is a RewardWeights field: choose another")
-        if (isinstance(default_weight, bool) or not isinstance(default_weight, (int, float))
-                or not math.isfinite(default_weight) or default_weight < 0.0):  # fmt: skip
-            raise ValueError(f"default_weight must be a finite number >= 0 or None, got "
-                             f"{default_weight!r}")  # fmt: skip
+        if (
+            isinstance(default_weight, bool)
+            or not isinstance(default_weight, (int, float))
+            or not math.isfinite(default_weight)
+            or default_weight < 0.0
+        ):
+            raise ValueError(
+                f"default_weight must be a finite number >= 0 or None, got {default_weight!r}"
+            )
         TERM_WEIGHTS[name] = float(default_weight)
     TERM_FUNCTIONS[name] = function
 
@@ -209,12 +228,16 @@ def register_reward_term(name: str, function: TermFunction,
 def _extra_weights(given: Mapping[str, float]) -> dict[str, float]:
     """``RewardWeights.extra``: the registered terms' default weights, updated by ``given``."""
     if not isinstance(given, Mapping):
-        raise ValueError(f"RewardWeights.extra must be a mapping of term names to weights, got "
-                         f"{type(given).__name__}")  # fmt: skip
+        raise ValueError(
+            f"RewardWeights.extra must be a mapping of term names to weights, got "
+            f"{type(given).__name__}"
+        )
     unknown = sorted(set(given) - set(TERM_WEIGHTS))
     if unknown:
-        raise ValueError(f"RewardWeights.extra has unknown terms {unknown}; terms with a weight: "
-                         f"{sorted(TERM_WEIGHTS)}")  # fmt: skip
+        raise ValueError(
+            f"RewardWeights.extra has unknown terms {unknown}; terms with a weight: "
+            f"{sorted(TERM_WEIGHTS)}"
+        )
     out = dict(TERM_WEIGHTS)
     for k, v in given.items():
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
@@ -223,8 +246,19 @@ def _extra_weights(given: Mapping[str, float]) -> dict[str, float]:
     return out
 
 
-for _f in (progress, time, comfort, safety_ltr, safety_sideslip, safety_lane, safety_brake,
-           safety_wheel_lock, safety_failure, emergency_stop, smoothness):  # fmt: skip
+for _f in (
+    progress,
+    time,
+    comfort,
+    safety_ltr,
+    safety_sideslip,
+    safety_lane,
+    safety_brake,
+    safety_wheel_lock,
+    safety_failure,
+    emergency_stop,
+    smoothness,
+):
     register_reward_term(_f.__name__, _f)
 del _f
 #: names of the built-in reward terms (``TERM_FUNCTIONS`` holds the registered ones)
@@ -245,5 +279,12 @@ def total(terms: Mapping[str, float]) -> float:
     return float(sum(terms.values()))
 
 
-__all__ = ["TERMS", "TERM_FUNCTIONS", "TERM_WEIGHTS", "RewardWeights", "register_reward_term",
-           "reward_terms", "total"]
+__all__ = [
+    "TERMS",
+    "TERM_FUNCTIONS",
+    "TERM_WEIGHTS",
+    "RewardWeights",
+    "register_reward_term",
+    "reward_terms",
+    "total",
+]

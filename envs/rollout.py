@@ -51,10 +51,17 @@ class EpisodeRecord:
         return self.reason == "end"
 
 
-def rollout(env, controller, on_step: Callable | None = None,
-            on_substep: Callable | None = None, *, seed: int | None = None,
-            options: dict | None = None, max_steps: int | None = None,
-            on_reset: Callable | None = None) -> EpisodeRecord:  # fmt: skip
+def rollout(
+    env,
+    controller,
+    on_step: Callable | None = None,
+    on_substep: Callable | None = None,
+    *,
+    seed: int | None = None,
+    options: dict | None = None,
+    max_steps: int | None = None,
+    on_reset: Callable | None = None,
+) -> EpisodeRecord:
     """Drive one episode of ``env`` (a truckgym env, wrapped or not) with ``controller``.
 
     ``env.reset(seed=seed, options=options)`` and ``controller.reset(seed)`` start it
@@ -64,8 +71,9 @@ def rollout(env, controller, on_step: Callable | None = None,
     included; a true result ends the run (``"stopped"``, unless the env ended it there).
     ``on_substep(state)`` is set as the env's physics-rate hook for the episode (and the hook
     before it is put back afterwards). ``max_steps`` caps the control steps (``"timeout"``)."""
-    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
-                                  or max_steps < 0):  # fmt: skip
+    if max_steps is not None and (
+        isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 0
+    ):
         raise ValueError(f"max_steps must be an integer >= 0 or None, got {max_steps!r}")
     base = env.unwrapped
     before = base.on_substep
@@ -82,15 +90,21 @@ def rollout(env, controller, on_step: Callable | None = None,
         while max_steps is None or steps < max_steps:
             action = controller.act(obs, info)
             if not space.contains(np.asarray(action, dtype=np.float32)):
-                raise ValueError(f"controller {name!r} gave action {action!r} outside the "
-                                 f"action space {space}")  # fmt: skip
+                raise ValueError(
+                    f"controller {name!r} gave action {action!r} outside the action space {space}"
+                )
             obs, reward, terminated, truncated, info = env.step(action)
             ret += float(reward)
             steps += 1
             stop = on_step is not None and on_step(obs, reward, terminated, truncated, info)
             if terminated or truncated or stop:
-                reason = info["termination"] if terminated else "time_limit" if truncated else (
-                    "stopped")  # fmt: skip
+                reason = (
+                    info["termination"]
+                    if terminated
+                    else "time_limit"
+                    if truncated
+                    else ("stopped")
+                )
                 break
     finally:
         base.on_substep = before

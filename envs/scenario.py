@@ -43,8 +43,9 @@ INITIAL_SPEED_MAX = TARGET_SPEED_RANGE[1]
 BRAKE_TEMPERATURE_MIN = -40.0
 
 
-def _pair(name: str, value, lo: float, hi: float, *, lo_open: bool = False,
-          hi_open: bool = False) -> tuple[float, float]:  # fmt: skip
+def _pair(
+    name: str, value, lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False
+) -> tuple[float, float]:
     """A (low, high) interval inside [lo, hi] with low <= high."""
     try:
         a, b = value
@@ -117,28 +118,39 @@ class ScenarioParams:
         if self.slope is not None:
             put("slope", scalar_in_range("slope", self.slope, 0.0, MAX_GRADE, lo_open=True))
         if self.slope_range is not None:
-            put("slope_range", _pair("slope_range", self.slope_range, 0.0, MAX_GRADE,
-                                     lo_open=True))  # fmt: skip
+            put("slope_range", _pair("slope_range", self.slope_range, 0.0, MAX_GRADE, lo_open=True))
         put("roughness_class", roughness_class("roughness_class", self.roughness_class))
         put("adhesion", adhesion("adhesion", self.adhesion))
-        put("roughness_classes", _choices("roughness_classes", self.roughness_classes,
-                                          roughness_class))  # fmt: skip
+        put(
+            "roughness_classes",
+            _choices("roughness_classes", self.roughness_classes, roughness_class),
+        )
         put("adhesion_choices", _choices("adhesion_choices", self.adhesion_choices, adhesion))
-        put("initial_speed_range",
-            _pair("initial_speed_range", self.initial_speed_range, 0.0, INITIAL_SPEED_MAX))
+        put(
+            "initial_speed_range",
+            _pair("initial_speed_range", self.initial_speed_range, 0.0, INITIAL_SPEED_MAX),
+        )
         if self.brake_temperature_range is not None:
             from truckgym.envs.vehicle.brakes import BrakeParams
 
             fail = BrakeParams.from_asset().failure_temperature
-            put("brake_temperature_range",
-                _pair("brake_temperature_range", self.brake_temperature_range,
-                      BRAKE_TEMPERATURE_MIN, fail, hi_open=True))  # fmt: skip
+            put(
+                "brake_temperature_range",
+                _pair(
+                    "brake_temperature_range",
+                    self.brake_temperature_range,
+                    BRAKE_TEMPERATURE_MIN,
+                    fail,
+                    hi_open=True,
+                ),
+            )
 
     @property
     def randomised(self) -> bool:
         """True if the road specification is drawn anew every episode."""
-        return any(v is not None for v in (self.slope_range, self.roughness_classes,
-                                           self.adhesion_choices))  # fmt: skip
+        return any(
+            v is not None for v in (self.slope_range, self.roughness_classes, self.adhesion_choices)
+        )
 
     def draw_surface(self, rng: np.random.Generator) -> tuple[float | None, str | None, object]:
         """(slope, roughness class, adhesion) of this episode, drawn where a range is given."""
@@ -184,8 +196,12 @@ class LongDownhill:
 
     name = "paper road"
 
-    def __init__(self, params: ScenarioParams, descent_length: float | None = None,
-                 height_difference: float | None = None):  # fmt: skip
+    def __init__(
+        self,
+        params: ScenarioParams,
+        descent_length: float | None = None,
+        height_difference: float | None = None,
+    ):
         if params.slope is None and params.slope_range is None:
             raise ValueError("slope must be a grade in (0, 0.12] for LongDownhill, got None")
         if descent_length is not None and height_difference is not None:
@@ -196,13 +212,20 @@ class LongDownhill:
             )
         self.params = params
         # [m] None: the paper road's own (2000 m, assets/roads/paper_road.toml)
-        self.descent_length = None if descent_length is None else scalar_in_range(
-            "descent_length", descent_length, *DESCENT_LENGTH_RANGE)  # fmt: skip
+        self.descent_length = (
+            None
+            if descent_length is None
+            else scalar_in_range("descent_length", descent_length, *DESCENT_LENGTH_RANGE)
+        )
         # [m] the descent's drop instead: its length is height_difference / slope
-        self.height_difference = None if height_difference is None else _height_difference(
-            height_difference, params)  # fmt: skip
-        self._fixed = None if params.randomised else self._spec(
-            params.slope, params.roughness_class, params.adhesion)  # fmt: skip
+        self.height_difference = (
+            None if height_difference is None else _height_difference(height_difference, params)
+        )
+        self._fixed = (
+            None
+            if params.randomised
+            else self._spec(params.slope, params.roughness_class, params.adhesion)
+        )
 
     def length_for(self, slope: float) -> float | None:
         """The descent's length [m] at ``slope``: ``descent_length``, or ``height_difference /
@@ -212,8 +235,12 @@ class LongDownhill:
         return self.height_difference / slope
 
     def _spec(self, slope, road_class, adhesion) -> RoadSpec:
-        return paper_road(slope=slope, road_class=road_class, adhesion=adhesion,
-                          downhill_length=self.length_for(slope))  # fmt: skip
+        return paper_road(
+            slope=slope,
+            road_class=road_class,
+            adhesion=adhesion,
+            downhill_length=self.length_for(slope),
+        )
 
     def draw(self, rng: np.random.Generator) -> RoadSpec:
         if self._fixed is not None:
@@ -235,8 +262,10 @@ class RandomHighway:
         spec = random_highway(rng, road_class=rc, adhesion=adh)
         if slope is None or all(abs(g.grade) <= slope for g in spec.vertical):
             return spec
-        capped = tuple(GradeSection(g.length, math.copysign(min(abs(g.grade), slope), g.grade))
-                       for g in spec.vertical)  # fmt: skip
+        capped = tuple(
+            GradeSection(g.length, math.copysign(min(abs(g.grade), slope), g.grade))
+            for g in spec.vertical
+        )
         # shallower grades only shorten the vertical curves and lengthen the JTG maximum
         # section lengths, so the capped spec stays valid (RoadSpec re-checks it)
         return replace(spec, vertical=capped, name=f"{spec.name}, |grade| <= {100 * slope:g} %")
@@ -266,24 +295,41 @@ class JtgDowngrade:
 
     name = "JTG downgrade"
 
-    def __init__(self, params: ScenarioParams, average_grade: float = 0.04,
-                 height_difference: float = 300.0, design_speed: float = 80.0,
-                 layout_seed: int | None = None):  # fmt: skip
-        if layout_seed is not None and (isinstance(layout_seed, bool) or not isinstance(
-                layout_seed, (int, np.integer)) or layout_seed < 0):  # fmt: skip
+    def __init__(
+        self,
+        params: ScenarioParams,
+        average_grade: float = 0.04,
+        height_difference: float = 300.0,
+        design_speed: float = 80.0,
+        layout_seed: int | None = None,
+    ):
+        if layout_seed is not None and (
+            isinstance(layout_seed, bool)
+            or not isinstance(layout_seed, (int, np.integer))
+            or layout_seed < 0
+        ):
             raise ValueError(f"layout_seed must be None or an integer >= 0, got {layout_seed!r}")
         self.params = params
         self.average_grade, self.height_difference = average_grade, height_difference
         self.design_speed = design_speed
         self.layout_seed = None if layout_seed is None else int(layout_seed)
         # one layout now, so that a bad argument or an impossible average fails at construction
-        probe = self._spec(np.random.default_rng(0 if layout_seed is None else layout_seed),
-                           params.roughness_class, params.adhesion)  # fmt: skip
+        probe = self._spec(
+            np.random.default_rng(0 if layout_seed is None else layout_seed),
+            params.roughness_class,
+            params.adhesion,
+        )
         self._fixed = probe if layout_seed is not None and not params.randomised else None
 
     def _spec(self, rng, road_class, adhesion) -> RoadSpec:
-        return jtg_downgrade(self.average_grade, self.height_difference, self.design_speed, rng,
-                             road_class=road_class, adhesion=adhesion)  # fmt: skip
+        return jtg_downgrade(
+            self.average_grade,
+            self.height_difference,
+            self.design_speed,
+            rng,
+            road_class=road_class,
+            adhesion=adhesion,
+        )
 
     def draw(self, rng: np.random.Generator) -> RoadSpec:
         if self._fixed is not None:

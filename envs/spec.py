@@ -58,5 +58,12 @@ def target_action(speed_kmh: float) -> np.ndarray:
     return np.array([2.0 * (v - lo) / (hi - lo) - 1.0], dtype=np.float32)
 
 
-__all__ = ["ACTION_MODES", "MAX_SLOPE_PCT", "TARGET_SPEED_RANGE", "decode_action", "pedal_levels",
-           "target_action", "target_speed"]  # fmt: skip
+__all__ = [
+    "ACTION_MODES",
+    "MAX_SLOPE_PCT",
+    "TARGET_SPEED_RANGE",
+    "decode_action",
+    "pedal_levels",
+    "target_action",
+    "target_speed",
+]

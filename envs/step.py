@@ -55,11 +55,27 @@ class StepSummary:
     def start(cls, state, station: float, offset: float) -> StepSummary:
         """The summary an episode starts from: the settled ``state`` at the front-axle
         ``station`` [m] with the tandem ``offset`` [m], nothing applied, nothing moving."""
-        return cls(n=0, dt=0.0, numerical=False, state=state, seat=np.zeros((0, 3)),
-                   ltr_axle=np.abs(state.ltr_axle), lift=0, sideslip=abs(state.sideslip),
-                   roll=abs(state.roll), accel_long=0.0, accel_lat=0.0, distance=0.0,
-                   station=station, offset=offset, offset_max=abs(offset), pedal=0.0,
-                   retarder=0.0, pedal_rate=0.0, retarder_rate=0.0)  # fmt: skip
+        return cls(
+            n=0,
+            dt=0.0,
+            numerical=False,
+            state=state,
+            seat=np.zeros((0, 3)),
+            ltr_axle=np.abs(state.ltr_axle),
+            lift=0,
+            sideslip=abs(state.sideslip),
+            roll=abs(state.roll),
+            accel_long=0.0,
+            accel_lat=0.0,
+            distance=0.0,
+            station=station,
+            offset=offset,
+            offset_max=abs(offset),
+            pedal=0.0,
+            retarder=0.0,
+            pedal_rate=0.0,
+            retarder_rate=0.0,
+        )
 
     def numerical_end(self, n: int, dt: float) -> StepSummary:
         """This (last valid) summary marked as the end of a numerical step of ``n`` sub-steps
@@ -82,9 +98,17 @@ class StepSummary:
         return int(np.count_nonzero(slip <= -lock_slip)) / len(slip)
 
 
-def reduce_substeps(states, last: StepSummary, physics_hz: float, *, station: float,
-                    offset: float, offset_max: float, pedal: float,
-                    retarder: float) -> StepSummary:  # fmt: skip
+def reduce_substeps(
+    states,
+    last: StepSummary,
+    physics_hz: float,
+    *,
+    station: float,
+    offset: float,
+    offset_max: float,
+    pedal: float,
+    retarder: float,
+) -> StepSummary:
     """The :class:`StepSummary` of the sub-step ``states`` that followed ``last``, simulated at
     ``physics_hz`` [Hz]; the driver's values at the end of the step: the front-axle ``station``
     [m], the tandem ``offset`` [m] and its largest magnitude ``offset_max`` [m] over the ticks,
@@ -100,15 +124,26 @@ def reduce_substeps(states, last: StepSummary, physics_hz: float, *, station: fl
     for r in states:
         lift = lift + 1 if abs(r.ltr) >= 1.0 else 0
     return StepSummary(
-        n=n, dt=dt, numerical=False, state=s, seat=seat,
-        ltr_axle=np.abs(np.array([r.ltr_axle for r in states])).max(axis=0), lift=lift,
-        sideslip=max([abs(r.sideslip) for r in states]), roll=max([abs(r.roll) for r in states]),
+        n=n,
+        dt=dt,
+        numerical=False,
+        state=s,
+        seat=seat,
+        ltr_axle=np.abs(np.array([r.ltr_axle for r in states])).max(axis=0),
+        lift=lift,
+        sideslip=max([abs(r.sideslip) for r in states]),
+        roll=max([abs(r.roll) for r in states]),
         accel_long=(s.speed - last.state.speed) / dt,
         accel_lat=sum([r.accel_lat for r in states]) / n,
-        distance=station - last.station, station=station, offset=offset, offset_max=offset_max,
-        pedal=pedal, retarder=retarder, pedal_rate=(pedal - last.pedal) / dt,
+        distance=station - last.station,
+        station=station,
+        offset=offset,
+        offset_max=offset_max,
+        pedal=pedal,
+        retarder=retarder,
+        pedal_rate=(pedal - last.pedal) / dt,
         retarder_rate=(retarder - last.retarder) / dt,
-    )  # fmt: skip
+    )
 
 
 class Driver:

@@ -200,28 +200,44 @@ class TruckEnv(gym.Env, EzPickle):
       takes ``descent_length`` or ``height_difference``.
     """
 
-    metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array"],
-                                "render_fps": DEFAULT_CONTROL_HZ}  # fmt: skip
+    metadata: ClassVar[dict] = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": DEFAULT_CONTROL_HZ,
+    }
 
-    def __init__(self, source, scenario: ScenarioParams, *, tire_model: str = "lugre",
-                 control_hz: float = DEFAULT_CONTROL_HZ, physics_hz: float = DEFAULT_PHYSICS_HZ,
-                 action_mode: str = "pedal",
-                 reward_weights: RewardWeights | Mapping[str, float] | None = None,
-                 render_mode: str | None = None,
-                 vehicle: str | VehicleConfig = DEFAULT_VEHICLE, payload: float | None = None,
-                 vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-                 payload_range: tuple[float, float] | None = None,
-                 anti_lock: bool = False, emergency_stop_at: float | str | None = None,
-                 emergency_stop_design_speed: float | None = None,
-                 **unknown) -> None:  # fmt: skip
+    def __init__(
+        self,
+        source,
+        scenario: ScenarioParams,
+        *,
+        tire_model: str = "lugre",
+        control_hz: float = DEFAULT_CONTROL_HZ,
+        physics_hz: float = DEFAULT_PHYSICS_HZ,
+        action_mode: str = "pedal",
+        reward_weights: RewardWeights | Mapping[str, float] | None = None,
+        render_mode: str | None = None,
+        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
+        payload: float | None = None,
+        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
+        payload_range: tuple[float, float] | None = None,
+        anti_lock: bool = False,
+        emergency_stop_at: float | str | None = None,
+        emergency_stop_design_speed: float | None = None,
+        **unknown,
+    ) -> None:
         if unknown:
             raise ValueError(f"unknown argument(s) {sorted(unknown)} for {type(self).__name__}")
         if not isinstance(anti_lock, bool):
             raise ValueError(f"anti_lock must be True or False, got {anti_lock!r}")
         self._stop_at = _stop_option(emergency_stop_at)
         # [km/h] the JTG class the stop is judged by (None: the road's design speed)
-        self._stop_speed = None if emergency_stop_design_speed is None else scalar_in_range(
-            "emergency_stop_design_speed", emergency_stop_design_speed, 20.0, 120.0)  # fmt: skip
+        self._stop_speed = (
+            None
+            if emergency_stop_design_speed is None
+            else scalar_in_range(
+                "emergency_stop_design_speed", emergency_stop_design_speed, 20.0, 120.0
+            )
+        )
         self._anti_lock = anti_lock
         check_tire_model("tire_model", tire_model)
         control_hz, physics_hz, n_sub = rates(control_hz, physics_hz)
@@ -235,13 +251,24 @@ class TruckEnv(gym.Env, EzPickle):
         self._weights = RewardWeights.coerce(reward_weights)
         self._fleet = VehicleDraw(vehicle, payload, vehicle_choices, payload_range)
         # the subclasses record their own arguments instead (they are what pickling rebuilds)
-        EzPickle.__init__(self, source, scenario, tire_model=tire_model, control_hz=control_hz,
-                          physics_hz=physics_hz, action_mode=action_mode,
-                          reward_weights=reward_weights, render_mode=render_mode,
-                          vehicle=vehicle, payload=payload, vehicle_choices=vehicle_choices,
-                          payload_range=payload_range, anti_lock=anti_lock,
-                          emergency_stop_at=emergency_stop_at,
-                          emergency_stop_design_speed=emergency_stop_design_speed)  # fmt: skip
+        EzPickle.__init__(
+            self,
+            source,
+            scenario,
+            tire_model=tire_model,
+            control_hz=control_hz,
+            physics_hz=physics_hz,
+            action_mode=action_mode,
+            reward_weights=reward_weights,
+            render_mode=render_mode,
+            vehicle=vehicle,
+            payload=payload,
+            vehicle_choices=vehicle_choices,
+            payload_range=payload_range,
+            anti_lock=anti_lock,
+            emergency_stop_at=emergency_stop_at,
+            emergency_stop_design_speed=emergency_stop_design_speed,
+        )
         self._source, self._scenario = source, scenario
         self.render_mode, self.action_mode, self.tire_model = render_mode, action_mode, tire_model
         self.control_hz, self.physics_hz = control_hz, physics_hz
@@ -269,8 +296,9 @@ class TruckEnv(gym.Env, EzPickle):
         self._obs = Observation(self._fleet.n_gears)
         self._observer = ObservationBuilder(self._obs)
         self.observation_space = self._obs.space
-        self.action_space = spaces.Box(-1.0, 1.0, (2 if action_mode == "pedal" else 1,),
-                                       dtype=np.float32)  # fmt: skip
+        self.action_space = spaces.Box(
+            -1.0, 1.0, (2 if action_mode == "pedal" else 1,), dtype=np.float32
+        )
         self._states = [None] * n_sub
         # physics steps after which the driver runs: every k-th and the last of the step
         self._ticks = [(i + 1) % self._k == 0 or i + 1 == n_sub for i in range(n_sub)]
@@ -292,9 +320,14 @@ class TruckEnv(gym.Env, EzPickle):
                 return
             pb.removeBody(self.vehicle.truck.body, physicsClientId=self._cid)
             self.vehicle = None
-        vehicle = Vehicle(self._cid, PlaneGround(), tire_model=self.tire_model,
-                          dt=1.0 / self.physics_hz, config=config,
-                          anti_lock=self._anti_lock)  # fmt: skip
+        vehicle = Vehicle(
+            self._cid,
+            PlaneGround(),
+            tire_model=self.tire_model,
+            dt=1.0 / self.physics_hz,
+            config=config,
+            anti_lock=self._anti_lock,
+        )
         if getattr(self, "road", None) is not None:
             vehicle.set_ground(self.road)
         self.vehicle = vehicle
@@ -317,8 +350,10 @@ class TruckEnv(gym.Env, EzPickle):
         road = Road.build(spec, np.random.default_rng(road_seed))
         ep = self._ep
         if road.length < ep.start_station + ep.end_margin + 1.0:
-            raise ValueError(f"the road ({road.length:g} m) is too short for an episode: "
-                             f"it must exceed {ep.start_station + ep.end_margin + 1.0:g} m")
+            raise ValueError(
+                f"the road ({road.length:g} m) is too short for an episode: "
+                f"it must exceed {ep.start_station + ep.end_margin + 1.0:g} m"
+            )
         self._tables = RoadTables(road, spec.cross_section.lane_centre)
         self._follower = PathFollower(road)
         if self._needs_terrain:
@@ -355,8 +390,9 @@ class TruckEnv(gym.Env, EzPickle):
         pos, yaw = road.pose(s0)
         pitch = math.atan(-tables.grade_at(s0))  # [rad] nose down positive on a descent
         self.vehicle.reset(pos, yaw, speed, pitch, brake_temperature=brake_t)
-        drv = self._driver = Driver(self._follower, self._limiter, self._cruise, tables,
-                                    self._tandem_x, self._dt_drv)  # fmt: skip
+        drv = self._driver = Driver(
+            self._follower, self._limiter, self._cruise, tables, self._tandem_x, self._dt_drv
+        )
         drv.reset()
         steer = drv.steer_from(pos, yaw, math.cos(pitch), speed)
         # The truck is placed level on a cambered road with every joint at design height: its
@@ -369,11 +405,18 @@ class TruckEnv(gym.Env, EzPickle):
         self._steer = drv.steer(s)
         self._last = StepSummary.start(s, drv.station, drv.offset)
         config = self.vehicle.config
-        self._episode = Episode(self._ep, road_length=road.length, lane_width=self._lane_width,
-                                downhill=road.downhill_extent, brake_limit=self._brake_limit,
-                                brake_failure=self._brake_fail, comfort=self._meter,
-                                n_wheels=len(config.wheels), physics_hz=self.physics_hz,
-                                n_brakes=len(s.brake_temperature))  # fmt: skip
+        self._episode = Episode(
+            self._ep,
+            road_length=road.length,
+            lane_width=self._lane_width,
+            downhill=road.downhill_extent,
+            brake_limit=self._brake_limit,
+            brake_failure=self._brake_fail,
+            comfort=self._meter,
+            n_wheels=len(config.wheels),
+            physics_hz=self.physics_hz,
+            n_brakes=len(s.brake_temperature),
+        )
         self._observer.start(tables, road.length, self._wheel_groups)
         obs = self._observer.build(self._last, self._episode.a_v, self._episode.a_w_1s)
         if obs is None:
@@ -381,11 +424,14 @@ class TruckEnv(gym.Env, EzPickle):
         self._last_obs = obs.copy()
         if self.render_mode == "human":
             self.render()
-        return obs, {"metrics": self._episode.metrics(), "termination": None,
-                     "station": self._last.station, "speed": s.speed,
-                     "descent": _copy(self._descent),
-                     "vehicle": {**self._vehicle_info, "config": config}} | (
-            {} if self._stop_at is None else {"emergency_stop": None})  # fmt: skip
+        return obs, {
+            "metrics": self._episode.metrics(),
+            "termination": None,
+            "station": self._last.station,
+            "speed": s.speed,
+            "descent": _copy(self._descent),
+            "vehicle": {**self._vehicle_info, "config": config},
+        } | ({} if self._stop_at is None else {"emergency_stop": None})
 
     # ------------------------------------------------------------------ step
     def step(self, action):
@@ -398,12 +444,9 @@ class TruckEnv(gym.Env, EzPickle):
             throttle, brake, retarder = pedal_levels(a0, a1)
         else:
             target = target_speed(a0)  # [m/s]
-            throttle, brake, retarder = self._driver.pedals(target, last.state.speed,
-                                                            last.station)  # fmt: skip
+            throttle, brake, retarder = self._driver.pedals(target, last.state.speed, last.station)
         s = self._simulate(throttle, brake, retarder, target)
-        if self._stop_station is not None and not s.numerical and (
-            s.station >= self._stop_station
-        ):
+        if self._stop_station is not None and not s.numerical and (s.station >= self._stop_station):
             s = self._emergency_step(s)
         ep, obs = self._episode, None
         if not s.numerical:
@@ -426,8 +469,9 @@ class TruckEnv(gym.Env, EzPickle):
             self.render()
         return obs, total(terms), reason is not None, False, self._info(s, terms, reason)
 
-    def _simulate(self, throttle: float, brake: float, retarder: float,
-                  target: float | None) -> StepSummary:  # fmt: skip
+    def _simulate(
+        self, throttle: float, brake: float, retarder: float, target: float | None
+    ) -> StepSummary:
         """Run the control step's physics sub-steps from the pedal levels (with a ``target``
         [m/s], the cruise controller replans them at every driver tick) and reduce them.
         ``on_substep`` sees every sub-step's state as it is made."""
@@ -464,9 +508,16 @@ class TruckEnv(gym.Env, EzPickle):
         self._steer = steer
         if numerical:
             return self._last.numerical_end(m, m / self.physics_hz)
-        return reduce_substeps(states[:m], self._last, self.physics_hz, station=drv.station,
-                               offset=drv.offset, offset_max=offset, pedal=throttle - brake,
-                               retarder=retarder)  # fmt: skip
+        return reduce_substeps(
+            states[:m],
+            self._last,
+            self.physics_hz,
+            station=drv.station,
+            offset=drv.offset,
+            offset_max=offset,
+            pedal=throttle - brake,
+            retarder=retarder,
+        )
 
     def _info(self, s: StepSummary, terms: dict | None, reason: str | None) -> dict:
         """``info`` after step ``s`` (a fresh dict every time: callers keep what they get)."""
@@ -525,32 +576,51 @@ class TruckEnv(gym.Env, EzPickle):
         if design_speed is None:
             from truckgym.envs.emergency import sight_distance
 
-            design_speed = sight_distance().design_class(self._stop_speed
-                                                         or self.road.spec.design_speed)
-        return run_stop(self.vehicle, steer=steer, tick=self._k, check=check,
-                        hook=self.on_substep, steer0=self._steer, offset0=drv.offset,
-                        station=station, design_speed=design_speed,
-                        params=params)  # fmt: skip
+            design_speed = sight_distance().design_class(
+                self._stop_speed or self.road.spec.design_speed
+            )
+        return run_stop(
+            self.vehicle,
+            steer=steer,
+            tick=self._k,
+            check=check,
+            hook=self.on_substep,
+            steer0=self._steer,
+            offset0=drv.offset,
+            station=station,
+            design_speed=design_speed,
+            params=params,
+        )
 
     def _emergency_step(self, s: StepSummary) -> StepSummary:
         """The control step ``s`` continued by the emergency stop: one summary of both."""
-        before = list(self._states[:s.n])
+        before = list(self._states[: s.n])
         stop, result = self._run_emergency_stop()
         out = result.as_dict()
         if result.outcome == "numerical":
-            return dataclasses.replace(s.numerical_end(s.n + len(stop), (s.n + len(stop))
-                                                       / self.physics_hz), emergency_stop=out)
+            return dataclasses.replace(
+                s.numerical_end(s.n + len(stop), (s.n + len(stop)) / self.physics_hz),
+                emergency_stop=out,
+            )
         drv = self._driver
-        self._steer = drv.steer_from(stop[-1].position, stop[-1].yaw, math.cos(stop[-1].pitch),
-                                     stop[-1].speed)  # fmt: skip
-        merged = reduce_substeps(before + stop, self._last, self.physics_hz,
-                                 station=drv.station, offset=drv.offset,
-                                 offset_max=max(s.offset_max, result.max_lane_offset),
-                                 pedal=-1.0, retarder=0.0)  # fmt: skip
+        self._steer = drv.steer_from(
+            stop[-1].position, stop[-1].yaw, math.cos(stop[-1].pitch), stop[-1].speed
+        )
+        merged = reduce_substeps(
+            before + stop,
+            self._last,
+            self.physics_hz,
+            station=drv.station,
+            offset=drv.offset,
+            offset_max=max(s.offset_max, result.max_lane_offset),
+            pedal=-1.0,
+            retarder=0.0,
+        )
         # the body sideslip atan2(v_y, v_x) of a truck creeping to standstill is no stability
         # measure: the stop's counts above the R13 lock-report speed, as in its result
-        return dataclasses.replace(merged, emergency_stop=out,
-                                   sideslip=max(s.sideslip, result.max_sideslip))  # fmt: skip
+        return dataclasses.replace(
+            merged, emergency_stop=out, sideslip=max(s.sideslip, result.max_sideslip)
+        )
 
     def _drive_to(self, station: float) -> None:
         """Drive on at the current speed (the cruise controller, physics-rate driver) until
@@ -562,8 +632,7 @@ class TruckEnv(gym.Env, EzPickle):
         n = 0
         while self._last.station < station:
             last = self._last
-            s = self._simulate(*self._driver.pedals(target, last.state.speed, last.station),
-                               target)  # fmt: skip
+            s = self._simulate(*self._driver.pedals(target, last.state.speed, last.station), target)
             if s.numerical:
                 raise RuntimeError("the drive to the emergency stop left the physics' range")
             self._last = s
@@ -616,11 +685,14 @@ def _stop_option(value) -> float | str | None:
     """The ``emergency_stop_at`` argument checked: None, ``"bottom"`` or a station [m] >= 0."""
     if value is None or value == "bottom":
         return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-        math.isfinite(value) and 0.0 <= value <= 1e5
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float))
+        or not (math.isfinite(value) and 0.0 <= value <= 1e5)
     ):
-        raise ValueError(f"emergency_stop_at must be None, 'bottom' or a station in [0, 1e5] m, "
-                         f"got {value!r}")  # fmt: skip
+        raise ValueError(
+            f"emergency_stop_at must be None, 'bottom' or a station in [0, 1e5] m, got {value!r}"
+        )
     return float(value)
 
 

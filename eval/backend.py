@@ -50,11 +50,14 @@ def check_backend(backend: str, jobs: int | None, address: str | None) -> tuple[
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
     if address is not None and backend != "ray":
-        raise ValueError(f"address is only used with backend='ray', got address={address!r} "
-                         f"with backend={backend!r}")  # fmt: skip
+        raise ValueError(
+            f"address is only used with backend='ray', got address={address!r} "
+            f"with backend={backend!r}"
+        )
     if address is not None and (not isinstance(address, str) or not address.strip()):
-        raise ValueError(f"address must be a Ray address such as 'auto' or 'host:6379', "
-                         f"got {address!r}")  # fmt: skip
+        raise ValueError(
+            f"address must be a Ray address such as 'auto' or 'host:6379', got {address!r}"
+        )
     return backend, jobs
 
 
@@ -117,8 +120,12 @@ def _run_ray(fn, tasks: list, address: str | None, desc: str) -> list:
         index = {ref: i for i, ref in enumerate(refs)}
         out: list[Any] = [None] * len(tasks)
         pending = list(refs)
-        log.info("%d %s as Ray tasks (cluster CPUs: %s)", len(tasks), desc,
-                 ray.cluster_resources().get("CPU"))  # fmt: skip
+        log.info(
+            "%d %s as Ray tasks (cluster CPUs: %s)",
+            len(tasks),
+            desc,
+            ray.cluster_resources().get("CPU"),
+        )
         with tqdm(total=len(tasks), desc=desc, unit="run", disable=None) as bar:
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)

@@ -40,9 +40,24 @@ log = logging.getLogger(__name__)
 
 DEFAULT_SPEEDS = tuple(float(v) for v in range(20, 101, 10))  # [km/h]
 DEFAULT_CLASSES = ("B", "C")
-COLUMNS = ("road_class", "speed_kmh", "seed", "outcome", "reason", "a_w_x", "a_w_y", "a_w_z",
-           "a_v", "l_aw_db", "comfort_label", "mean_speed_kmh", "paper_a_w",
-           "paper_l_aw_db", "vehicle", "payload")  # fmt: skip
+COLUMNS = (
+    "road_class",
+    "speed_kmh",
+    "seed",
+    "outcome",
+    "reason",
+    "a_w_x",
+    "a_w_y",
+    "a_w_z",
+    "a_v",
+    "l_aw_db",
+    "comfort_label",
+    "mean_speed_kmh",
+    "paper_a_w",
+    "paper_l_aw_db",
+    "vehicle",
+    "payload",
+)
 
 
 def run_case(case: DriveCase) -> dict:
@@ -50,10 +65,16 @@ def run_case(case: DriveCase) -> dict:
     rec = record_run(case)
     s0, s1 = paper_sections()["s_curve"]
     m = rec.window(s0, s1)
-    out = {**case.tag, "seed": case.road_seed, "speed_kmh": case.speed_kmh,
-           "outcome": "completed" if rec.completed else "failed", "reason": rec.reason,
-           "mean_speed_kmh": 3.6 * float(rec.speed[m].mean()) if m.any() else math.nan,
-           "vehicle": rec.vehicle["name"], "payload": rec.vehicle["payload"]}  # fmt: skip
+    out = {
+        **case.tag,
+        "seed": case.road_seed,
+        "speed_kmh": case.speed_kmh,
+        "outcome": "completed" if rec.completed else "failed",
+        "reason": rec.reason,
+        "mean_speed_kmh": 3.6 * float(rec.speed[m].mean()) if m.any() else math.nan,
+        "vehicle": rec.vehicle["name"],
+        "payload": rec.vehicle["payload"],
+    }
     out.update(seat_values(rec, m))
     return out
 
@@ -61,8 +82,7 @@ def run_case(case: DriveCase) -> dict:
 def paper_value(road_class: str, speed: float) -> tuple[object, object]:
     """The paper's (a_w, L_aw) for a class and speed: numbers, 'below x' strings, or None."""
     t = tables.paper_tables()["section5_1"]
-    for c, v, a, level in zip(t["road_class"], t["speed_kmh"], t["a_w"], t["l_aw_db"],
-                              strict=True):  # fmt: skip
+    for c, v, a, level in zip(t["road_class"], t["speed_kmh"], t["a_w"], t["l_aw_db"], strict=True):
         if c == road_class and float(v) == float(speed):
             return a, level
     return None, None
@@ -87,23 +107,42 @@ def _agrees(ours: float, paper) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/paper/comfort", help="output directory")
-    parser.add_argument("--speeds", type=float, nargs="+", default=None,
-                        help="constant speeds [km/h] (default 20 30 ... 100)")  # fmt: skip
-    parser.add_argument("--classes", nargs="+", default=list(DEFAULT_CLASSES),
-                        help="ISO 8608 road classes (default B C)")  # fmt: skip
+    parser.add_argument(
+        "--speeds",
+        type=float,
+        nargs="+",
+        default=None,
+        help="constant speeds [km/h] (default 20 30 ... 100)",
+    )
+    parser.add_argument(
+        "--classes",
+        nargs="+",
+        default=list(DEFAULT_CLASSES),
+        help="ISO 8608 road classes (default B C)",
+    )
     parser.add_argument("--seeds", type=int, default=1, help="road seeds per case")
     parser.add_argument("--seed", type=int, default=0, help="first road seed")
     add_run_arguments(parser)
 
 
-def run(out: str = "out/paper/comfort", speeds=None, classes=DEFAULT_CLASSES, seeds: int = 1,
-        seed: int = 0, tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE,
-        payload: float = 1.0, jobs: int | None = None, backend: str = "local",
-        address: str | None = None) -> dict:  # fmt: skip
+def run(
+    out: str = "out/paper/comfort",
+    speeds=None,
+    classes=DEFAULT_CLASSES,
+    seeds: int = 1,
+    seed: int = 0,
+    tire_model: str = "lugre",
+    vehicle: str = PAPER_VEHICLE,
+    payload: float = 1.0,
+    jobs: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+) -> dict:
     """Run the speed sweep per class; write the CSV, report and figures. Returns the rows,
     the per-(class, speed) means and the paths."""
-    speeds = sw.values("speeds", DEFAULT_SPEEDS if speeds is None else speeds, *sw.SPEED_RANGE,
-                       unit="km/h")  # fmt: skip
+    speeds = sw.values(
+        "speeds", DEFAULT_SPEEDS if speeds is None else speeds, *sw.SPEED_RANGE, unit="km/h"
+    )
     if isinstance(classes, str) or not classes:
         raise ValueError(f"classes must be a non-empty list of ISO 8608 classes, got {classes!r}")
     classes = tuple(sw.roughness("classes", c) or "smooth" for c in classes)
@@ -114,13 +153,31 @@ def run(out: str = "out/paper/comfort", speeds=None, classes=DEFAULT_CLASSES, se
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     s1 = paper_sections()["s_curve"][1]
-    cases = [DriveCase(RoadCase("paper", 0.0, None if c == "smooth" else c, downhill_length=100.0),
-                       v, road_seed=k, stop_station=s1, tire_model=tm, tag={"road_class": c},
-                       vehicle=vehicle, payload=veh.payload)
-             for v in speeds for c in classes for k in range(seed, seed + seeds)]  # fmt: skip
+    cases = [
+        DriveCase(
+            RoadCase("paper", 0.0, None if c == "smooth" else c, downhill_length=100.0),
+            v,
+            road_seed=k,
+            stop_station=s1,
+            tire_model=tm,
+            tag={"road_class": c},
+            vehicle=vehicle,
+            payload=veh.payload,
+        )
+        for v in speeds
+        for c in classes
+        for k in range(seed, seed + seeds)
+    ]
     t0 = time.perf_counter()
-    rows = run_tasks(run_case, cases, backend=backend, jobs=jobs, address=address,
-                     desc="comfort runs", fresh_process=tm == "bullet")  # fmt: skip
+    rows = run_tasks(
+        run_case,
+        cases,
+        backend=backend,
+        jobs=jobs,
+        address=address,
+        desc="comfort runs",
+        fresh_process=tm == "bullet",
+    )
     wall = time.perf_counter() - t0
     rows.sort(key=lambda r: (r["road_class"], r["speed_kmh"], r["seed"]))
     for r in rows:
@@ -138,8 +195,14 @@ def run(out: str = "out/paper/comfort", speeds=None, classes=DEFAULT_CLASSES, se
     figs = _figures(out_path, mean, classes, speeds)
     report = _report(out_path / "report.md", mean, classes, speeds, seeds, tm, veh, wall, figs)
     log.info("comfort vs speed: %d runs in %.0f s wall; report %s", len(rows), wall, report)
-    return {"rows": rows, "mean": mean, "csv": csv_path, "report": report, "figures": figs,
-            "wall_time_s": wall}  # fmt: skip
+    return {
+        "rows": rows,
+        "mean": mean,
+        "csv": csv_path,
+        "report": report,
+        "figures": figs,
+        "wall_time_s": wall,
+    }
 
 
 def _figures(out, mean, classes, speeds) -> dict:
@@ -153,8 +216,13 @@ def _figures(out, mean, classes, speeds) -> dict:
         fig, ax = plt.subplots(figsize=(6.0, 4.0))
         for c in classes:
             col = colors.get(c, "k")
-            ax.plot(speeds, [mean[(c, v)][key] for v in speeds], "o-", color=col,
-                    label=f"ours, class {c}")  # fmt: skip
+            ax.plot(
+                speeds,
+                [mean[(c, v)][key] for v in speeds],
+                "o-",
+                color=col,
+                label=f"ours, class {c}",
+            )
             pk = "a_w" if key == "a_v" else "l_aw_db"
             t = tables.paper_tables()["section5_1"]
             for cc, v, x in zip(t["road_class"], t["speed_kmh"], t[pk], strict=True):
@@ -207,17 +275,49 @@ def _report(path, mean, classes, speeds, seeds, tm, veh, wall, figs):
         for v in speeds:
             m = mean[(c, v)]
             pa, pl = paper_value(c, v)
-            body.append([f"{v:g}", rp.fmt(m["mean_speed_kmh"], 1), rp.fmt(m["a_w_x"]),
-                         rp.fmt(m["a_w_y"]), rp.fmt(m["a_w_z"]), rp.fmt(m["a_v"]),
-                         rp.fmt(m["l_aw_db"], 1), rp.fmt(pa) if pa is not None else "-",
-                         rp.fmt(pl, 1) if pl is not None else "-", _agrees(m["a_v"], pa),
-                         str(m["failed"]) if m["failed"] else ""])  # fmt: skip
-        L += [f"## Class {c}", "",
-              rp.md_table(["speed [km/h]", "achieved [km/h]", "a_w x", "a_w y", "a_w z",
-                           "a_v [m/s^2]", "L_aw [dB]", "paper a_w", "paper L_aw",
-                           "ours vs paper", "failed runs"], body), ""]  # fmt: skip
-    L += ["'ours vs paper': relative difference of a_v, or whether ours meets the paper's "
-          "'below' bound.", "", "## Figures", ""]
+            body.append(
+                [
+                    f"{v:g}",
+                    rp.fmt(m["mean_speed_kmh"], 1),
+                    rp.fmt(m["a_w_x"]),
+                    rp.fmt(m["a_w_y"]),
+                    rp.fmt(m["a_w_z"]),
+                    rp.fmt(m["a_v"]),
+                    rp.fmt(m["l_aw_db"], 1),
+                    rp.fmt(pa) if pa is not None else "-",
+                    rp.fmt(pl, 1) if pl is not None else "-",
+                    _agrees(m["a_v"], pa),
+                    str(m["failed"]) if m["failed"] else "",
+                ]
+            )
+        L += [
+            f"## Class {c}",
+            "",
+            rp.md_table(
+                [
+                    "speed [km/h]",
+                    "achieved [km/h]",
+                    "a_w x",
+                    "a_w y",
+                    "a_w z",
+                    "a_v [m/s^2]",
+                    "L_aw [dB]",
+                    "paper a_w",
+                    "paper L_aw",
+                    "ours vs paper",
+                    "failed runs",
+                ],
+                body,
+            ),
+            "",
+        ]
+    L += [
+        "'ours vs paper': relative difference of a_v, or whether ours meets the paper's "
+        "'below' bound.",
+        "",
+        "## Figures",
+        "",
+    ]
     for k, p in figs.items():
         L += [f"![{k}]({p.name})", ""]
     path.write_text("\n".join(L) + "\n")

@@ -38,8 +38,11 @@ CRITERIA = ("comfort", "brake", "runaway", "stop", "stability")
 #: criteria on by default in the evaluator (the stop needs an emergency stop per run)
 DEFAULT_CRITERIA = CRITERIA
 #: the env's end reasons each criterion owns
-OWNED = {"brake": ("brake_failure",), "runaway": ("runaway",),
-         "stability": ("rollover", "lane_departure")}  # fmt: skip
+OWNED = {
+    "brake": ("brake_failure",),
+    "runaway": ("runaway",),
+    "stability": ("rollover", "lane_departure"),
+}
 #: end reasons of a run that completed its road (the stop ends the episode on purpose)
 COMPLETED = ("end", "emergency_stop")
 
@@ -55,8 +58,9 @@ class CriteriaLimits:
     lane_offset: float = field(metadata=unit("lane widths", "lane departure"))
 
     def __post_init__(self) -> None:
-        check_positive(self, "comfort_secondary", "brake_temperature", "speed_hold", "ltr",
-                       "lane_offset")  # fmt: skip
+        check_positive(
+            self, "comfort_secondary", "brake_temperature", "speed_hold", "ltr", "lane_offset"
+        )
 
     @classmethod
     def from_asset(cls) -> CriteriaLimits:
@@ -112,8 +116,12 @@ def _num(run: dict, key: str) -> float:
     return float(v)
 
 
-def judge(run: dict, criteria=DEFAULT_CRITERIA, comfort_limit: float = 2.0,
-          limits: CriteriaLimits | None = None) -> dict[str, Verdict]:  # fmt: skip
+def judge(
+    run: dict,
+    criteria=DEFAULT_CRITERIA,
+    comfort_limit: float = 2.0,
+    limits: CriteriaLimits | None = None,
+) -> dict[str, Verdict]:
     """The verdict of each criterion on one run.
 
     ``run`` holds: ``reason`` (the env's end reason), ``speed_kmh`` (the cell's), ``a_v``
@@ -137,19 +145,35 @@ def judge(run: dict, criteria=DEFAULT_CRITERIA, comfort_limit: float = 2.0,
             v = Verdict(c, t < lim_t and not why, t, lim_t, lim_t - t, "C", why)
         elif c == "runaway":
             over = _num(run, "max_speed_kmh") - _num(run, "speed_kmh")
-            v = Verdict(c, over <= lim.speed_hold and not why, over, lim.speed_hold,
-                        lim.speed_hold - over, "km/h", why)  # fmt: skip
+            v = Verdict(
+                c,
+                over <= lim.speed_hold and not why,
+                over,
+                lim.speed_hold,
+                lim.speed_hold - over,
+                "km/h",
+                why,
+            )
         elif c == "stop":
             overrun = float(run.get("stop_overrun_m", math.nan))
             sight = float(run.get("sight_distance_m", math.nan))
             ran = math.isfinite(overrun) and math.isfinite(sight)
             if not ran and reason in COMPLETED:
-                raise ValueError("criterion 'stop' needs an emergency stop in the run "
-                                 "(stop_overrun_m, sight_distance_m)")  # fmt: skip
+                raise ValueError(
+                    "criterion 'stop' needs an emergency stop in the run "
+                    "(stop_overrun_m, sight_distance_m)"
+                )
             # the margin is the distance to spare; the value the stop's total distance
             dist = sight + overrun if ran else math.nan
-            v = Verdict(c, ran and overrun <= 0.0, dist, sight, -overrun if ran else math.nan,
-                        "m", "" if ran else reason)  # fmt: skip
+            v = Verdict(
+                c,
+                ran and overrun <= 0.0,
+                dist,
+                sight,
+                -overrun if ran else math.nan,
+                "m",
+                "" if ran else reason,
+            )
         else:  # stability
             ltr = _num(run, "max_ltr")
             v = Verdict(c, ltr < lim.ltr and not why, ltr, lim.ltr, lim.ltr - ltr, "-", why)
@@ -180,6 +204,7 @@ def binding(max_slopes: dict[str, object]) -> tuple[str, ...]:
     bound = {c: m for c, m in max_slopes.items() if m.bound != ">="}
     if not bound:
         return ()
+
     # "< v" (not even the gentlest slope) binds tighter than "= v"
     def rank(m):
         return (m.value, 0 if m.bound == "<" else 1)
@@ -188,5 +213,16 @@ def binding(max_slopes: dict[str, object]) -> tuple[str, ...]:
     return tuple(c for c, m in bound.items() if rank(m) == low)
 
 
-__all__ = ["COMPLETED", "CRITERIA", "DEFAULT_CRITERIA", "OWNED", "CriteriaLimits", "Verdict",
-           "binding", "check_criteria", "default_limits", "judge", "worst"]  # fmt: skip
+__all__ = [
+    "COMPLETED",
+    "CRITERIA",
+    "DEFAULT_CRITERIA",
+    "OWNED",
+    "CriteriaLimits",
+    "Verdict",
+    "binding",
+    "check_criteria",
+    "default_limits",
+    "judge",
+    "worst",
+]

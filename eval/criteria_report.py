@@ -43,10 +43,10 @@ def criteria_max_slopes(rows: list[dict], slopes, speeds) -> dict[float, dict]:
     for v in speeds:
         per = {}
         for c in names:
-            per[c] = tables.max_slope(list(slopes), [bool(cell[(s, v)][f"{c}_ok"])
-                                                     for s in slopes])  # fmt: skip
+            per[c] = tables.max_slope(list(slopes), [bool(cell[(s, v)][f"{c}_ok"]) for s in slopes])
         per["combined"] = tables.max_slope(
-            list(slopes), [all(bool(cell[(s, v)][f"{c}_ok"]) for c in names) for s in slopes])
+            list(slopes), [all(bool(cell[(s, v)][f"{c}_ok"]) for c in names) for s in slopes]
+        )
         out[v] = per
     return out
 
@@ -54,8 +54,13 @@ def criteria_max_slopes(rows: list[dict], slopes, speeds) -> dict[float, dict]:
 def tightest(row: dict) -> tuple[str, float]:
     """The criterion with the smallest relative margin (margin / limit) in a cell, and it."""
     lim = default_limits()
-    scale = {"comfort": None, "brake": lim.brake_temperature, "runaway": lim.speed_hold,
-             "stop": None, "stability": lim.ltr}  # fmt: skip
+    scale = {
+        "comfort": None,
+        "brake": lim.brake_temperature,
+        "runaway": lim.speed_hold,
+        "stop": None,
+        "stability": lim.ltr,
+    }
     best, rel = "", math.inf
     for c in CRITERIA:
         m = row.get(f"{c}_margin", math.nan)
@@ -78,8 +83,9 @@ def _gsrs_speed(slope_pct: float, length_m: float, mass_kg: float) -> float:
     from truckgym.eval.gsrs import weight_specific_speeds
 
     w = mass_kg / LB  # [lb]
-    t = weight_specific_speeds([(slope_pct / 100.0, length_m / 1609.344)], max_weight_lb=w,
-                               min_weight_lb=w)  # fmt: skip
+    t = weight_specific_speeds(
+        [(slope_pct / 100.0, length_m / 1609.344)], max_weight_lb=w, min_weight_lb=w
+    )
     return t.rows[0].max_speed_mph * MPH
 
 
@@ -112,25 +118,42 @@ def section(rows: list[dict], cfg) -> list[str]:
     for v in cfg.speeds:
         per = ms[v]
         b = binding({c: per[c] for c in names})
-        body.append((f"{v:g}", *(per[c].text() for c in names), per["combined"].text(),
-                     ", ".join(b) if b else "none on the grid",
-                     f"{jtg[v]:g}" if v in jtg else "-"))  # fmt: skip
+        body.append(
+            (
+                f"{v:g}",
+                *(per[c].text() for c in names),
+                per["combined"].text(),
+                ", ".join(b) if b else "none on the grid",
+                f"{jtg[v]:g}" if v in jtg else "-",
+            )
+        )
     L += [rp.md_table(head, body), ""]
 
     cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
     free = [v for v in cfg.speeds if not binding({c: ms[v][c] for c in names})]
     if free:
         top = max(cfg.slopes)
-        L.append(f"Where no criterion binds on the grid, the margins at the steepest slope "
-                 f"({top:g} %) say how far each is from binding:")  # fmt: skip
+        L.append(
+            f"Where no criterion binds on the grid, the margins at the steepest slope "
+            f"({top:g} %) say how far each is from binding:"
+        )
         L.append("")
-        L.append(rp.md_table(["speed [km/h]", *(f"{c} [{UNITS[c]}]" for c in names)], [
-            (f"{v:g}", *(f"{cell[(top, v)][f'{c}_margin']:.3g}" for c in names))
-            for v in free]))  # fmt: skip
+        L.append(
+            rp.md_table(
+                ["speed [km/h]", *(f"{c} [{UNITS[c]}]" for c in names)],
+                [
+                    (f"{v:g}", *(f"{cell[(top, v)][f'{c}_margin']:.3g}" for c in names))
+                    for v in free
+                ],
+            )
+        )
         L.append("")
 
-    L += ["Per cell, the failing criteria (or, when all pass, the tightest one and its margin "
-          "relative to its limit):", ""]
+    L += [
+        "Per cell, the failing criteria (or, when all pass, the tightest one and its margin "
+        "relative to its limit):",
+        "",
+    ]
     grid = []
     for s in cfg.slopes:
         line = [f"{s:g}"]
@@ -155,22 +178,32 @@ def _heat_part(rows, cfg) -> list[str]:
     from truckgym.envs.vehicle.resistance import steady_descent_brake_power
 
     cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
-    diffs = [r["max_brake_temperature_c"] - r["reduced_model_temperature_c"] for r in rows
-             if not math.isnan(r.get("reduced_model_temperature_c", math.nan))]  # fmt: skip
+    diffs = [
+        r["max_brake_temperature_c"] - r["reduced_model_temperature_c"]
+        for r in rows
+        if not math.isnan(r.get("reduced_model_temperature_c", math.nan))
+    ]
     if not diffs:
         return []
     worst_d = max(diffs, key=abs)
-    L = ["### The heat balance behind the brake criterion", "",
-         "Hottest drum at the bottom (before the emergency stop): the full run against the "
-         "reduced model (`truckgym.envs.vehicle.descent.vehicle_descent_temperatures`: the "
-         "brakes absorb (m g sin θ - rolling - aero - endurance brake) v, split by the drums' "
-         "torques, with our drums' convection and radiation over the descent time L / v, from the "
-         "drums' temperature at the top). "
-         f"Largest difference {worst_d:+.1f} C over {len(diffs)} cells; "
-         + ("within 15 C on every cell." if max(abs(d) for d in diffs) <= 15.0 else
-            "more than 15 C on some cells: the full run's service brake does not take a steady "
-            "share (the cruise controller's PI loop, the endurance brake's on/off, the gear "
-            "changes), and the lead-in's heat is only in the start temperature."), ""]
+    L = [
+        "### The heat balance behind the brake criterion",
+        "",
+        "Hottest drum at the bottom (before the emergency stop): the full run against the "
+        "reduced model (`truckgym.envs.vehicle.descent.vehicle_descent_temperatures`: the "
+        "brakes absorb (m g sin θ - rolling - aero - endurance brake) v, split by the drums' "
+        "torques, with our drums' convection and radiation over the descent time L / v, from the "
+        "drums' temperature at the top). "
+        f"Largest difference {worst_d:+.1f} C over {len(diffs)} cells; "
+        + (
+            "within 15 C on every cell."
+            if max(abs(d) for d in diffs) <= 15.0
+            else "more than 15 C on some cells: the full run's service brake does not take a "
+            "steady share (the cruise controller's PI loop, the endurance brake's on/off, the gear "
+            "changes), and the lead-in's heat is only in the start temperature."
+        ),
+        "",
+    ]
     body = []
     cfgv = cfg.vehicle_config
     for s in cfg.slopes:
@@ -178,26 +211,41 @@ def _heat_part(rows, cfg) -> list[str]:
         for v in cfg.speeds:
             r = cell[(s, v)]
             red = r.get("reduced_model_temperature_c", math.nan)
-            line.append("-" if math.isnan(red) else
-                        f"{r['max_brake_temperature_c']:.0f} / {red:.0f}")  # fmt: skip
+            line.append(
+                "-" if math.isnan(red) else f"{r['max_brake_temperature_c']:.0f} / {red:.0f}"
+            )
         body.append(line)
-    L += [rp.md_table(["slope [%] \\ speed [km/h]  (full / reduced [C])",
-                       *(f"{v:g}" for v in cfg.speeds)], body), ""]  # fmt: skip
+    L += [
+        rp.md_table(
+            ["slope [%] \\ speed [km/h]  (full / reduced [C])", *(f"{v:g}" for v in cfg.speeds)],
+            body,
+        ),
+        "",
+    ]
     # why the speed matters at a fixed grade: the brakes' power and the time to shed it
     s_mid = cfg.slopes[len(cfg.slopes) // 2]
     length = float(np.mean([cell[(s_mid, v)]["descent_length_m"] for v in cfg.speeds]))
     parts = []
     for v in cfg.speeds:
         vm = v / 3.6
-        p_b = float(steady_descent_brake_power(vm, s_mid / 100.0, cfgv.gross_mass,
-                                               _retarding(cfgv, vm), None, cfgv.road_loads))
-        parts.append(f"{v:g} km/h: {p_b / 1e3:.0f} kW for {length / vm:.0f} s "
-                     f"({p_b * length / vm / 1e6:.1f} MJ)")  # fmt: skip
-    L += [f"At {s_mid:g} % over {length:.0f} m the brakes must take " + "; ".join(parts)
-          + ". The energy per descent, (m g sin θ - drag - endurance brake) L, falls as speed "
-          "raises the aerodynamic drag and the engine's braking with its speed; the cooling "
-          "time L / v falls too. Which wins sets whether the hottest drum rises or falls with "
-          "speed at a fixed grade.", ""]
+        p_b = float(
+            steady_descent_brake_power(
+                vm, s_mid / 100.0, cfgv.gross_mass, _retarding(cfgv, vm), None, cfgv.road_loads
+            )
+        )
+        parts.append(
+            f"{v:g} km/h: {p_b / 1e3:.0f} kW for {length / vm:.0f} s "
+            f"({p_b * length / vm / 1e6:.1f} MJ)"
+        )
+    L += [
+        f"At {s_mid:g} % over {length:.0f} m the brakes must take "
+        + "; ".join(parts)
+        + ". The energy per descent, (m g sin θ - drag - endurance brake) L, falls as speed "
+        "raises the aerodynamic drag and the engine's braking with its speed; the cooling "
+        "time L / v falls too. Which wins sets whether the hottest drum rises or falls with "
+        "speed at a fixed grade.",
+        "",
+    ]
     return L
 
 
@@ -211,13 +259,17 @@ def _length_part(rows, cfg) -> list[str]:
     from truckgym.envs.roads.design import DesignLimits
 
     cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
-    L = ["### Longest descent before the brakes reach their limit", "",
-         f"How far down the descent the hottest drum reached {default_limits().brake_temperature:g}"
-         " C in each run (≥ the descent's length when it never did), beside JTG D20's maximum "
-         "grade-section length for that grade at the design speed equal to the cell's speed. "
-         "JTG's grade-length limits come from uphill truck performance (the speed a loaded truck "
-         "keeps climbing), not from brakes: the downhill length here is new information, not a "
-         "match to chase.", ""]  # fmt: skip
+    L = [
+        "### Longest descent before the brakes reach their limit",
+        "",
+        f"How far down the descent the hottest drum reached {default_limits().brake_temperature:g}"
+        " C in each run (≥ the descent's length when it never did), beside JTG D20's maximum "
+        "grade-section length for that grade at the design speed equal to the cell's speed. "
+        "JTG's grade-length limits come from uphill truck performance (the speed a loaded truck "
+        "keeps climbing), not from brakes: the downhill length here is new information, not a "
+        "match to chase.",
+        "",
+    ]
     body = []
     for s in cfg.slopes:
         line = [f"{s:g}"]
@@ -241,23 +293,33 @@ def _gsrs_part(rows, cfg, ms) -> list[str]:
     highest grid speed at which all our criteria pass there."""
     mass = cfg.vehicle_config.gross_mass  # [kg]
     cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
-    L = ["### GSRS's weight-specific speed for the same descents", "",
-         f"GSRS (`truckgym.eval.gsrs`, the Wyoming DOT program's form) for one constant grade of "
-         f"the descent's length at the vehicle's weight ({mass / 1000:.1f} t = "
-         f"{mass / LB:,.0f} lb): the highest whole speed whose T_f + T_e stays at 500 F. Ours: "
-         "the highest grid speed at which every criterion passed (and every slower one).", ""]
+    L = [
+        "### GSRS's weight-specific speed for the same descents",
+        "",
+        f"GSRS (`truckgym.eval.gsrs`, the Wyoming DOT program's form) for one constant grade of "
+        f"the descent's length at the vehicle's weight ({mass / 1000:.1f} t = "
+        f"{mass / LB:,.0f} lb): the highest whole speed whose T_f + T_e stays at 500 F. Ours: "
+        "the highest grid speed at which every criterion passed (and every slower one).",
+        "",
+    ]
     body = []
     for s in cfg.slopes:
         length = float(np.mean([cell[(s, v)]["descent_length_m"] for v in cfg.speeds]))
-        ok = [v for v in cfg.speeds
-              if not cell[(s, v)]["failed_criteria"] and cell[(s, v)]["outcome"] == "completed"]
+        ok = [
+            v
+            for v in cfg.speeds
+            if not cell[(s, v)]["failed_criteria"] and cell[(s, v)]["outcome"] == "completed"
+        ]
         best = None
         for v in cfg.speeds:  # the highest speed with every slower grid speed passing too
             if v not in ok:
                 break
             best = v
-        ours = "< " + f"{cfg.speeds[0]:g}" if best is None else (
-            f"≥ {best:g}" if best == cfg.speeds[-1] else f"{best:g}")  # fmt: skip
+        ours = (
+            "< " + f"{cfg.speeds[0]:g}"
+            if best is None
+            else (f"≥ {best:g}" if best == cfg.speeds[-1] else f"{best:g}")
+        )
         body.append((f"{s:g}", f"{length:.0f}", ours, f"{_gsrs_speed(s, length, mass):.0f}"))
     table = rp.md_table(["slope [%]", "descent [m]", "ours [km/h]", "GSRS [km/h]"], body)
     return [*L, table, ""]
@@ -273,8 +335,9 @@ def criteria_map(path: Path, rows, cfg, title: str) -> Path:
         for j, v in enumerate(cfg.speeds):
             z[i, j] = tightest(cell[(s, v)])[1]
     fig, ax = plt.subplots(figsize=(1.4 + 0.95 * len(cfg.speeds), 1.4 + 0.55 * len(cfg.slopes)))
-    im = ax.imshow(np.clip(z, -1.0, 1.0), origin="lower", aspect="auto", cmap="RdYlGn",
-                   vmin=-1.0, vmax=1.0)  # fmt: skip
+    im = ax.imshow(
+        np.clip(z, -1.0, 1.0), origin="lower", aspect="auto", cmap="RdYlGn", vmin=-1.0, vmax=1.0
+    )
     fig.colorbar(im, ax=ax).set_label("tightest margin / its limit")
     for i, s in enumerate(cfg.slopes):
         for j, v in enumerate(cfg.speeds):
@@ -289,8 +352,11 @@ def criteria_map(path: Path, rows, cfg, title: str) -> Path:
     ax.set_yticks(range(len(cfg.slopes)), [f"{s:g}" for s in cfg.slopes])
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("slope [%]")
-    ax.set_title(f"{title}\n✗ failed: C comfort, B brake, R runaway, S stop, T stability; "
-                 "lower case: the tightest passing", fontsize=8)  # fmt: skip
+    ax.set_title(
+        f"{title}\n✗ failed: C comfort, B brake, R runaway, S stop, T stability; "
+        "lower case: the tightest passing",
+        fontsize=8,
+    )
     return rp.save(fig, path)
 
 

@@ -58,10 +58,14 @@ def demo_road_spec():
         tangent,
     )
 
-    sections = jtg_downgrade_sections(AVERAGE_GRADE, HEIGHT_DIFFERENCE, DESIGN_SPEED,
-                                      np.random.default_rng(LAYOUT_SEED))  # fmt: skip
-    vertical = (GradeSection(LEAD_IN, 0.0), *(GradeSection(length, -g) for g, length in sections),
-                GradeSection(RUN_OUT, 0.0))  # fmt: skip
+    sections = jtg_downgrade_sections(
+        AVERAGE_GRADE, HEIGHT_DIFFERENCE, DESIGN_SPEED, np.random.default_rng(LAYOUT_SEED)
+    )
+    vertical = (
+        GradeSection(LEAD_IN, 0.0),
+        *(GradeSection(length, -g) for g, length in sections),
+        GradeSection(RUN_OUT, 0.0),
+    )
     total = sum(v.length for v in vertical)
     elements = []
     for before, radius, deflection, spiral, turn in CURVES:
@@ -72,13 +76,22 @@ def demo_road_spec():
         raise ValueError(f"the curves ({used:.0f} m) do not fit the road ({total:.0f} m)")
     elements.append(tangent(total - used))
     return RoadSpec(
-        horizontal=tuple(elements), vertical=vertical, design_speed=DESIGN_SPEED,
+        horizontal=tuple(elements),
+        vertical=vertical,
+        design_speed=DESIGN_SPEED,
         roughness=RoughnessSpec.default(road_class="B"),
-        name=(f"synthetic long downgrade: {100 * AVERAGE_GRADE:g} % average over "
-              f"{HEIGHT_DIFFERENCE:g} m drop, design speed {DESIGN_SPEED:g} km/h"),
-        placement=Placement(x=512345.0, y=3045678.0, z=1450.0, heading=np.radians(-30.0),
-                            geo_reference=GEO_REFERENCE),
-    )  # fmt: skip
+        name=(
+            f"synthetic long downgrade: {100 * AVERAGE_GRADE:g} % average over "
+            f"{HEIGHT_DIFFERENCE:g} m drop, design speed {DESIGN_SPEED:g} km/h"
+        ),
+        placement=Placement(
+            x=512345.0,
+            y=3045678.0,
+            z=1450.0,
+            heading=np.radians(-30.0),
+            geo_reference=GEO_REFERENCE,
+        ),
+    )
 
 
 def write_demo_road(path) -> Path:
@@ -93,6 +106,7 @@ def write_demo_road(path) -> Path:
 if __name__ == "__main__":  # pragma: no cover
     from truckgym.assets import asset
 
-    target = sys.argv[1] if len(sys.argv) > 1 else str(Path(str(asset("roads"))) / Path(
-        ASSET_PATH).name)  # fmt: skip
+    target = (
+        sys.argv[1] if len(sys.argv) > 1 else str(Path(str(asset("roads"))) / Path(ASSET_PATH).name)
+    )
     print(write_demo_road(target))

@@ -72,8 +72,11 @@ class EnergyBooks:
         """[J] chassis translation, wheel spin and the driveline inertia the wheels carry."""
         omega = state.tires.omega
         w2 = omega * omega
-        return (0.5 * self.mass * state.speed**2 + 0.5 * float(np.sum(self._spin * w2))
-                + 0.5 * self._j * float(np.sum(w2[self._driven])))  # fmt: skip
+        return (
+            0.5 * self.mass * state.speed**2
+            + 0.5 * float(np.sum(self._spin * w2))
+            + 0.5 * self._j * float(np.sum(w2[self._driven]))
+        )
 
     def open(self, state) -> None:
         """Open the books at ``state`` (the step just taken): its energy is the start."""
@@ -120,14 +123,26 @@ class EnergyBooks:
         service = float(np.sum(self.vehicle.brakes.heat_input)) - self._heat0
         rolling = friction - service
         engine = driveline - self.endurance
-        books = {"service": service, "rolling": rolling, "endurance": self.endurance,
-                 "engine": engine, "clutch": self.clutch, "aero": self.aero,
-                 "tire_slip": tire}  # fmt: skip
+        books = {
+            "service": service,
+            "rolling": rolling,
+            "endurance": self.endurance,
+            "engine": engine,
+            "clutch": self.clutch,
+            "aero": self.aero,
+            "tire_slip": tire,
+        }
         remainder = released - sum(books.values())
         demand = released - self.aero - rolling - tire  # what brakes and driveline must take
-        out = {"potential": potential, "kinetic": kinetic, "released": released, **books,
-               "remainder": remainder, "remainder_share": remainder / released if released
-               else math.nan, "demand": demand}  # fmt: skip
+        out = {
+            "potential": potential,
+            "kinetic": kinetic,
+            "released": released,
+            **books,
+            "remainder": remainder,
+            "remainder_share": remainder / released if released else math.nan,
+            "demand": demand,
+        }
         # shares of the demand: the drums, the endurance brake, the driveline's own losses
         parts = {"service": service, "endurance": self.endurance, "engine": engine + self.clutch}
         for k, x in parts.items():

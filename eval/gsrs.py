@@ -73,8 +73,14 @@ log = logging.getLogger(__name__)
 
 ASSET = "eval/gsrs.toml"
 COLUMNS = ("weight_lb", "max_speed_mph", "t_descent_f", "t_emergency_f", "t_final_f", "time_min")
-HEADERS = ("weight [lb]", "max speed [mph]", "T_desc [F]", "T_emerg [F]", "T_final [F]",
-           "time [min]")  # fmt: skip
+HEADERS = (
+    "weight [lb]",
+    "max speed [mph]",
+    "T_desc [F]",
+    "T_emerg [F]",
+    "T_final [F]",
+    "time [min]",
+)
 MAX_SPEED_RANGE = (1, 150)  # [mph] whole speeds a table may try
 LENGTH_MAX = 1000.0  # [mi] longest segment accepted
 WEIGHT_MAX = 1.0e6  # [lb] heaviest vehicle accepted
@@ -105,19 +111,37 @@ class GsrsConstants:
 
     def __post_init__(self) -> None:
         check_fields_finite(self)
-        check_positive(self, "k1_factor", "k1_intercept", "k2_intercept", "power_conversion",
-                       "weight_step", "max_weight", "temperature_limit")  # fmt: skip
-        for name in ("k1_slope", "k2_slope", "drag_constant", "drag_quadratic",
-                     "engine_brake_power", "emergency_coefficient"):  # fmt: skip
+        check_positive(
+            self,
+            "k1_factor",
+            "k1_intercept",
+            "k2_intercept",
+            "power_conversion",
+            "weight_step",
+            "max_weight",
+            "temperature_limit",
+        )
+        for name in (
+            "k1_slope",
+            "k2_slope",
+            "drag_constant",
+            "drag_quadratic",
+            "engine_brake_power",
+            "emergency_coefficient",
+        ):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"GsrsConstants.{name} must be >= 0, got {getattr(self, name)!r}")
         lo, hi = MAX_SPEED_RANGE
         if not (float(self.max_speed).is_integer() and lo <= self.max_speed <= hi):
-            raise ValueError(f"GsrsConstants.max_speed must be a whole number in [{lo}, {hi}] "
-                             f"mph, got {self.max_speed!r}")  # fmt: skip
+            raise ValueError(
+                f"GsrsConstants.max_speed must be a whole number in [{lo}, {hi}] "
+                f"mph, got {self.max_speed!r}"
+            )
         if not self.temperature_limit > self.ambient_temperature:
-            raise ValueError("GsrsConstants.temperature_limit must be > ambient_temperature, got "
-                             f"{self.temperature_limit!r} <= {self.ambient_temperature!r}")
+            raise ValueError(
+                "GsrsConstants.temperature_limit must be > ambient_temperature, got "
+                f"{self.temperature_limit!r} <= {self.ambient_temperature!r}"
+            )
 
     @classmethod
     def from_asset(cls, name: str = ASSET, **overrides) -> GsrsConstants:
@@ -157,8 +181,9 @@ def check_segments(segments) -> tuple[tuple[float, float], ...]:
     try:
         items = list(segments)
     except TypeError as exc:
-        raise ValueError(f"segments must be a sequence of (grade, length_mi) pairs, "
-                         f"got {segments!r}") from exc  # fmt: skip
+        raise ValueError(
+            f"segments must be a sequence of (grade, length_mi) pairs, got {segments!r}"
+        ) from exc
     if not items:
         raise ValueError("segments must hold at least one (grade, length_mi) pair, got none")
     out = []
@@ -166,8 +191,9 @@ def check_segments(segments) -> tuple[tuple[float, float], ...]:
         try:
             g, length = seg
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"segments[{i}] must be a (grade, length_mi) pair, "
-                             f"got {seg!r}") from exc  # fmt: skip
+            raise ValueError(
+                f"segments[{i}] must be a (grade, length_mi) pair, got {seg!r}"
+            ) from exc
         out.append((_grade(g, f"segments[{i}] grade"), _length(length, f"segments[{i}] length_mi")))
     return tuple(out)
 
@@ -182,8 +208,10 @@ def parse_segments(text: str) -> tuple[tuple[float, float], ...]:
                 raise ValueError
             out.append((float(grade), float(length)))
         except ValueError as exc:
-            raise ValueError(f"segments must be 'grade:length_mi' pairs separated by commas "
-                             f"(e.g. '0.06:5,0.04:2'), got {text!r}") from exc  # fmt: skip
+            raise ValueError(
+                f"segments must be 'grade:length_mi' pairs separated by commas "
+                f"(e.g. '0.06:5,0.04:2'), got {text!r}"
+            ) from exc
     return tuple(out)
 
 
@@ -204,8 +232,9 @@ def _chain(segments, v_mph, w_lb, t0_f, ambient_f, c: GsrsConstants) -> float:
     return t
 
 
-def gsrs_brake_power(grade: float, speed_mph: float, weight_lb: float,
-                     constants: GsrsConstants | None = None) -> float:  # fmt: skip
+def gsrs_brake_power(
+    grade: float, speed_mph: float, weight_lb: float, constants: GsrsConstants | None = None
+) -> float:
     """HP_b = (W theta - F_drag) V / 375 - 63.3 [hp], the power into the brakes (may be < 0)."""
     c = default_constants() if constants is None else constants
     v, w = _speed(speed_mph), _weight(weight_lb)  # [mph], [lb]
@@ -213,9 +242,15 @@ def gsrs_brake_power(grade: float, speed_mph: float, weight_lb: float,
     return (w * _grade(grade) - f_drag) * v / c.power_conversion - c.engine_brake_power
 
 
-def gsrs_segment_temperature(grade: float, length_mi: float, speed_mph: float, weight_lb: float,
-                             t0_f: float | None = None, ambient_f: float | None = None,
-                             constants: GsrsConstants | None = None) -> float:  # fmt: skip
+def gsrs_segment_temperature(
+    grade: float,
+    length_mi: float,
+    speed_mph: float,
+    weight_lb: float,
+    t0_f: float | None = None,
+    ambient_f: float | None = None,
+    constants: GsrsConstants | None = None,
+) -> float:
     """Brake temperature [F] at the end of one segment of ``grade`` [-, positive downhill] and
     ``length_mi`` [mi] at ``speed_mph`` [mph] for a ``weight_lb`` [lb] vehicle, from ``t0_f`` [F]
     at its top (default 150 F) with ``ambient_f`` [F] air (default 90 F)."""
@@ -227,9 +262,14 @@ def gsrs_segment_temperature(grade: float, length_mi: float, speed_mph: float, w
     return _heat(g, length, v, w, t0, ambient, c)
 
 
-def gsrs_profile_temperature(segments, speed_mph: float, weight_lb: float,
-                             t0_f: float | None = None, ambient_f: float | None = None,
-                             constants: GsrsConstants | None = None) -> float:  # fmt: skip
+def gsrs_profile_temperature(
+    segments,
+    speed_mph: float,
+    weight_lb: float,
+    t0_f: float | None = None,
+    ambient_f: float | None = None,
+    constants: GsrsConstants | None = None,
+) -> float:
     """Brake temperature [F] at the bottom of ``segments`` ((grade, length_mi) pairs, top first),
     each segment's end temperature starting the next, at constant ``speed_mph`` [mph]."""
     c = default_constants() if constants is None else constants
@@ -240,8 +280,9 @@ def gsrs_profile_temperature(segments, speed_mph: float, weight_lb: float,
     return _chain(segs, v, w, t0, ambient, c)
 
 
-def gsrs_emergency_temperature(speed_mph: float, weight_lb: float,
-                               constants: GsrsConstants | None = None) -> float:  # fmt: skip
+def gsrs_emergency_temperature(
+    speed_mph: float, weight_lb: float, constants: GsrsConstants | None = None
+) -> float:
     """T_e = 3.11e-7 W V^2 [F], the rise of an emergency stop from ``speed_mph`` [mph]."""
     c = default_constants() if constants is None else constants
     return c.emergency_coefficient * _weight(weight_lb) * _speed(speed_mph) ** 2
@@ -284,14 +325,17 @@ class GsrsTable:
         for r in self.rows:
             if r.weight_lb == weight_lb:
                 return r.max_speed_mph
-        raise ValueError(f"weight_lb must be one of {[r.weight_lb for r in self.rows]}, "
-                         f"got {weight_lb!r}")  # fmt: skip
+        raise ValueError(
+            f"weight_lb must be one of {[r.weight_lb for r in self.rows]}, got {weight_lb!r}"
+        )
 
     def caption(self) -> str:
         profile = ", ".join(f"{100 * g:g} % x {length:g} mi" for g, length in self.segments)
-        return (f"GSRS weight-specific speeds: {profile}; limit {self.limit_f:g} F on T_f + T_e; "
-                f"T_0 {self.t0_f:g} F; ambient {self.ambient_f:g} F; speeds 1-"
-                f"{self.max_speed_mph} mph")  # fmt: skip
+        return (
+            f"GSRS weight-specific speeds: {profile}; limit {self.limit_f:g} F on T_f + T_e; "
+            f"T_0 {self.t0_f:g} F; ambient {self.ambient_f:g} F; speeds 1-"
+            f"{self.max_speed_mph} mph"
+        )
 
     def to_markdown(self) -> str:
         """The caption and the table, rounded to whole numbers as the program prints them."""
@@ -299,9 +343,20 @@ class GsrsTable:
         def whole(x):
             return "-" if x is None else f"{round(x):d}"
 
-        body = rp.md_table(HEADERS, [
-            (f"{r.weight_lb:g}", r.max_speed_mph, whole(r.t_descent_f), whole(r.t_emergency_f),
-             whole(r.t_final_f), whole(r.time_min)) for r in self.rows])  # fmt: skip
+        body = rp.md_table(
+            HEADERS,
+            [
+                (
+                    f"{r.weight_lb:g}",
+                    r.max_speed_mph,
+                    whole(r.t_descent_f),
+                    whole(r.t_emergency_f),
+                    whole(r.t_final_f),
+                    whole(r.time_min),
+                )
+                for r in self.rows
+            ],
+        )
         return f"{self.caption()}\n\n{body}\n"
 
     def to_csv(self, path) -> Path:
@@ -317,11 +372,16 @@ def _weights(max_weight: float, min_weight: float | None, step: float) -> list[f
     return out
 
 
-def weight_specific_speeds(segments, max_weight_lb: float | None = None,
-                           limit_f: float | None = None, min_weight_lb: float | None = None,
-                           t0_f: float | None = None, ambient_f: float | None = None,
-                           max_speed_mph: int | None = None,
-                           constants: GsrsConstants | None = None) -> GsrsTable:  # fmt: skip
+def weight_specific_speeds(
+    segments,
+    max_weight_lb: float | None = None,
+    limit_f: float | None = None,
+    min_weight_lb: float | None = None,
+    t0_f: float | None = None,
+    ambient_f: float | None = None,
+    max_speed_mph: int | None = None,
+    constants: GsrsConstants | None = None,
+) -> GsrsTable:
     """GSRS's table for a profile: weight classes from ``max_weight_lb`` [lb] (default 80,000)
     down in 5,000 lb steps, each with the highest whole speed in 1..``max_speed_mph`` [mph]
     (default 65) whose T_f + T_e stays at or below ``limit_f`` [F] (default 500).
@@ -333,12 +393,18 @@ def weight_specific_speeds(segments, max_weight_lb: float | None = None,
     c = default_constants() if constants is None else constants
     segs = check_segments(segments)
     w_max = _weight(c.max_weight if max_weight_lb is None else max_weight_lb, "max_weight_lb")
-    w_min = None if min_weight_lb is None else scalar_in_range(
-        "min_weight_lb", min_weight_lb, 0.0, w_max, lo_open=True)  # fmt: skip
+    w_min = (
+        None
+        if min_weight_lb is None
+        else scalar_in_range("min_weight_lb", min_weight_lb, 0.0, w_max, lo_open=True)
+    )
     t0 = _temperature("t0_f", t0_f, c.initial_temperature)
     ambient = _temperature("ambient_f", ambient_f, c.ambient_temperature)
-    limit = c.temperature_limit if limit_f is None else scalar_in_range(
-        "limit_f", limit_f, ambient, TEMPERATURE_RANGE[1], lo_open=True)  # fmt: skip
+    limit = (
+        c.temperature_limit
+        if limit_f is None
+        else scalar_in_range("limit_f", limit_f, ambient, TEMPERATURE_RANGE[1], lo_open=True)
+    )
     v_top = c.max_speed if max_speed_mph is None else max_speed_mph
     lo, hi = MAX_SPEED_RANGE
     try:
@@ -346,8 +412,9 @@ def weight_specific_speeds(segments, max_weight_lb: float | None = None,
     except (TypeError, ValueError):
         whole_speed = False
     if not whole_speed:
-        raise ValueError(f"max_speed_mph must be a whole number in [{lo}, {hi}] mph, "
-                         f"got {max_speed_mph!r}")  # fmt: skip
+        raise ValueError(
+            f"max_speed_mph must be a whole number in [{lo}, {hi}] mph, got {max_speed_mph!r}"
+        )
     v_top = int(v_top)
     total = sum(length for _, length in segs)  # [mi]
     rows = []
@@ -370,28 +437,53 @@ def weight_specific_speeds(segments, max_weight_lb: float | None = None,
 
 # ----------------------------------------------------------------------------- command
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--grade", type=float, default=None,
-                        help="downgrade of a single segment as a fraction (0.06 = 6 %%)")
-    parser.add_argument("--length-mi", type=float, default=None,
-                        help="length of that segment [mi]")
-    parser.add_argument("--segments", default=None,
-                        help="several segments, top first: 'grade:length_mi,...' "
-                             "(e.g. '0.06:5,0.04:2'); instead of --grade/--length-mi")
-    parser.add_argument("--max-weight-lb", type=float, default=None,
-                        help="heaviest weight class [lb] (default 80000)")
-    parser.add_argument("--min-weight-lb", type=float, default=None,
-                        help="list every class down to this weight [lb] (default: as the "
-                             "program, down to the first class at the maximum speed)")
-    parser.add_argument("--limit-f", type=float, default=None,
-                        help="limit on T_f + T_e [F] (default 500; the program offers 500, 530)")
-    parser.add_argument("--t0-f", type=float, default=None,
-                        help="brake temperature at the top [F] (default 150)")
-    parser.add_argument("--ambient-f", type=float, default=None,
-                        help="ambient temperature [F] (default 90)")
-    parser.add_argument("--max-speed-mph", type=int, default=None,
-                        help="highest whole speed tried [mph] (default 65)")
-    parser.add_argument("--out", default="out/gsrs",
-                        help="output directory for gsrs_table.csv and gsrs_table.md")  # fmt: skip
+    parser.add_argument(
+        "--grade",
+        type=float,
+        default=None,
+        help="downgrade of a single segment as a fraction (0.06 = 6 %%)",
+    )
+    parser.add_argument("--length-mi", type=float, default=None, help="length of that segment [mi]")
+    parser.add_argument(
+        "--segments",
+        default=None,
+        help="several segments, top first: 'grade:length_mi,...' "
+        "(e.g. '0.06:5,0.04:2'); instead of --grade/--length-mi",
+    )
+    parser.add_argument(
+        "--max-weight-lb",
+        type=float,
+        default=None,
+        help="heaviest weight class [lb] (default 80000)",
+    )
+    parser.add_argument(
+        "--min-weight-lb",
+        type=float,
+        default=None,
+        help="list every class down to this weight [lb] (default: as the "
+        "program, down to the first class at the maximum speed)",
+    )
+    parser.add_argument(
+        "--limit-f",
+        type=float,
+        default=None,
+        help="limit on T_f + T_e [F] (default 500; the program offers 500, 530)",
+    )
+    parser.add_argument(
+        "--t0-f", type=float, default=None, help="brake temperature at the top [F] (default 150)"
+    )
+    parser.add_argument(
+        "--ambient-f", type=float, default=None, help="ambient temperature [F] (default 90)"
+    )
+    parser.add_argument(
+        "--max-speed-mph",
+        type=int,
+        default=None,
+        help="highest whole speed tried [mph] (default 65)",
+    )
+    parser.add_argument(
+        "--out", default="out/gsrs", help="output directory for gsrs_table.csv and gsrs_table.md"
+    )
 
 
 def _profile(grade, length_mi, segments):
@@ -400,21 +492,31 @@ def _profile(grade, length_mi, segments):
             raise ValueError("give either segments or grade and length_mi, not both")
         return check_segments(segments)
     if grade is None or length_mi is None:
-        raise ValueError("grade and length_mi are both needed without segments, got "
-                         f"grade={grade!r}, length_mi={length_mi!r}")  # fmt: skip
+        raise ValueError(
+            "grade and length_mi are both needed without segments, got "
+            f"grade={grade!r}, length_mi={length_mi!r}"
+        )
     return check_segments([(grade, length_mi)])
 
 
-def run(grade: float | None = None, length_mi: float | None = None,
-        segments: str | Sequence | None = None, max_weight_lb: float | None = None,
-        min_weight_lb: float | None = None, limit_f: float | None = None,
-        t0_f: float | None = None, ambient_f: float | None = None,
-        max_speed_mph: int | None = None, out: str = "out/gsrs") -> GsrsTable:  # fmt: skip
+def run(
+    grade: float | None = None,
+    length_mi: float | None = None,
+    segments: str | Sequence | None = None,
+    max_weight_lb: float | None = None,
+    min_weight_lb: float | None = None,
+    limit_f: float | None = None,
+    t0_f: float | None = None,
+    ambient_f: float | None = None,
+    max_speed_mph: int | None = None,
+    out: str = "out/gsrs",
+) -> GsrsTable:
     """Compute the table, print it (Markdown) and write ``gsrs_table.csv`` and
     ``gsrs_table.md`` to ``out``. Returns the :class:`GsrsTable`."""
     segs = _profile(grade, length_mi, segments)
-    table = weight_specific_speeds(segs, max_weight_lb, limit_f, min_weight_lb, t0_f, ambient_f,
-                                   max_speed_mph)  # fmt: skip
+    table = weight_specific_speeds(
+        segs, max_weight_lb, limit_f, min_weight_lb, t0_f, ambient_f, max_speed_mph
+    )
     out_path = rp.out_dir(out)
     text = table.to_markdown()
     csv_path = table.to_csv(out_path / "gsrs_table.csv")

@@ -33,15 +33,35 @@ from truckgym.eval.gsrs_compare import (
 
 log = logging.getLogger(__name__)
 
-COLUMNS = ("average_grade", "height_difference_m", "design_speed_kmh", "speed_kmh", "outcome",
-           "descent_length_m", "n_sections", "ours_hottest_f", "ours_mean_f", "gsrs_f",
-           "hottest_minus_gsrs_f", "mean_minus_gsrs_f", "sections")  # fmt: skip
+COLUMNS = (
+    "average_grade",
+    "height_difference_m",
+    "design_speed_kmh",
+    "speed_kmh",
+    "outcome",
+    "descent_length_m",
+    "n_sections",
+    "ours_hottest_f",
+    "ours_mean_f",
+    "gsrs_f",
+    "hottest_minus_gsrs_f",
+    "mean_minus_gsrs_f",
+    "sections",
+)
 
 
-def drive(average_grade: float, height_difference: float, design_speed: float,
-          speed_kmh: float, *, weight_lb: float = 80000.0, t0_f: float = 150.0,
-          ambient_f: float = 90.0, layout_seed: int = 0,
-          vehicle: str = VEHICLE) -> dict:  # fmt: skip
+def drive(
+    average_grade: float,
+    height_difference: float,
+    design_speed: float,
+    speed_kmh: float,
+    *,
+    weight_lb: float = 80000.0,
+    t0_f: float = 150.0,
+    ambient_f: float = 90.0,
+    layout_seed: int = 0,
+    vehicle: str = VEHICLE,
+) -> dict:
     """One constant-speed run down a JTG multi-segment downgrade; the row (:data:`COLUMNS`)."""
     from truckgym.agents.controllers import Cruise
     from truckgym.envs.downhill import JtgDowngradeEnv
@@ -53,11 +73,17 @@ def drive(average_grade: float, height_difference: float, design_speed: float,
     cfg = vehicle_config(vehicle, payload, f_to_c(ambient_f))
     t0_c = f_to_c(t0_f)
     env = JtgDowngradeEnv(
-        average_grade=average_grade, height_difference=height_difference,
-        design_speed=design_speed, layout_seed=layout_seed, roughness_class=None,
-        initial_speed_range=(speed_kmh, speed_kmh), brake_temperature_range=(t0_c, t0_c),
-        action_mode="target_speed", vehicle=cfg, control_hz=5.0,
-    )  # fmt: skip
+        average_grade=average_grade,
+        height_difference=height_difference,
+        design_speed=design_speed,
+        layout_seed=layout_seed,
+        roughness_class=None,
+        initial_speed_range=(speed_kmh, speed_kmh),
+        brake_temperature_range=(t0_c, t0_c),
+        action_mode="target_speed",
+        vehicle=cfg,
+        control_hz=5.0,
+    )
     seen: dict = {}
 
     def on_step(obs, reward, terminated, truncated, info):
@@ -72,14 +98,16 @@ def drive(average_grade: float, height_difference: float, design_speed: float,
         spec = env.unwrapped.road.spec
         length = sum(s[1] for s in gsrs_segments(spec)) * 1609.344  # [m]
         max_steps = math.ceil((2.0 * (length + 1000.0) / (speed_kmh / 3.6) + 60.0) * 5.0)
-        rec = rollout(env, Cruise(speed_kmh), on_step=on_step, seed=layout_seed,
-                      max_steps=max_steps)  # fmt: skip
+        rec = rollout(
+            env, Cruise(speed_kmh), on_step=on_step, seed=layout_seed, max_steps=max_steps
+        )
         spec = env.unwrapped.road.spec  # the episode's road (the seed fixes the layout)
     finally:
         env.close()
     segs = gsrs_segments(spec)
-    gsrs = gsrs_profile_temperature(segs, speed_kmh / 3.6 / MPH, weight_lb, t0_f=t0_f,
-                                    ambient_f=ambient_f)  # fmt: skip
+    gsrs = gsrs_profile_temperature(
+        segs, speed_kmh / 3.6 / MPH, weight_lb, t0_f=t0_f, ambient_f=ambient_f
+    )
     bottom = seen.get("bottom")
     hot = math.nan if bottom is None else c_to_f(float(bottom.max()))
     mean = math.nan if bottom is None else c_to_f(float(bottom.mean()))
@@ -102,20 +130,43 @@ def drive(average_grade: float, height_difference: float, design_speed: float,
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/gsrs-chained", help="output directory")
-    parser.add_argument("--average-grade", type=float, default=0.04,
-                        help="the descent's average grade [-] (default 0.04)")
-    parser.add_argument("--height-difference", type=float, default=300.0,
-                        help="the descent's drop [m] (default 300)")
-    parser.add_argument("--design-speed", type=float, default=80.0,
-                        help="JTG design speed of the layout [km/h] (default 80)")
-    parser.add_argument("--speeds", type=float, nargs="+", default=[40.0, 60.0],
-                        help="constant speeds [km/h] (default 40 60)")
+    parser.add_argument(
+        "--average-grade",
+        type=float,
+        default=0.04,
+        help="the descent's average grade [-] (default 0.04)",
+    )
+    parser.add_argument(
+        "--height-difference",
+        type=float,
+        default=300.0,
+        help="the descent's drop [m] (default 300)",
+    )
+    parser.add_argument(
+        "--design-speed",
+        type=float,
+        default=80.0,
+        help="JTG design speed of the layout [km/h] (default 80)",
+    )
+    parser.add_argument(
+        "--speeds",
+        type=float,
+        nargs="+",
+        default=[40.0, 60.0],
+        help="constant speeds [km/h] (default 40 60)",
+    )
     parser.add_argument("--layout-seed", type=int, default=0, help="the layout's seed")
 
 
-def run(out: str = "out/gsrs-chained", *, average_grade: float = 0.04,
-        height_difference: float = 300.0, design_speed: float = 80.0, speeds=(40.0, 60.0),
-        layout_seed: int = 0) -> dict:  # fmt: skip
+def run(
+    out: str = "out/gsrs-chained",
+    *,
+    average_grade: float = 0.04,
+    height_difference: float = 300.0,
+    design_speed: float = 80.0,
+    speeds=(40.0, 60.0),
+    layout_seed: int = 0,
+) -> dict:
     """Drive each speed and write ``gsrs_chained.csv``; returns the rows and the path."""
     from tqdm.auto import tqdm
 
@@ -123,13 +174,20 @@ def run(out: str = "out/gsrs-chained", *, average_grade: float = 0.04,
 
     speeds = values("speeds", list(speeds), 10.0, 110.0, unit="km/h")
     out_path = rp.out_dir(out)
-    rows = [drive(average_grade, height_difference, design_speed, v, layout_seed=layout_seed)
-            for v in tqdm(speeds, desc="JTG downgrade runs")]  # fmt: skip
+    rows = [
+        drive(average_grade, height_difference, design_speed, v, layout_seed=layout_seed)
+        for v in tqdm(speeds, desc="JTG downgrade runs")
+    ]
     path = rp.write_csv(out_path / "gsrs_chained.csv", rows, COLUMNS)
     for r in rows:
-        log.info("%g km/h: ours hottest %.0f F, mean %.0f F; chained GSRS %.0f F (%d sections)",
-                 r["speed_kmh"], r["ours_hottest_f"], r["ours_mean_f"], r["gsrs_f"],
-                 r["n_sections"])  # fmt: skip
+        log.info(
+            "%g km/h: ours hottest %.0f F, mean %.0f F; chained GSRS %.0f F (%d sections)",
+            r["speed_kmh"],
+            r["ours_hottest_f"],
+            r["ours_mean_f"],
+            r["gsrs_f"],
+            r["n_sections"],
+        )
     return {"rows": rows, "csv": path}
 
 

@@ -54,13 +54,40 @@ ALGOS = LOADABLE_ALGOS
 DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
 DEFAULT_MAX_TIME = 600.0  # [s] the registered time limit of LongDownhill-v0 (6000 steps, 10 Hz)
 #: env arguments taken from a training config.yaml (the rest of the scenario is ours)
-ENV_KEYS = ("action_mode", "control_hz", "physics_hz", "tire_model", "vehicle", "payload",
-            "vehicle_choices", "payload_range")  # fmt: skip
-RUN_COLUMNS = ("slope_pct", "seed", "outcome", "reason", "settled_speed_kmh",
-               "mean_downhill_speed_kmh", "a_v", "max_brake_temperature_c", "max_ltr",
-               "sim_time_s", "vehicle", "payload")  # fmt: skip
-SLOPE_COLUMNS = ("slope_pct", "n_seeds", "failure_rate", "settled_median_kmh", "settled_p25_kmh",
-                 "settled_p75_kmh", "settled_min_kmh", "settled_max_kmh")  # fmt: skip
+ENV_KEYS = (
+    "action_mode",
+    "control_hz",
+    "physics_hz",
+    "tire_model",
+    "vehicle",
+    "payload",
+    "vehicle_choices",
+    "payload_range",
+)
+RUN_COLUMNS = (
+    "slope_pct",
+    "seed",
+    "outcome",
+    "reason",
+    "settled_speed_kmh",
+    "mean_downhill_speed_kmh",
+    "a_v",
+    "max_brake_temperature_c",
+    "max_ltr",
+    "sim_time_s",
+    "vehicle",
+    "payload",
+)
+SLOPE_COLUMNS = (
+    "slope_pct",
+    "n_seeds",
+    "failure_rate",
+    "settled_median_kmh",
+    "settled_p25_kmh",
+    "settled_p75_kmh",
+    "settled_min_kmh",
+    "settled_max_kmh",
+)
 
 
 # ----------------------------------------------------------------------------- the model
@@ -100,8 +127,10 @@ def resolve_policy(model: str | None, algo: str | None, deterministic: bool = Tr
     if path.is_dir():
         path = path / "model.zip"
     if not path.is_file():
-        raise ValueError(f"model must be an SB3 model zip (or a directory with model.zip), got "
-                         f"{str(model)!r}: no such file {str(path)!r}")  # fmt: skip
+        raise ValueError(
+            f"model must be an SB3 model zip (or a directory with model.zip), got "
+            f"{str(model)!r}: no such file {str(path)!r}"
+        )
     cfg = {}
     # beside the model, or one folder up (truckgym train's checkpoints/model_<n>_steps.zip)
     for cfg_path in (path.with_name("config.yaml"), path.parent.parent / "config.yaml"):
@@ -110,21 +139,30 @@ def resolve_policy(model: str | None, algo: str | None, deterministic: bool = Tr
 
             cfg = yaml.safe_load(cfg_path.read_text()) or {}
             break
-    name = (algo or cfg.get("algo") or "ppo")
+    name = algo or cfg.get("algo") or "ppo"
     if not isinstance(name, str) or name.lower() not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
     env = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in ENV_KEYS}
     vn = vecnormalize_path(path)
     repeat = cfg.get("action_repeat", 1)
     if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
-        raise ValueError(f"action_repeat in the config.yaml beside {str(path)!r} must be an "
-                         f"integer >= 1, got {repeat!r}")  # fmt: skip
-    return Policy(str(path), name.lower(), None if vn is None else str(vn),
-                  tuple(sorted(env.items())), bool(deterministic), repeat)  # fmt: skip
+        raise ValueError(
+            f"action_repeat in the config.yaml beside {str(path)!r} must be an "
+            f"integer >= 1, got {repeat!r}"
+        )
+    return Policy(
+        str(path),
+        name.lower(),
+        None if vn is None else str(vn),
+        tuple(sorted(env.items())),
+        bool(deterministic),
+        repeat,
+    )
 
 
-def with_vehicle(policy: Policy, vehicle: str | None = None,
-                 payload: float | None = None) -> Policy:  # fmt: skip
+def with_vehicle(
+    policy: Policy, vehicle: str | None = None, payload: float | None = None
+) -> Policy:
     """``policy`` with the env's vehicle and payload set (None: the policy's own). A given
     vehicle replaces ``vehicle_choices``, a given payload ``payload_range``; the result is
     validated (``ValueError`` naming ``vehicle`` or ``payload``)."""
@@ -138,8 +176,14 @@ def with_vehicle(policy: Policy, vehicle: str | None = None,
         env["payload"] = vehicle_config(DEFAULT_VEHICLE, payload).payload
         env.pop("payload_range", None)
     vehicle_config(env.get("vehicle", DEFAULT_VEHICLE), env.get("payload"))
-    return Policy(policy.path, policy.algo, policy.vecnormalize, tuple(sorted(env.items())),
-                  policy.deterministic, policy.action_repeat)  # fmt: skip
+    return Policy(
+        policy.path,
+        policy.algo,
+        policy.vecnormalize,
+        tuple(sorted(env.items())),
+        policy.deterministic,
+        policy.action_repeat,
+    )
 
 
 def vehicle_note(env_kwargs) -> str:
@@ -166,18 +210,28 @@ def with_action_mode(policy: Policy) -> Policy:
     try:
         model = load(policy).model
     except Exception as exc:
-        raise ValueError(f"model {policy.path!r} does not load as algo {policy.algo!r}: "
-                         f"{type(exc).__name__}: {exc}") from exc  # fmt: skip
+        raise ValueError(
+            f"model {policy.path!r} does not load as algo {policy.algo!r}: "
+            f"{type(exc).__name__}: {exc}"
+        ) from exc
     env = dict(policy.env_kwargs)
     if "action_mode" not in env:
         modes = {(1,): "target_speed", (2,): "pedal"}
         shape = tuple(model.action_space.shape or ())
         if shape not in modes:
-            raise ValueError(f"model {policy.path!r} has the action space {model.action_space}, "
-                             "not one of the truckgym envs' (target_speed (1,), pedal (2,))")
+            raise ValueError(
+                f"model {policy.path!r} has the action space {model.action_space}, "
+                "not one of the truckgym envs' (target_speed (1,), pedal (2,))"
+            )
         env["action_mode"] = modes[shape]
-    return Policy(policy.path, policy.algo, policy.vecnormalize, tuple(sorted(env.items())),
-                  policy.deterministic, policy.action_repeat)  # fmt: skip
+    return Policy(
+        policy.path,
+        policy.algo,
+        policy.vecnormalize,
+        tuple(sorted(env.items())),
+        policy.deterministic,
+        policy.action_repeat,
+    )
 
 
 def load(policy: Policy) -> PolicyController:
@@ -185,14 +239,24 @@ def load(policy: Policy) -> PolicyController:
     statistics, the action held for the trained ``action_repeat``, clipped to the model's
     space), loaded once per process and policy."""
     mode = dict(policy.env_kwargs).get("action_mode")
-    key = (policy.path, policy.algo, policy.vecnormalize, mode, policy.action_repeat,
-           policy.deterministic)  # fmt: skip
+    key = (
+        policy.path,
+        policy.algo,
+        policy.vecnormalize,
+        mode,
+        policy.action_repeat,
+        policy.deterministic,
+    )
     if key not in _LOADED:
         _LOADED[key] = PolicyController.load(
-            policy.path, algo=policy.algo, vecnormalize=policy.vecnormalize,
-            action_mode=mode, action_repeat=policy.action_repeat,
-            deterministic=policy.deterministic, name=policy.path,
-        )  # fmt: skip
+            policy.path,
+            algo=policy.algo,
+            vecnormalize=policy.vecnormalize,
+            action_mode=mode,
+            action_repeat=policy.action_repeat,
+            deterministic=policy.deterministic,
+            name=policy.path,
+        )
     return _LOADED[key]
 
 
@@ -217,8 +281,12 @@ def run_policy(task: PolicyRun) -> dict:
     kw = dict(task.policy.env_kwargs)
     if task.initial_speed_range is not None:
         kw["initial_speed_range"] = task.initial_speed_range
-    env = LongDownhillEnv(slope=task.slope_pct / 100.0, roughness_class=task.roughness_class,
-                          adhesion=task.adhesion, **kw)  # fmt: skip
+    env = LongDownhillEnv(
+        slope=task.slope_pct / 100.0,
+        roughness_class=task.roughness_class,
+        adhesion=task.adhesion,
+        **kw,
+    )
     settled = []  # [km/h] speeds over the second half of the descent
 
     def settle(obs, reward, terminated, truncated, info) -> None:
@@ -233,8 +301,13 @@ def run_policy(task: PolicyRun) -> dict:
                 f"{env.action_space.shape} (action_mode {env.action_mode!r}); the model's "
                 "config.yaml should name its action_mode"
             )
-        rec = rollout(env, ctrl, on_step=settle, seed=task.seed,
-                      max_steps=math.ceil(task.max_time * env.control_hz))  # fmt: skip
+        rec = rollout(
+            env,
+            ctrl,
+            on_step=settle,
+            seed=task.seed,
+            max_steps=math.ceil(task.max_time * env.control_hz),
+        )
     finally:
         env.close()
     reason, info = rec.reason, rec.info
@@ -265,12 +338,18 @@ def per_slope(runs: list[dict], slopes) -> list[dict]:
         v = np.array([r["settled_speed_kmh"] for r in rs], dtype=float)
         v = v[np.isfinite(v)]
         q = [float(np.percentile(v, p)) if v.size else math.nan for p in (50, 25, 75, 0, 100)]
-        out.append({
-            "slope_pct": s, "n_seeds": len(rs),
-            "failure_rate": sum(r["outcome"] != "completed" for r in rs) / len(rs),
-            "settled_median_kmh": q[0], "settled_p25_kmh": q[1], "settled_p75_kmh": q[2],
-            "settled_min_kmh": q[3], "settled_max_kmh": q[4],
-        })  # fmt: skip
+        out.append(
+            {
+                "slope_pct": s,
+                "n_seeds": len(rs),
+                "failure_rate": sum(r["outcome"] != "completed" for r in rs) / len(rs),
+                "settled_median_kmh": q[0],
+                "settled_p25_kmh": q[1],
+                "settled_p75_kmh": q[2],
+                "settled_min_kmh": q[3],
+                "settled_max_kmh": q[4],
+            }
+        )
     return out
 
 
@@ -280,61 +359,119 @@ def policy_limits(slope_rows: list[dict], tolerance: float) -> dict[float, table
     slopes = [r["slope_pct"] for r in slope_rows]
     out = {}
     for j in jtg_rows:
-        held = [r["failure_rate"] == 0.0 and r["settled_median_kmh"] >= j.design_speed - tolerance
-                for r in slope_rows]  # fmt: skip
+        held = [
+            r["failure_rate"] == 0.0 and r["settled_median_kmh"] >= j.design_speed - tolerance
+            for r in slope_rows
+        ]
         out[j.design_speed] = tables.max_slope(slopes, held)
     return out
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--model", default=None,
-                        help="SB3 model zip or a directory with model.zip (default: the shipped "
-                             "reference policy)")  # fmt: skip
-    parser.add_argument("--algo", default=None,
-                        help=f"one of {', '.join(ALGOS)} (default: from config.yaml beside the "
-                             "model, else ppo)")  # fmt: skip
+    parser.add_argument(
+        "--model",
+        default=None,
+        help="SB3 model zip or a directory with model.zip (default: the shipped reference policy)",
+    )
+    parser.add_argument(
+        "--algo",
+        default=None,
+        help=f"one of {', '.join(ALGOS)} (default: from config.yaml beside the model, else ppo)",
+    )
     parser.add_argument("--out", default="out/learnt-limits", help="output directory")
-    parser.add_argument("--slopes", type=float, nargs="+", default=None,
-                        help="descent slopes [%%] (default 2 3 ... 10)")  # fmt: skip
+    parser.add_argument(
+        "--slopes",
+        type=float,
+        nargs="+",
+        default=None,
+        help="descent slopes [%%] (default 2 3 ... 10)",
+    )
     parser.add_argument("--seeds", type=int, default=5, help="episodes per slope (default 5)")
     parser.add_argument("--seed", type=int, default=0, help="first env seed")
     parser.add_argument("--roughness-class", default="B", help="ISO 8608 class (default B)")
     parser.add_argument("--adhesion", default="dry_asphalt", help="condition name or theta")
-    parser.add_argument("--initial-speed-range", type=float, nargs=2, default=None,
-                        metavar=("LO", "HI"),
-                        help="initial speed [km/h] (default: the env's 40-60)")  # fmt: skip
-    parser.add_argument("--speed-tolerance", type=float, default=2.0,
-                        help="a policy holds V if its median settled speed >= V - this [km/h]")
-    parser.add_argument("--max-time", type=float, default=DEFAULT_MAX_TIME,
-                        help="time limit per episode [s] (default 600, the registered one)")
-    parser.add_argument("--vehicle", default=None,
-                        help="vehicle preset or TOML (default: the policy's own, else the env's "
-                             "default)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=None,
-                        help="fraction of the rated payload, 0-1.5 (default: the policy's own, "
-                             "else 1)")  # fmt: skip
-    parser.add_argument("--stochastic", action="store_true",
-                        help="sample the policy's actions (default: deterministic)")  # fmt: skip
-    parser.add_argument("--sweep", default=None,
-                        help="slope_table.csv of a `truckgym slope-table` run to compare with")
-    parser.add_argument("--comfort-limit", default="extremely uncomfortable",
-                        help="the sweep's maximum-slope rule (as slope-table's)")  # fmt: skip
+    parser.add_argument(
+        "--initial-speed-range",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("LO", "HI"),
+        help="initial speed [km/h] (default: the env's 40-60)",
+    )
+    parser.add_argument(
+        "--speed-tolerance",
+        type=float,
+        default=2.0,
+        help="a policy holds V if its median settled speed >= V - this [km/h]",
+    )
+    parser.add_argument(
+        "--max-time",
+        type=float,
+        default=DEFAULT_MAX_TIME,
+        help="time limit per episode [s] (default 600, the registered one)",
+    )
+    parser.add_argument(
+        "--vehicle",
+        default=None,
+        help="vehicle preset or TOML (default: the policy's own, else the env's default)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=None,
+        help="fraction of the rated payload, 0-1.5 (default: the policy's own, else 1)",
+    )
+    parser.add_argument(
+        "--stochastic",
+        action="store_true",
+        help="sample the policy's actions (default: deterministic)",
+    )
+    parser.add_argument(
+        "--sweep",
+        default=None,
+        help="slope_table.csv of a `truckgym slope-table` run to compare with",
+    )
+    parser.add_argument(
+        "--comfort-limit",
+        default="extremely uncomfortable",
+        help="the sweep's maximum-slope rule (as slope-table's)",
+    )
     parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
     parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
     parser.add_argument("--address", default=None, help="Ray cluster address")
 
 
-def run(model: str | None = None, algo: str | None = None, out: str = "out/learnt-limits", *,
-        slopes=None, seeds: int = 5, seed: int = 0, roughness_class: str | None = "B",
-        adhesion: str | float = "dry_asphalt", initial_speed_range=None,
-        speed_tolerance: float = 2.0, max_time: float = DEFAULT_MAX_TIME,
-        stochastic: bool = False, sweep: str | None = None,
-        comfort_limit="extremely uncomfortable", vehicle: str | None = None,
-        payload: float | None = None, jobs: int | None = None,
-        backend: str = "local", address: str | None = None) -> dict:  # fmt: skip
+def run(
+    model: str | None = None,
+    algo: str | None = None,
+    out: str = "out/learnt-limits",
+    *,
+    slopes=None,
+    seeds: int = 5,
+    seed: int = 0,
+    roughness_class: str | None = "B",
+    adhesion: str | float = "dry_asphalt",
+    initial_speed_range=None,
+    speed_tolerance: float = 2.0,
+    max_time: float = DEFAULT_MAX_TIME,
+    stochastic: bool = False,
+    sweep: str | None = None,
+    comfort_limit="extremely uncomfortable",
+    vehicle: str | None = None,
+    payload: float | None = None,
+    jobs: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+) -> dict:
     """Run the policy per slope and seed; write the CSVs, report.md and learnt_limits.png."""
-    slopes = sw.values("slopes", DEFAULT_SLOPES if slopes is None else slopes, 0.0,
-                       sw.MAX_SLOPE_PCT, lo_open=True, unit="%")  # fmt: skip
+    slopes = sw.values(
+        "slopes",
+        DEFAULT_SLOPES if slopes is None else slopes,
+        0.0,
+        sw.MAX_SLOPE_PCT,
+        lo_open=True,
+        unit="%",
+    )
     seeds = sw.positive_int("seeds", seeds)
     seed = sw.positive_int("seed", seed, 0)
     rc = sw.roughness("roughness_class", roughness_class)
@@ -342,39 +479,51 @@ def run(model: str | None = None, algo: str | None = None, out: str = "out/learn
     tol = sw.values("speed_tolerance", [speed_tolerance], 0.0, 50.0, unit="km/h")[0]
     max_time = sw.values("max_time", [max_time], 0.0, 36_000.0, lo_open=True, unit="s")[0]
     if initial_speed_range is not None:
-        isr = sw.values("initial_speed_range", list(initial_speed_range) if
-                        initial_speed_range[0] != initial_speed_range[1] else
-                        [initial_speed_range[0]], 0.0, INITIAL_SPEED_MAX,
-                        unit="km/h")  # fmt: skip
+        isr = sw.values(
+            "initial_speed_range",
+            list(initial_speed_range)
+            if initial_speed_range[0] != initial_speed_range[1]
+            else [initial_speed_range[0]],
+            0.0,
+            INITIAL_SPEED_MAX,
+            unit="km/h",
+        )
         initial_speed_range = (isr[0], isr[-1])
     rule = tables.SlopeRule.named(comfort_limit)
     if vehicle is not None or payload is not None:  # fail before the model loads
         from truckgym.eval.runs import vehicle_config
 
-        vehicle_config(DEFAULT_VEHICLE if vehicle is None else vehicle,
-                       1.0 if payload is None else payload)  # fmt: skip
+        vehicle_config(
+            DEFAULT_VEHICLE if vehicle is None else vehicle, 1.0 if payload is None else payload
+        )
     sweep_rows = None
     if sweep is not None:
         p = Path(sweep)
         if not p.is_file():
             raise ValueError(f"sweep must be a slope_table.csv, got {sweep!r}: no such file")
         sweep_rows = rp.read_csv(p)
-        missing = {"slope_pct", "speed_kmh", "outcome", "a_v"} - set(sweep_rows[0] if sweep_rows
-                                                                     else {})  # fmt: skip
+        missing = {"slope_pct", "speed_kmh", "outcome", "a_v"} - set(
+            sweep_rows[0] if sweep_rows else {}
+        )
         if missing:
             raise ValueError(
                 f"sweep {sweep!r} is not a slope_table.csv (missing {sorted(missing)})"
             )
-    policy = with_vehicle(resolve_policy(model, algo, deterministic=not stochastic), vehicle,
-                          payload)  # fmt: skip
+    policy = with_vehicle(
+        resolve_policy(model, algo, deterministic=not stochastic), vehicle, payload
+    )
     policy = with_action_mode(policy)
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
-    tasks = [PolicyRun(policy, s, k, rc, adh, max_time, initial_speed_range)
-             for s in slopes for k in range(seed, seed + seeds)]  # fmt: skip
+    tasks = [
+        PolicyRun(policy, s, k, rc, adh, max_time, initial_speed_range)
+        for s in slopes
+        for k in range(seed, seed + seeds)
+    ]
     t0 = time.perf_counter()
-    runs = run_tasks(run_policy, tasks, backend=backend, jobs=jobs, address=address,
-                     desc="policy runs")  # fmt: skip
+    runs = run_tasks(
+        run_policy, tasks, backend=backend, jobs=jobs, address=address, desc="policy runs"
+    )
     wall = time.perf_counter() - t0
     slope_rows = per_slope(runs, slopes)
     limits = policy_limits(slope_rows, tol)
@@ -386,13 +535,33 @@ def run(model: str | None = None, algo: str | None = None, out: str = "out/learn
     runs_csv = rp.write_csv(out_path / "learnt_limits_runs.csv", runs, RUN_COLUMNS)
     slopes_csv = rp.write_csv(out_path / "learnt_limits.csv", slope_rows, SLOPE_COLUMNS)
     fig = _figure(out_path / "learnt_limits.png", slope_rows, sweep_limits)
-    rep = _report(out_path / "report.md", policy, slope_rows, limits, sweep_limits, rule,
-                  tol=tol, rc=rc, adh=adh, seeds=seeds, wall=wall, fig=fig,
-                  sweep=sweep)  # fmt: skip
+    rep = _report(
+        out_path / "report.md",
+        policy,
+        slope_rows,
+        limits,
+        sweep_limits,
+        rule,
+        tol=tol,
+        rc=rc,
+        adh=adh,
+        seeds=seeds,
+        wall=wall,
+        fig=fig,
+        sweep=sweep,
+    )
     log.info("learnt limits: %d runs in %.0f s wall; report %s", len(runs), wall, rep)
-    return {"runs": runs, "slopes": slope_rows, "limits": limits, "sweep_limits": sweep_limits,
-            "csv": slopes_csv, "runs_csv": runs_csv, "report": rep, "figures": {"limits": fig},
-            "wall_time_s": wall}  # fmt: skip
+    return {
+        "runs": runs,
+        "slopes": slope_rows,
+        "limits": limits,
+        "sweep_limits": sweep_limits,
+        "csv": slopes_csv,
+        "runs_csv": runs_csv,
+        "report": rep,
+        "figures": {"limits": fig},
+        "wall_time_s": wall,
+    }
 
 
 def _figure(path, slope_rows, sweep_limits):
@@ -400,29 +569,56 @@ def _figure(path, slope_rows, sweep_limits):
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     s = np.array([r["slope_pct"] for r in slope_rows])
     med = np.array([r["settled_median_kmh"] for r in slope_rows])
-    ax.fill_between(s, [r["settled_min_kmh"] for r in slope_rows],
-                    [r["settled_max_kmh"] for r in slope_rows], color="tab:red", alpha=0.15,
-                    label="policy: range over seeds")  # fmt: skip
-    ax.fill_between(s, [r["settled_p25_kmh"] for r in slope_rows],
-                    [r["settled_p75_kmh"] for r in slope_rows], color="tab:red", alpha=0.3,
-                    label="policy: interquartile range")  # fmt: skip
+    ax.fill_between(
+        s,
+        [r["settled_min_kmh"] for r in slope_rows],
+        [r["settled_max_kmh"] for r in slope_rows],
+        color="tab:red",
+        alpha=0.15,
+        label="policy: range over seeds",
+    )
+    ax.fill_between(
+        s,
+        [r["settled_p25_kmh"] for r in slope_rows],
+        [r["settled_p75_kmh"] for r in slope_rows],
+        color="tab:red",
+        alpha=0.3,
+        label="policy: interquartile range",
+    )
     ax.plot(s, med, "o-", color="tab:red", label="policy: median settled speed")
     for r in slope_rows:
         if r["failure_rate"] > 0:
             y = r["settled_median_kmh"] if math.isfinite(r["settled_median_kmh"]) else 10.0
-            ax.annotate(f"{100 * r['failure_rate']:.0f} % failed", (r["slope_pct"], y),
-                        textcoords="offset points", xytext=(0, -14), ha="center", fontsize=7,
-                        color="tab:red")  # fmt: skip
+            ax.annotate(
+                f"{100 * r['failure_rate']:.0f} % failed",
+                (r["slope_pct"], y),
+                textcoords="offset points",
+                xytext=(0, -14),
+                ha="center",
+                fontsize=7,
+                color="tab:red",
+            )
     jtg_rows, _ = tables.jtg_limits()
-    ax.step([j.max_grade_pct for j in jtg_rows], [j.design_speed for j in jtg_rows], "k-",
-            where="post", label="JTG D20: design speed at its max grade")  # fmt: skip
+    ax.step(
+        [j.max_grade_pct for j in jtg_rows],
+        [j.design_speed for j in jtg_rows],
+        "k-",
+        where="post",
+        label="JTG D20: design speed at its max grade",
+    )
     ax.plot([j.max_grade_pct for j in jtg_rows], [j.design_speed for j in jtg_rows], "ks", ms=4)
     if sweep_limits:
         xs = [m.value for m in sweep_limits.values()]
         top = any(m.bound != "=" for m in sweep_limits.values())
-        ax.plot(xs, list(sweep_limits), "d", color="tab:blue", mfc="none",
-                label="constant-speed sweep: max slope per speed"
-                      + (" (≥ / <: the grid's end)" if top else ""))  # fmt: skip
+        ax.plot(
+            xs,
+            list(sweep_limits),
+            "d",
+            color="tab:blue",
+            mfc="none",
+            label="constant-speed sweep: max slope per speed"
+            + (" (≥ / <: the grid's end)" if top else ""),
+        )
     ax.set_xlabel("slope [%]")
     ax.set_ylabel("speed [km/h]")
     ax.grid(alpha=0.3)
@@ -431,46 +627,90 @@ def _figure(path, slope_rows, sweep_limits):
     return rp.save(fig, path)
 
 
-def _report(path, policy, slope_rows, limits, sweep_limits, rule, *, tol, rc, adh, seeds, wall,
-            fig, sweep) -> Path:  # fmt: skip
+def _report(
+    path, policy, slope_rows, limits, sweep_limits, rule, *, tol, rc, adh, seeds, wall, fig, sweep
+) -> Path:
     jtg_rows, _ = tables.jtg_limits()
     L = ["# Learnt limits vs JTG D20", ""]
-    L += [f"Policy: `{policy.path}` ({policy.algo}, "
-          f"{'deterministic' if policy.deterministic else 'stochastic'} actions, observation "
-          f"normalisation: {'vecnormalize.pkl' if policy.vecnormalize else 'none'}; env "
-          f"arguments from its config and `--vehicle` / `--payload`: "
-          f"{dict(policy.env_kwargs) or 'none'}). Truck: "
-          f"{vehicle_note(policy.env_kwargs)}. Road: "
-          f"`LongDownhillEnv`, class {rc or 'smooth'}, adhesion {adh}; {seeds} seed(s) per "
-          f"slope; wall time {wall:.0f} s.", "",
-          "Settled speed of a run: the median speed over the second half of the descent "
-          "(front axle). A failure is any end but the road's end (the time limit included).",
-          ""]  # fmt: skip
-    L += [rp.md_table(["slope [%]", "median settled speed [km/h]", "interquartile [km/h]",
-                       "range [km/h]", "failure rate"],
-                      [[f"{r['slope_pct']:g}", rp.fmt(r["settled_median_kmh"], 1),
-                        f"{rp.fmt(r['settled_p25_kmh'], 1)}-{rp.fmt(r['settled_p75_kmh'], 1)}",
-                        f"{rp.fmt(r['settled_min_kmh'], 1)}-{rp.fmt(r['settled_max_kmh'], 1)}",
-                        f"{100 * r['failure_rate']:.0f} %"] for r in slope_rows]), ""]  # fmt: skip
-    L += ["## Per JTG design speed", "",
-          f"**Rule.** The policy holds design speed V on a slope when no run failed and its "
-          f"median settled speed is at least V - {tol:g} km/h; its maximum slope for V is the "
-          "steepest slope of the grid it holds, provided it holds every gentler grid slope. "
-          "'≥ x': it holds the steepest grid slope; '< x': not even the gentlest. The sweep "
-          f"column applies slope-table's rule ({rule.text()})"
-          + (f" to `{sweep}`." if sweep else "; no sweep given (`--sweep slope_table.csv`)."),
-          ""]  # fmt: skip
+    L += [
+        f"Policy: `{policy.path}` ({policy.algo}, "
+        f"{'deterministic' if policy.deterministic else 'stochastic'} actions, observation "
+        f"normalisation: {'vecnormalize.pkl' if policy.vecnormalize else 'none'}; env "
+        f"arguments from its config and `--vehicle` / `--payload`: "
+        f"{dict(policy.env_kwargs) or 'none'}). Truck: "
+        f"{vehicle_note(policy.env_kwargs)}. Road: "
+        f"`LongDownhillEnv`, class {rc or 'smooth'}, adhesion {adh}; {seeds} seed(s) per "
+        f"slope; wall time {wall:.0f} s.",
+        "",
+        "Settled speed of a run: the median speed over the second half of the descent "
+        "(front axle). A failure is any end but the road's end (the time limit included).",
+        "",
+    ]
+    L += [
+        rp.md_table(
+            [
+                "slope [%]",
+                "median settled speed [km/h]",
+                "interquartile [km/h]",
+                "range [km/h]",
+                "failure rate",
+            ],
+            [
+                [
+                    f"{r['slope_pct']:g}",
+                    rp.fmt(r["settled_median_kmh"], 1),
+                    f"{rp.fmt(r['settled_p25_kmh'], 1)}-{rp.fmt(r['settled_p75_kmh'], 1)}",
+                    f"{rp.fmt(r['settled_min_kmh'], 1)}-{rp.fmt(r['settled_max_kmh'], 1)}",
+                    f"{100 * r['failure_rate']:.0f} %",
+                ]
+                for r in slope_rows
+            ],
+        ),
+        "",
+    ]
+    L += [
+        "## Per JTG design speed",
+        "",
+        f"**Rule.** The policy holds design speed V on a slope when no run failed and its "
+        f"median settled speed is at least V - {tol:g} km/h; its maximum slope for V is the "
+        "steepest slope of the grid it holds, provided it holds every gentler grid slope. "
+        "'≥ x': it holds the steepest grid slope; '< x': not even the gentlest. The sweep "
+        f"column applies slope-table's rule ({rule.text()})"
+        + (f" to `{sweep}`." if sweep else "; no sweep given (`--sweep slope_table.csv`)."),
+        "",
+    ]
     body = []
     for j in jtg_rows:
         m = limits[j.design_speed]
         s = sweep_limits.get(j.design_speed)
-        body.append([f"{j.design_speed:g}", f"{j.max_grade_pct:g}", m.text(),
-                     m.minus(j.max_grade_pct), s.text() if s else "-",
-                     m.minus_limit(s) if s else "-"])  # fmt: skip
-    L += [rp.md_table(["design speed [km/h]", "JTG max grade [%]", "policy max slope [%]",
-                       "policy - JTG [pp]", "sweep max slope [%]", "policy - sweep [pp]"],
-                      body), "", f"JTG source: {tables.jtg_source_note()}.", "",
-          f"![learnt limits]({fig.name})", ""]  # fmt: skip
+        body.append(
+            [
+                f"{j.design_speed:g}",
+                f"{j.max_grade_pct:g}",
+                m.text(),
+                m.minus(j.max_grade_pct),
+                s.text() if s else "-",
+                m.minus_limit(s) if s else "-",
+            ]
+        )
+    L += [
+        rp.md_table(
+            [
+                "design speed [km/h]",
+                "JTG max grade [%]",
+                "policy max slope [%]",
+                "policy - JTG [pp]",
+                "sweep max slope [%]",
+                "policy - sweep [pp]",
+            ],
+            body,
+        ),
+        "",
+        f"JTG source: {tables.jtg_source_note()}.",
+        "",
+        f"![learnt limits]({fig.name})",
+        "",
+    ]
     path.write_text("\n".join(L) + "\n")
     return path
 

@@ -56,12 +56,23 @@ BAND = (0.5, 50.0)  # [Hz] where the dominant frequency is searched
 SEGMENT = 10.0  # [s] Welch segment
 #: Table 1 rows: (position as in paper_tables.toml, wheel index in urdf.WHEELS, direction)
 POSITIONS = (
-    ("front lateral", 0, "lateral"), ("front vertical", 0, "vertical"),
-    ("middle lateral", 2, "lateral"), ("middle vertical", 2, "vertical"),
-    ("rear lateral", 4, "lateral"), ("rear vertical", 4, "vertical"),
-)  # fmt: skip
-COLUMNS = ("position", "seed", "max_velocity_mm_s", "frequency_hz", "outcome", "reason",
-           "vehicle", "payload")  # fmt: skip
+    ("front lateral", 0, "lateral"),
+    ("front vertical", 0, "vertical"),
+    ("middle lateral", 2, "lateral"),
+    ("middle vertical", 2, "vertical"),
+    ("rear lateral", 4, "lateral"),
+    ("rear vertical", 4, "vertical"),
+)
+COLUMNS = (
+    "position",
+    "seed",
+    "max_velocity_mm_s",
+    "frequency_hz",
+    "outcome",
+    "reason",
+    "vehicle",
+    "payload",
+)
 
 
 def signals(rec) -> dict[str, np.ndarray]:
@@ -76,14 +87,15 @@ def signals(rec) -> dict[str, np.ndarray]:
     return out
 
 
-def analyse(x: np.ndarray, fs: float, start: int,
-            tail: int = 0) -> tuple[float, float, np.ndarray, np.ndarray]:  # fmt: skip
+def analyse(
+    x: np.ndarray, fs: float, start: int, tail: int = 0
+) -> tuple[float, float, np.ndarray, np.ndarray]:
     """(max |v| [m/s], dominant frequency [Hz], f, PSD) of signal ``x``, filtered whole, over
     the samples from ``start`` to ``tail`` before the end."""
     from scipy import signal
 
     sos = signal.butter(2, HIGH_PASS, btype="highpass", fs=fs, output="sos")
-    y = signal.sosfiltfilt(sos, x)[start:len(x) - tail]
+    y = signal.sosfiltfilt(sos, x)[start : len(x) - tail]
     f, p = signal.welch(y, fs=fs, nperseg=min(len(y), round(SEGMENT * fs)))
     band = (f >= BAND[0]) & (f <= BAND[1])
     return float(np.max(np.abs(y))), float(f[band][np.argmax(p[band])]), f, p
@@ -92,9 +104,15 @@ def analyse(x: np.ndarray, fs: float, start: int,
 def run_case(case: DriveCase) -> dict:
     rec = record_run(case)
     start, tail = round(SETTLE * rec.fs), round(TAIL * rec.fs)
-    out = {"seed": case.road_seed, "outcome": "completed" if rec.completed else "failed",
-           "reason": rec.reason, "values": {}, "psd": {}, "vehicle": rec.vehicle["name"],
-           "payload": rec.vehicle["payload"]}  # fmt: skip
+    out = {
+        "seed": case.road_seed,
+        "outcome": "completed" if rec.completed else "failed",
+        "reason": rec.reason,
+        "values": {},
+        "psd": {},
+        "vehicle": rec.vehicle["name"],
+        "payload": rec.vehicle["payload"],
+    }
     for name, x in signals(rec).items():
         vmax, freq, f, p = analyse(x, rec.fs, start, tail)
         out["values"][name] = (vmax, freq)
@@ -107,15 +125,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/paper/model-check", help="output directory")
     parser.add_argument("--seeds", type=int, default=3, help="road seeds (default 3)")
     parser.add_argument("--seed", type=int, default=0, help="first road seed")
-    parser.add_argument("--duration", type=float, default=DURATION,
-                        help="analysed time [s] (default 60)")  # fmt: skip
+    parser.add_argument(
+        "--duration", type=float, default=DURATION, help="analysed time [s] (default 60)"
+    )
     add_run_arguments(parser)
 
 
-def run(out: str = "out/paper/model-check", seeds: int = 3, seed: int = 0,
-        duration: float = DURATION, tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE,
-        payload: float = 1.0, jobs: int | None = None, backend: str = "local",
-        address: str | None = None) -> dict:  # fmt: skip
+def run(
+    out: str = "out/paper/model-check",
+    seeds: int = 3,
+    seed: int = 0,
+    duration: float = DURATION,
+    tire_model: str = "lugre",
+    vehicle: str = PAPER_VEHICLE,
+    payload: float = 1.0,
+    jobs: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+) -> dict:
     seeds = sw.positive_int("seeds", seeds)
     seed = sw.positive_int("seed", seed, 0)
     duration = sw.values("duration", [duration], 2.0 * SEGMENT, 3600.0, unit="s")[0]
@@ -127,24 +154,57 @@ def run(out: str = "out/paper/model-check", seeds: int = 3, seed: int = 0,
     start = episode_params().start_station  # [m] where the env starts the truck
     stop = start + v * (SETTLE + duration + TAIL)  # [m] front axle
     road = RoadCase("straight", 0.0, "B", length=stop + 50.0)
-    cases = [DriveCase(road, SPEED, road_seed=k, stop_station=stop, tire_model=tm, hubs=True,
-                       vehicle=vehicle, payload=veh.payload)
-             for k in range(seed, seed + seeds)]  # fmt: skip
+    cases = [
+        DriveCase(
+            road,
+            SPEED,
+            road_seed=k,
+            stop_station=stop,
+            tire_model=tm,
+            hubs=True,
+            vehicle=vehicle,
+            payload=veh.payload,
+        )
+        for k in range(seed, seed + seeds)
+    ]
     t0 = time.perf_counter()
-    res = run_tasks(run_case, cases, backend=backend, jobs=jobs, address=address,
-                    desc="model-check runs", fresh_process=tm == "bullet")  # fmt: skip
+    res = run_tasks(
+        run_case,
+        cases,
+        backend=backend,
+        jobs=jobs,
+        address=address,
+        desc="model-check runs",
+        fresh_process=tm == "bullet",
+    )
     wall = time.perf_counter() - t0
-    rows = [{"position": name, "seed": r["seed"], "max_velocity_mm_s": 1e3 * r["values"][name][0],
-             "frequency_hz": r["values"][name][1], "outcome": r["outcome"], "reason": r["reason"],
-             "vehicle": r["vehicle"], "payload": r["payload"]}
-            for r in res for name, *_ in POSITIONS]  # fmt: skip
+    rows = [
+        {
+            "position": name,
+            "seed": r["seed"],
+            "max_velocity_mm_s": 1e3 * r["values"][name][0],
+            "frequency_hz": r["values"][name][1],
+            "outcome": r["outcome"],
+            "reason": r["reason"],
+            "vehicle": r["vehicle"],
+            "payload": r["payload"],
+        }
+        for r in res
+        for name, *_ in POSITIONS
+    ]
     csv_path = rp.write_csv(out_path / "model_check.csv", rows, COLUMNS)
     summary = _summary(rows)
     fig = _figure(out_path / "model_check_psd.png", res, veh)
     report = _report(out_path / "report.md", summary, seeds, duration, tm, veh, wall, fig)
     log.info("model check (Table 1): %d runs in %.0f s wall; report %s", len(res), wall, report)
-    return {"rows": rows, "summary": summary, "csv": csv_path, "report": report,
-            "figures": {"psd": fig}, "wall_time_s": wall}  # fmt: skip
+    return {
+        "rows": rows,
+        "summary": summary,
+        "csv": csv_path,
+        "report": report,
+        "figures": {"psd": fig},
+        "wall_time_s": wall,
+    }
 
 
 def _summary(rows) -> list[dict]:
@@ -154,15 +214,20 @@ def _summary(rows) -> list[dict]:
         rs = [r for r in rows if r["position"] == name]
         vm = np.array([r["max_velocity_mm_s"] for r in rs])
         fq = np.array([r["frequency_hz"] for r in rs])
-        out.append({
-            "position": name, "max_velocity_mm_s": float(vm.mean()), "v_min": float(vm.min()),
-            "v_max": float(vm.max()), "frequency_hz": float(np.median(fq)),
-            "f_all": sorted(fq.tolist()),
-            "paper_sim_mm_s": float(t1["max_velocity_sim_mm_s"][i]),
-            "paper_exp_mm_s": float(t1["max_velocity_exp_mm_s"][i]),
-            "paper_sim_hz": float(t1["frequency_sim_hz"][i]),
-            "paper_exp_hz": float(t1["frequency_exp_hz"][i]),
-        })  # fmt: skip
+        out.append(
+            {
+                "position": name,
+                "max_velocity_mm_s": float(vm.mean()),
+                "v_min": float(vm.min()),
+                "v_max": float(vm.max()),
+                "frequency_hz": float(np.median(fq)),
+                "f_all": sorted(fq.tolist()),
+                "paper_sim_mm_s": float(t1["max_velocity_sim_mm_s"][i]),
+                "paper_exp_mm_s": float(t1["max_velocity_exp_mm_s"][i]),
+                "paper_sim_hz": float(t1["frequency_sim_hz"][i]),
+                "paper_exp_hz": float(t1["frequency_exp_hz"][i]),
+            }
+        )
     return out
 
 
@@ -188,35 +253,66 @@ def _figure(path, res, veh):
     for ax in axes[:, 0]:
         ax.set_ylabel("PSD [(m/s)^2/Hz]")
     axes.flat[0].legend(fontsize=6)
-    fig.suptitle(f"Axle-head velocity spectra, {veh.name} at payload {veh.payload:g}, class B, "
-                 "40 km/h", fontsize=10)  # fmt: skip
+    fig.suptitle(
+        f"Axle-head velocity spectra, {veh.name} at payload {veh.payload:g}, class B, 40 km/h",
+        fontsize=10,
+    )
     fig.tight_layout()
     return rp.save(fig, path)
 
 
 def _report(path, summary, seeds, duration, tm, veh, wall, fig):
     L = ["# Model check (seed paper Table 1)", ""]
-    L += [f"Straight level class-B road, 40 km/h, truck {vehicle_text(veh)} (the paper: full "
-          f"load), `{tm}` tires, {seeds} road "
-          f"seed(s), {duration:g} s analysed after {SETTLE:g} s; wall time {wall:.0f} s. "
-          f"Signals: left axle-head (hub) velocity, lateral (horizontal, across the heading) and "
-          f"vertical; high-pass {HIGH_PASS:g} Hz (2nd-order Butterworth, zero phase); dominant "
-          f"frequency: Welch PSD peak in {BAND[0]:g}-{BAND[1]:g} Hz ({SEGMENT:g} s segments).",
-          "", f"Paper values: {tables.source_note('table1')}.", ""]  # fmt: skip
+    L += [
+        f"Straight level class-B road, 40 km/h, truck {vehicle_text(veh)} (the paper: full "
+        f"load), `{tm}` tires, {seeds} road "
+        f"seed(s), {duration:g} s analysed after {SETTLE:g} s; wall time {wall:.0f} s. "
+        f"Signals: left axle-head (hub) velocity, lateral (horizontal, across the heading) and "
+        f"vertical; high-pass {HIGH_PASS:g} Hz (2nd-order Butterworth, zero phase); dominant "
+        f"frequency: Welch PSD peak in {BAND[0]:g}-{BAND[1]:g} Hz ({SEGMENT:g} s segments).",
+        "",
+        f"Paper values: {tables.source_note('table1')}.",
+        "",
+    ]
     body = []
     for s in summary:
-        body.append([s["position"], f"{s['paper_sim_mm_s']:g}", f"{s['paper_exp_mm_s']:g}",
-                     f"{s['max_velocity_mm_s']:.1f} ({s['v_min']:.1f}-{s['v_max']:.1f})",
-                     _pct(s["max_velocity_mm_s"], s["paper_sim_mm_s"]),
-                     _pct(s["max_velocity_mm_s"], s["paper_exp_mm_s"]),
-                     f"{s['paper_sim_hz']:g}", f"{s['paper_exp_hz']:g}",
-                     f"{s['frequency_hz']:.2f} ({', '.join(f'{x:.2f}' for x in s['f_all'])})"])
-    L += [rp.md_table(["left axle head", "paper sim [mm/s]", "paper exp [mm/s]",
-                       "ours [mm/s] mean (range)", "ours vs sim", "ours vs exp",
-                       "paper sim [Hz]", "paper exp [Hz]", "ours [Hz] median (per seed)"],
-                      body), ""]  # fmt: skip
-    L += ["Differences are measured, not fitted: the truck's parameters come from their "
-          "sources (`assets/vehicle/`), not from this table.", "", f"![psd]({fig.name})", ""]
+        body.append(
+            [
+                s["position"],
+                f"{s['paper_sim_mm_s']:g}",
+                f"{s['paper_exp_mm_s']:g}",
+                f"{s['max_velocity_mm_s']:.1f} ({s['v_min']:.1f}-{s['v_max']:.1f})",
+                _pct(s["max_velocity_mm_s"], s["paper_sim_mm_s"]),
+                _pct(s["max_velocity_mm_s"], s["paper_exp_mm_s"]),
+                f"{s['paper_sim_hz']:g}",
+                f"{s['paper_exp_hz']:g}",
+                f"{s['frequency_hz']:.2f} ({', '.join(f'{x:.2f}' for x in s['f_all'])})",
+            ]
+        )
+    L += [
+        rp.md_table(
+            [
+                "left axle head",
+                "paper sim [mm/s]",
+                "paper exp [mm/s]",
+                "ours [mm/s] mean (range)",
+                "ours vs sim",
+                "ours vs exp",
+                "paper sim [Hz]",
+                "paper exp [Hz]",
+                "ours [Hz] median (per seed)",
+            ],
+            body,
+        ),
+        "",
+    ]
+    L += [
+        "Differences are measured, not fitted: the truck's parameters come from their "
+        "sources (`assets/vehicle/`), not from this table.",
+        "",
+        f"![psd]({fig.name})",
+        "",
+    ]
     path.write_text("\n".join(L) + "\n")
     return path
 

@@ -40,8 +40,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")
     for name, (module_name, help_text) in EXPERIMENTS.items():
         module = importlib.import_module(module_name)
-        p = sub.add_parser(name, help=help_text, description=module.__doc__,
-                           formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+        p = sub.add_parser(
+            name,
+            help=help_text,
+            description=module.__doc__,
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
         module.add_arguments(p)
     p = sub.add_parser("all", help="all three experiments with their defaults")
     p.add_argument("--out", default="out/paper", help="output directory (one folder each)")
@@ -57,9 +61,15 @@ def run(experiment: str, **kwargs):
     return importlib.import_module(EXPERIMENTS[experiment][0]).run(**kwargs)
 
 
-def run_all(out: str = "out/paper", tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE,
-            payload: float = 1.0, jobs: int | None = None, backend: str = "local",
-            address: str | None = None) -> dict:  # fmt: skip
+def run_all(
+    out: str = "out/paper",
+    tire_model: str = "lugre",
+    vehicle: str = PAPER_VEHICLE,
+    payload: float = 1.0,
+    jobs: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+) -> dict:
     veh = vehicle_config(vehicle, payload)  # a bad vehicle or payload fails before any run
     root = rp.out_dir(out)
     results = {}
@@ -67,9 +77,14 @@ def run_all(out: str = "out/paper", tire_model: str = "lugre", vehicle: str = PA
     for name, (module_name, help_text) in EXPERIMENTS.items():
         t0 = time.perf_counter()
         res = importlib.import_module(module_name).run(
-            out=str(root / name), tire_model=tire_model, vehicle=vehicle, payload=veh.payload,
-            jobs=jobs, backend=backend, address=address,
-        )  # fmt: skip
+            out=str(root / name),
+            tire_model=tire_model,
+            vehicle=vehicle,
+            payload=veh.payload,
+            jobs=jobs,
+            backend=backend,
+            address=address,
+        )
         results[name] = res
         lines.append(f"- [{help_text}]({name}/report.md): {time.perf_counter() - t0:.0f} s")
     lines += ["", "The slope x speed tables (Tables 2-4) come from `truckgym slope-table`.", ""]

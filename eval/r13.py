@@ -76,21 +76,49 @@ TESTS = ("II-A", "II")
 
 #: columns of r13.csv
 COLUMNS = (
-    "vehicle", "payload", "gross_mass_kg", "endurance_brake", "endurance_brake_max_power_kw",
+    "vehicle",
+    "payload",
+    "gross_mass_kg",
+    "endurance_brake",
+    "endurance_brake_max_power_kw",
     "length_m",
-    "iia_available_force_n", "iia_required_force_n", "iia_gear", "iia_passes",
-    "iia_end_speed_kmh", "iia_max_speed_kmh", "iia_distance_m", "iia_outcome",
-    "iia_mean_lever", "iia_energy_sum",
-    "ii_mean_speed_kmh", "ii_drum_max_c", "ii_drum_by_axle_c",
-    "ii_demand_mj", "ii_service_mj", "ii_endurance_mj", "ii_engine_mj",
-    "ii_share_service", "ii_share_endurance", "ii_share_engine", "ii_share_sum",
-    "ii_aero_mj", "ii_rolling_mj", "ii_tire_slip_mj", "wall_time_s",
-)  # fmt: skip
+    "iia_available_force_n",
+    "iia_required_force_n",
+    "iia_gear",
+    "iia_passes",
+    "iia_end_speed_kmh",
+    "iia_max_speed_kmh",
+    "iia_distance_m",
+    "iia_outcome",
+    "iia_mean_lever",
+    "iia_energy_sum",
+    "ii_mean_speed_kmh",
+    "ii_drum_max_c",
+    "ii_drum_by_axle_c",
+    "ii_demand_mj",
+    "ii_service_mj",
+    "ii_endurance_mj",
+    "ii_engine_mj",
+    "ii_share_service",
+    "ii_share_endurance",
+    "ii_share_engine",
+    "ii_share_sum",
+    "ii_aero_mj",
+    "ii_rolling_mj",
+    "ii_tire_slip_mj",
+    "wall_time_s",
+)
 DRUM_COLUMNS = ("vehicle", "payload", "axle", "drum_max_c")
-HEADERS = ("vehicle", "payload", "II-A passes (closed form)", "II-A F avail / needed [kN]",
-           "II-A simulated end speed [km/h]", "II-A outcome",
-           "Type II max drum temperature [C] per axle",
-           "brake energy share: service / endurance / engine")  # fmt: skip
+HEADERS = (
+    "vehicle",
+    "payload",
+    "II-A passes (closed form)",
+    "II-A F avail / needed [kN]",
+    "II-A simulated end speed [km/h]",
+    "II-A outcome",
+    "Type II max drum temperature [C] per axle",
+    "brake energy share: service / endurance / engine",
+)
 
 
 # ----------------------------------------------------------------------------- closed form
@@ -121,8 +149,11 @@ def required_force(config, grade: float = GRADE_IIA, speed_kmh: float = SPEED_KM
 
     m, rl = config.gross_mass, config.road_loads
     f_r = config.wheel.rolling_resistance
-    return float(-grade_force(-grade, m, rl) - rolling_resistance_force(-grade, m, f_r, rl)
-                 - aero_drag_force(speed_kmh / 3.6, rl))  # fmt: skip
+    return float(
+        -grade_force(-grade, m, rl)
+        - rolling_resistance_force(-grade, m, f_r, rl)
+        - aero_drag_force(speed_kmh / 3.6, rl)
+    )
 
 
 def type_iia_closed_form(vehicle, payload: float = 1.0) -> dict:
@@ -144,8 +175,13 @@ def type_iia_closed_form(vehicle, payload: float = 1.0) -> dict:
     finally:
         pb.disconnect(physicsClientId=cid)
     need = required_force(cfg)
-    return {"available": float(available), "gear": int(gear), "required": need,
-            "passes": bool(available >= need), "wheel_radius": float(radius)}  # fmt: skip
+    return {
+        "available": float(available),
+        "gear": int(gear),
+        "required": need,
+        "passes": bool(available >= need),
+        "wheel_radius": float(radius),
+    }
 
 
 # ----------------------------------------------------------------------------- simulation
@@ -196,9 +232,12 @@ def descend(case: DescentCase) -> dict:
         else:
             from truckgym.envs.roads import Road, straight_grade
 
-            ground = Road.build(straight_grade(case.length_m + 500.0, grade, case.road_class,
-                                               lead_in=100.0, runout=0.0),
-                                np.random.default_rng(case.seed))  # fmt: skip
+            ground = Road.build(
+                straight_grade(
+                    case.length_m + 500.0, grade, case.road_class, lead_in=100.0, runout=0.0
+                ),
+                np.random.default_rng(case.seed),
+            )
             follower = PathFollower(ground, cfg.driver)
             start, yaw = ground.pose(150.0)
         veh = Vehicle(cid, ground, config=cfg)
@@ -256,19 +295,31 @@ def descend(case: DescentCase) -> dict:
                 break
         e = books.close()
         temps = veh.brakes.temperature
-        by_axle = {ax.name: float(max(temps[2 * k], temps[2 * k + 1]))
-                   for k, ax in enumerate(cfg.axles)}  # fmt: skip
+        by_axle = {
+            ax.name: float(max(temps[2 * k], temps[2 * k + 1])) for k, ax in enumerate(cfg.axles)
+        }
         return {
-            "vehicle": cfg.name, "payload": cfg.payload, "grade": grade, "outcome": outcome,
-            "end_speed_kmh": s.speed * 3.6, "max_speed_kmh": v_max * 3.6,
+            "vehicle": cfg.name,
+            "payload": cfg.payload,
+            "grade": grade,
+            "outcome": outcome,
+            "end_speed_kmh": s.speed * 3.6,
+            "max_speed_kmh": v_max * 3.6,
             "mean_tail_speed_kmh": float(np.mean(tail)) * 3.6 if tail else math.nan,
             "tail_speed_range_kmh": (min(tail) * 3.6, max(tail) * 3.6) if tail else None,
-            "distance_m": distance, "time_s": s.time, "mean_lever": float(np.mean(levers)),
-            "gear": s.gear, "drum_by_axle_c": by_axle, "drum_max_c": float(np.max(temps)),
-            "brake_failed": bool(s.brake_failed), "energy": e, "speeds": speeds,
-            "finite": finite, "lateral_m": float(s.position[1] - x0[1]),
+            "distance_m": distance,
+            "time_s": s.time,
+            "mean_lever": float(np.mean(levers)),
+            "gear": s.gear,
+            "drum_by_axle_c": by_axle,
+            "drum_max_c": float(np.max(temps)),
+            "brake_failed": bool(s.brake_failed),
+            "energy": e,
+            "speeds": speeds,
+            "finite": finite,
+            "lateral_m": float(s.position[1] - x0[1]),
             "wall_time_s": time.perf_counter() - t0,
-        }  # fmt: skip
+        }
     finally:
         pb.disconnect(physicsClientId=cid)
 
@@ -286,9 +337,15 @@ class R13Case:
         if self.test not in TESTS:
             raise ValueError(f"test must be one of {TESTS}, got {self.test!r}")
         iia = self.test == "II-A"
-        return DescentCase(self.vehicle, self.payload, GRADE_IIA if iia else GRADE_II,
-                           SPEED_KMH, self.length_m, lever_only=iia,
-                           runaway_kmh=RUNAWAY_KMH if iia else None)  # fmt: skip
+        return DescentCase(
+            self.vehicle,
+            self.payload,
+            GRADE_IIA if iia else GRADE_II,
+            SPEED_KMH,
+            self.length_m,
+            lever_only=iia,
+            runaway_kmh=RUNAWAY_KMH if iia else None,
+        )
 
 
 def simulate(case: R13Case) -> dict:
@@ -327,39 +384,54 @@ def _vehicles(vehicles) -> tuple[str, ...]:
     try:
         out = tuple(vehicles)
     except TypeError:
-        raise ValueError(f"vehicles must be preset names or vehicle TOMLs, got {vehicles!r}"
-                         ) from None  # fmt: skip
+        raise ValueError(
+            f"vehicles must be preset names or vehicle TOMLs, got {vehicles!r}"
+        ) from None
     if not out or not all(isinstance(v, str) for v in out):
         raise ValueError(f"vehicles must be preset names or vehicle TOMLs, got {vehicles!r}")
     return out
 
 
-def row(vehicle: str, payload: float, iia: dict, closed: dict, ii: dict,
-        length_m: float = LENGTH_M) -> dict:
+def row(
+    vehicle: str, payload: float, iia: dict, closed: dict, ii: dict, length_m: float = LENGTH_M
+) -> dict:
     """One row of the table from the two runs and the closed form."""
     cfg = _config(vehicle, payload)
     e = ii["energy"]
     return {
-        "vehicle": cfg.name, "payload": cfg.payload, "gross_mass_kg": cfg.gross_mass,
+        "vehicle": cfg.name,
+        "payload": cfg.payload,
+        "gross_mass_kg": cfg.gross_mass,
         "endurance_brake": cfg.endurance_brake_kind,
         "endurance_brake_max_power_kw": cfg.endurance_brake_max_power / 1e3,
         "length_m": length_m,
-        "iia_available_force_n": closed["available"], "iia_required_force_n": closed["required"],
-        "iia_gear": closed["gear"], "iia_passes": "yes" if closed["passes"] else "no",
-        "iia_end_speed_kmh": iia["end_speed_kmh"], "iia_max_speed_kmh": iia["max_speed_kmh"],
-        "iia_distance_m": iia["distance_m"], "iia_outcome": iia["outcome"],
-        "iia_mean_lever": iia["mean_lever"], "iia_energy_sum": iia["energy"]["share_sum"],
-        "ii_mean_speed_kmh": ii["mean_tail_speed_kmh"], "ii_drum_max_c": ii["drum_max_c"],
+        "iia_available_force_n": closed["available"],
+        "iia_required_force_n": closed["required"],
+        "iia_gear": closed["gear"],
+        "iia_passes": "yes" if closed["passes"] else "no",
+        "iia_end_speed_kmh": iia["end_speed_kmh"],
+        "iia_max_speed_kmh": iia["max_speed_kmh"],
+        "iia_distance_m": iia["distance_m"],
+        "iia_outcome": iia["outcome"],
+        "iia_mean_lever": iia["mean_lever"],
+        "iia_energy_sum": iia["energy"]["share_sum"],
+        "ii_mean_speed_kmh": ii["mean_tail_speed_kmh"],
+        "ii_drum_max_c": ii["drum_max_c"],
         "ii_drum_by_axle_c": "; ".join(f"{k} {v:.1f}" for k, v in ii["drum_by_axle_c"].items()),
-        "ii_demand_mj": e["demand"] / 1e6, "ii_service_mj": e["service"] / 1e6,
-        "ii_endurance_mj": e["endurance"] / 1e6, "ii_engine_mj": e["engine"] / 1e6,
-        "ii_share_service": e["share_service"], "ii_share_endurance": e["share_endurance"],
-        "ii_share_engine": e["share_engine"], "ii_share_sum": e["share_sum"],
-        "ii_aero_mj": e["aero"] / 1e6, "ii_rolling_mj": e["rolling"] / 1e6,
+        "ii_demand_mj": e["demand"] / 1e6,
+        "ii_service_mj": e["service"] / 1e6,
+        "ii_endurance_mj": e["endurance"] / 1e6,
+        "ii_engine_mj": e["engine"] / 1e6,
+        "ii_share_service": e["share_service"],
+        "ii_share_endurance": e["share_endurance"],
+        "ii_share_engine": e["share_engine"],
+        "ii_share_sum": e["share_sum"],
+        "ii_aero_mj": e["aero"] / 1e6,
+        "ii_rolling_mj": e["rolling"] / 1e6,
         "ii_tire_slip_mj": e["tire_slip"] / 1e6,
         "wall_time_s": iia["wall_time_s"] + ii["wall_time_s"],
         "_drums": ii["drum_by_axle_c"],
-    }  # fmt: skip
+    }
 
 
 def markdown(rows, length_m: float) -> str:
@@ -367,12 +439,21 @@ def markdown(rows, length_m: float) -> str:
     body = []
     for r in rows:
         drums = " / ".join(f"{k} {v:.0f}" for k, v in r["_drums"].items())
-        shares = " / ".join(f"{r[f'ii_share_{k}']:.3f}" for k in ("service", "endurance",
-                                                                    "engine"))  # fmt: skip
+        shares = " / ".join(f"{r[f'ii_share_{k}']:.3f}" for k in ("service", "endurance", "engine"))
         force = f"{r['iia_available_force_n'] / 1e3:.2f} / {r['iia_required_force_n'] / 1e3:.2f}"
         iia = f"{r['iia_end_speed_kmh']:.1f} after {r['iia_distance_m']:.0f} m"
-        body.append((r["vehicle"], f"{r['payload']:g}", r["iia_passes"], force, iia,
-                     r["iia_outcome"], drums, shares))  # fmt: skip
+        body.append(
+            (
+                r["vehicle"],
+                f"{r['payload']:g}",
+                r["iia_passes"],
+                force,
+                iia,
+                r["iia_outcome"],
+                drums,
+                shares,
+            )
+        )
     km = length_m / 1000.0
     notes = [
         "# UN ECE R13 Type II and II-A"
@@ -401,22 +482,41 @@ def markdown(rows, length_m: float) -> str:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--vehicles", nargs="+", default=None,
-                        help="preset names or vehicle TOMLs (default: every preset)")
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1: R13's laden)")
-    parser.add_argument("--length-m", type=float, default=LENGTH_M,
-                        help="test distance [m] (default R13's 6000; shorter for a quick look)")
+    parser.add_argument(
+        "--vehicles",
+        nargs="+",
+        default=None,
+        help="preset names or vehicle TOMLs (default: every preset)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=1.0,
+        help="fraction of the rated payload, 0-1.5 (default 1: R13's laden)",
+    )
+    parser.add_argument(
+        "--length-m",
+        type=float,
+        default=LENGTH_M,
+        help="test distance [m] (default R13's 6000; shorter for a quick look)",
+    )
     parser.add_argument("--out", default="out/r13", help="output directory (default out/r13)")
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="local worker processes (default: the CPUs)")
+    parser.add_argument(
+        "--jobs", type=int, default=None, help="local worker processes (default: the CPUs)"
+    )
     parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    parser.add_argument("--address", default=None, help="Ray cluster address")  # fmt: skip
+    parser.add_argument("--address", default=None, help="Ray cluster address")
 
 
-def run(vehicles=None, payload: float = 1.0, length_m: float = LENGTH_M, out: str = "out/r13",
-        jobs: int | None = None, backend: str = "local",
-        address: str | None = None) -> dict:  # fmt: skip
+def run(
+    vehicles=None,
+    payload: float = 1.0,
+    length_m: float = LENGTH_M,
+    out: str = "out/r13",
+    jobs: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+) -> dict:
     """Run Type II-A (closed form and simulated) and Type II for every vehicle; write
     ``r13.csv``, ``r13_drums.csv`` and ``r13.md`` to ``out``. Returns the rows and paths."""
     from truckgym.envs.vehicle.config import VehicleConfig
@@ -425,28 +525,43 @@ def run(vehicles=None, payload: float = 1.0, length_m: float = LENGTH_M, out: st
     length = _check_length(length_m)
     cfgs = [VehicleConfig.coerce(v, payload) for v in names]  # bad names and payloads first
     out_path = rp.out_dir(out)
-    cases = [R13Case(v, c.payload, t, length) for v, c in zip(names, cfgs, strict=True)
-             for t in TESTS]  # fmt: skip
+    cases = [
+        R13Case(v, c.payload, t, length) for v, c in zip(names, cfgs, strict=True) for t in TESTS
+    ]
     t0 = time.perf_counter()
-    sims = run_tasks(simulate, cases, backend=backend, jobs=jobs, address=address,
-                     desc="R13 runs")  # fmt: skip
+    sims = run_tasks(simulate, cases, backend=backend, jobs=jobs, address=address, desc="R13 runs")
     rows = []
     for k, v in enumerate(names):
         closed = type_iia_closed_form(v, cfgs[k].payload)
         rows.append(row(v, cfgs[k].payload, sims[2 * k], closed, sims[2 * k + 1], length))
     csv_path = rp.write_csv(out_path / "r13.csv", rows, COLUMNS)
-    drums = [{"vehicle": r["vehicle"], "payload": r["payload"], "axle": a, "drum_max_c": t}
-             for r in rows for a, t in r["_drums"].items()]  # fmt: skip
+    drums = [
+        {"vehicle": r["vehicle"], "payload": r["payload"], "axle": a, "drum_max_c": t}
+        for r in rows
+        for a, t in r["_drums"].items()
+    ]
     drums_path = rp.write_csv(out_path / "r13_drums.csv", drums, DRUM_COLUMNS)
     text = markdown(rows, length)
     md_path = out_path / "r13.md"
     md_path.write_text(text)
     print(text, end="")
     wall = time.perf_counter() - t0
-    log.info("r13: %d vehicles in %.0f s wall; wrote %s, %s and %s", len(rows), wall, csv_path,
-             drums_path, md_path)  # fmt: skip
-    return {"rows": rows, "simulations": sims, "csv": csv_path, "drums_csv": drums_path,
-            "report": md_path, "wall_time_s": wall}  # fmt: skip
+    log.info(
+        "r13: %d vehicles in %.0f s wall; wrote %s, %s and %s",
+        len(rows),
+        wall,
+        csv_path,
+        drums_path,
+        md_path,
+    )
+    return {
+        "rows": rows,
+        "simulations": sims,
+        "csv": csv_path,
+        "drums_csv": drums_path,
+        "report": md_path,
+        "wall_time_s": wall,
+    }
 
 
 __all__ = [

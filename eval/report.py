@@ -38,8 +38,10 @@ def fmt(x, digits: int = 3) -> str:
 
 def md_table(headers: Sequence[str], rows: Iterable[Sequence]) -> str:
     """A GitHub Markdown table."""
-    lines = ["| " + " | ".join(str(h) for h in headers) + " |",
-             "|" + "|".join("---" for _ in headers) + "|"]  # fmt: skip
+    lines = [
+        "| " + " | ".join(str(h) for h in headers) + " |",
+        "|" + "|".join("---" for _ in headers) + "|",
+    ]
     for r in rows:
         lines.append("| " + " | ".join(str(c) for c in r) + " |")
     return "\n".join(lines)

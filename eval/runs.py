@@ -57,10 +57,12 @@ class RoadCase:
         if self.kind not in ("paper", "straight"):
             raise ValueError(f"RoadCase.kind must be 'paper' or 'straight', got {self.kind!r}")
         if not (math.isfinite(self.slope_pct) and 0.0 <= self.slope_pct <= MAX_SLOPE_PCT):
-            raise ValueError(f"RoadCase.slope_pct must be in [0, {MAX_SLOPE_PCT:g}] %, got "
-                             f"{self.slope_pct!r}")  # fmt: skip
-        object.__setattr__(self, "roughness_class",
-                           roughness("RoadCase.roughness_class", self.roughness_class))  # fmt: skip
+            raise ValueError(
+                f"RoadCase.slope_pct must be in [0, {MAX_SLOPE_PCT:g}] %, got {self.slope_pct!r}"
+            )
+        object.__setattr__(
+            self, "roughness_class", roughness("RoadCase.roughness_class", self.roughness_class)
+        )
         if not (math.isfinite(self.length) and self.length > 0.0):
             raise ValueError(f"RoadCase.length must be > 0 m, got {self.length!r}")
 
@@ -68,11 +70,15 @@ class RoadCase:
         from truckgym.envs.roads import paper_road, straight_grade
 
         if self.kind == "paper":
-            return paper_road(slope=self.slope_pct / 100.0, road_class=self.roughness_class,
-                              adhesion=self.adhesion,
-                              downhill_length=self.downhill_length)  # fmt: skip
-        return straight_grade(self.length, self.slope_pct / 100.0, self.roughness_class,
-                              adhesion=self.adhesion)  # fmt: skip
+            return paper_road(
+                slope=self.slope_pct / 100.0,
+                road_class=self.roughness_class,
+                adhesion=self.adhesion,
+                downhill_length=self.downhill_length,
+            )
+        return straight_grade(
+            self.length, self.slope_pct / 100.0, self.roughness_class, adhesion=self.adhesion
+        )
 
 
 @dataclass(frozen=True)
@@ -102,10 +108,15 @@ class DriveCase:
         tire_model("tire_model", self.tire_model)
         start = episode_params().start_station
         if self.stop_station is not None and not self.stop_station > start:
-            raise ValueError(f"stop_station must be beyond the start station {start:g} m, got "
-                             f"{self.stop_station!r}")  # fmt: skip
-        if isinstance(self.road_seed, bool) or not isinstance(self.road_seed, int) or (
-                self.road_seed < 0):  # fmt: skip
+            raise ValueError(
+                f"stop_station must be beyond the start station {start:g} m, got "
+                f"{self.stop_station!r}"
+            )
+        if (
+            isinstance(self.road_seed, bool)
+            or not isinstance(self.road_seed, int)
+            or (self.road_seed < 0)
+        ):
             raise ValueError(f"road_seed must be an integer >= 0, got {self.road_seed!r}")
 
     @property
@@ -154,10 +165,20 @@ class DriveRecord:
         run that ended ``numerical`` has them at its end)."""
         from truckgym.envs.metrics.safety import summarize
 
-        wheel = {"fx": self.fx, "fy": self.fy, "fz": self.fz, "mz": self.mz, "slip": self.slip,
-                 "slip_angle": self.slip_angle}  # fmt: skip
-        body = {"roll": self.roll, "sideslip": self.sideslip,
-                "lateral_acceleration": self.accel_lat, "yaw_rate": self.yaw_rate}  # fmt: skip
+        wheel = {
+            "fx": self.fx,
+            "fy": self.fy,
+            "fz": self.fz,
+            "mz": self.mz,
+            "slip": self.slip,
+            "slip_angle": self.slip_angle,
+        }
+        body = {
+            "roll": self.roll,
+            "sideslip": self.sideslip,
+            "lateral_acceleration": self.accel_lat,
+            "yaw_rate": self.yaw_rate,
+        }
         if self.wheel_inclination is not None:
             wheel["wheel_roll"] = self.wheel_inclination
         ok = mask.copy()
@@ -189,13 +210,26 @@ class _Recorder:
 
     def __call__(self, s) -> None:
         i, t = self.i, s.tires
-        self.scalar[i] = (self.station, s.speed, s.sideslip, s.roll, s.accel_lat, s.yaw_rate,
-                          float(np.max(s.brake_temperature)))  # fmt: skip
+        self.scalar[i] = (
+            self.station,
+            s.speed,
+            s.sideslip,
+            s.roll,
+            s.accel_lat,
+            s.yaw_rate,
+            float(np.max(s.brake_temperature)),
+        )
         self.station += s.speed * self.dt  # between ticks: dead reckoning along the road
         self.seat[i] = s.seat_accel
         row = self.tire[i]
-        row[0], row[1], row[2], row[3], row[4], row[5] = (t.fx, t.fy, t.fz, t.mz, t.slip_ratio,
-                                                          t.slip_angle)  # fmt: skip
+        row[0], row[1], row[2], row[3], row[4], row[5] = (
+            t.fx,
+            t.fy,
+            t.fz,
+            t.mz,
+            t.slip_ratio,
+            t.slip_angle,
+        )
         self.ltr[i] = s.ltr_axle
         if self.hubs is not None:
             self._hubs(i, s)
@@ -205,8 +239,13 @@ class _Recorder:
         import pybullet as pb
 
         truck, wheels = self.hubs
-        links = pb.getLinkStates(truck.body, wheels, computeLinkVelocity=1,
-                                 computeForwardKinematics=1, physicsClientId=truck.cid)  # fmt: skip
+        links = pb.getLinkStates(
+            truck.body,
+            wheels,
+            computeLinkVelocity=1,
+            computeForwardKinematics=1,
+            physicsClientId=truck.cid,
+        )
         for k, ls in enumerate(links):
             self.hub_v[i, k] = ls[6]
             qx, qy, qz, qw = ls[5]
@@ -215,19 +254,32 @@ class _Recorder:
         self.lat[i] = (-math.sin(s.yaw), math.cos(s.yaw))
 
     def record(self, case, hz, reason, vehicle) -> DriveRecord:
-        n, c, t = self.i, self.scalar[:self.i], self.tire[:self.i]
+        n, c, t = self.i, self.scalar[: self.i], self.tire[: self.i]
         hubs = self.hubs is not None
         return DriveRecord(
-            case=case, fs=hz, reason=reason, station=c[:, 0].copy(), speed=c[:, 1].copy(),
-            seat=self.seat[:n].copy(), fx=t[:, 0].copy(), fy=t[:, 1].copy(), fz=t[:, 2].copy(),
-            mz=t[:, 3].copy(), slip=t[:, 4].copy(), slip_angle=t[:, 5].copy(),
-            sideslip=c[:, 2].copy(), roll=c[:, 3].copy(), accel_lat=c[:, 4].copy(),
-            yaw_rate=c[:, 5].copy(), ltr_axle=self.ltr[:n].copy(),
+            case=case,
+            fs=hz,
+            reason=reason,
+            station=c[:, 0].copy(),
+            speed=c[:, 1].copy(),
+            seat=self.seat[:n].copy(),
+            fx=t[:, 0].copy(),
+            fy=t[:, 1].copy(),
+            fz=t[:, 2].copy(),
+            mz=t[:, 3].copy(),
+            slip=t[:, 4].copy(),
+            slip_angle=t[:, 5].copy(),
+            sideslip=c[:, 2].copy(),
+            roll=c[:, 3].copy(),
+            accel_lat=c[:, 4].copy(),
+            yaw_rate=c[:, 5].copy(),
+            ltr_axle=self.ltr[:n].copy(),
             brake_temperature=c[:, 6].copy(),
             hub_velocity=self.hub_v[:n].copy() if hubs else None,
             lateral_axis=self.lat[:n].copy() if hubs else None,
-            wheel_inclination=self.incl[:n].copy() if hubs else None, vehicle=vehicle,
-        )  # fmt: skip
+            wheel_inclination=self.incl[:n].copy() if hubs else None,
+            vehicle=vehicle,
+        )
 
 
 def _wheel_links(truck) -> list[int]:
@@ -256,16 +308,23 @@ def record_run(case: DriveCase) -> DriveRecord:
     end = spec.length - ep.end_margin  # [m] where the env ends an episode
     stop = end if case.stop_station is None else case.stop_station
     if stop > end + 1e-9:
-        raise ValueError(f"stop_station must be within the road ({end:g} m), got "
-                         f"{case.stop_station!r}")  # fmt: skip
+        raise ValueError(
+            f"stop_station must be within the road ({end:g} m), got {case.stop_station!r}"
+        )
     v = case.speed_kmh
     control_hz = ep.driver_rate  # [Hz] one driver tick per control step
     # twice the time to the stop at the case speed, plus a minute: then it is a timeout
-    max_steps = math.ceil((2.0 * (stop - ep.start_station) / max(v / 3.6, 1.0) + 60.0)
-                          * control_hz)  # fmt: skip
-    env = CustomRoadEnv(spec, initial_speed_range=(v, v), tire_model=case.tire_model,
-                        control_hz=control_hz, physics_hz=hz, action_mode="target_speed",
-                        vehicle=case.vehicle, payload=case.payload)  # fmt: skip
+    max_steps = math.ceil((2.0 * (stop - ep.start_station) / max(v / 3.6, 1.0) + 60.0) * control_hz)
+    env = CustomRoadEnv(
+        spec,
+        initial_speed_range=(v, v),
+        tire_model=case.tire_model,
+        control_hz=control_hz,
+        physics_hz=hz,
+        action_mode="target_speed",
+        vehicle=case.vehicle,
+        payload=case.payload,
+    )
     try:
         truck = env.unwrapped.vehicle.truck
         hubs = (truck, _wheel_links(truck)) if case.hubs else None
@@ -275,8 +334,15 @@ def record_run(case: DriveCase) -> DriveRecord:
             rec.at_tick(obs, info)
             return info["station"] >= stop
 
-        run = rollout(env, Cruise(v), on_step, rec, options={"road_seed": case.road_seed},
-                      max_steps=max_steps, on_reset=rec.at_tick)  # fmt: skip
+        run = rollout(
+            env,
+            Cruise(v),
+            on_step,
+            rec,
+            options={"road_seed": case.road_seed},
+            max_steps=max_steps,
+            on_reset=rec.at_tick,
+        )
     finally:
         env.close()
     reason = "end" if run.reason == "stopped" else run.reason
@@ -290,11 +356,17 @@ def add_run_arguments(parser) -> None:
     from truckgym.eval.backend import BACKENDS
 
     parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
-    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
-                        help="vehicle preset or TOML (default %(default)s, the paper's "
-                             "kind)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
+    parser.add_argument(
+        "--vehicle",
+        default=PAPER_VEHICLE,
+        help="vehicle preset or TOML (default %(default)s, the paper's kind)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=1.0,
+        help="fraction of the rated payload, 0-1.5 (default 1)",
+    )
     parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
     parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
     parser.add_argument("--address", default=None, help="Ray cluster address")
@@ -314,12 +386,24 @@ def seat_values(rec: DriveRecord, mask: np.ndarray) -> dict:
     )
 
     if not mask.any():
-        return {"a_w_x": math.nan, "a_w_y": math.nan, "a_w_z": math.nan, "a_v": math.nan,
-                "l_aw_db": math.nan, "comfort_label": ""}  # fmt: skip
+        return {
+            "a_w_x": math.nan,
+            "a_w_y": math.nan,
+            "a_w_z": math.nan,
+            "a_v": math.nan,
+            "l_aw_db": math.nan,
+            "comfort_label": "",
+        }
     aw = [rms(weighted(rec.seat[:, k], rec.fs, w)[mask]) for k, w in enumerate(SEAT_WEIGHTINGS)]
     a_v = total_value(aw)  # comfort factors k = (1, 1, 1)
-    return {"a_w_x": aw[0], "a_w_y": aw[1], "a_w_z": aw[2], "a_v": a_v,
-            "l_aw_db": float(level_db(a_v)), "comfort_label": comfort_label(a_v)}  # fmt: skip
+    return {
+        "a_w_x": aw[0],
+        "a_w_y": aw[1],
+        "a_w_z": aw[2],
+        "a_v": a_v,
+        "l_aw_db": float(level_db(a_v)),
+        "comfort_label": comfort_label(a_v),
+    }
 
 
 def paper_sections(downhill_length: float | None = None) -> dict[str, tuple[float, float]]:
@@ -330,10 +414,21 @@ def paper_sections(downhill_length: float | None = None) -> dict[str, tuple[floa
     p = paper_road_params()
     level = p.intro_length + p.s_curve_length + p.exit_length
     down = p.downhill_length if downhill_length is None else downhill_length
-    return {"s_curve": (p.intro_length, p.intro_length + p.s_curve_length),
-            "descent": (level, level + down)}  # fmt: skip
+    return {
+        "s_curve": (p.intro_length, p.intro_length + p.s_curve_length),
+        "descent": (level, level + down),
+    }
 
 
-__all__ = ["PAPER_WHEELS", "DriveCase", "DriveRecord", "RoadCase", "add_run_arguments",
-           "paper_sections", "record_run", "seat_values", "vehicle_config",
-           "vehicle_text"]  # fmt: skip
+__all__ = [
+    "PAPER_WHEELS",
+    "DriveCase",
+    "DriveRecord",
+    "RoadCase",
+    "add_run_arguments",
+    "paper_sections",
+    "record_run",
+    "seat_values",
+    "vehicle_config",
+    "vehicle_text",
+]

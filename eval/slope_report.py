@@ -25,8 +25,9 @@ def derive_max_slopes(rows: list[dict], rule: tables.SlopeRule) -> dict[float, t
     speeds = sorted({float(r["speed_kmh"]) for r in rows})
     out = {}
     for v in speeds:
-        col = sorted((r for r in rows if float(r["speed_kmh"]) == v),
-                     key=lambda r: float(r["slope_pct"]))  # fmt: skip
+        col = sorted(
+            (r for r in rows if float(r["speed_kmh"]) == v), key=lambda r: float(r["slope_pct"])
+        )
         out[v] = tables.max_slope(
             [float(r["slope_pct"]) for r in col],
             [rule.allowed(r["outcome"] == "completed", float(r["a_v"])) for r in col],
@@ -47,8 +48,9 @@ def paper_max_slopes(rule: tables.SlopeRule) -> dict[float, tables.MaxSlope]:
 # ----------------------------------------------------------------------------- report
 def _our_cell(r: dict) -> str:
     if r["outcome"] != "completed":
-        return f"✗ {r['reason']}" + (f" ({r['n_failed']}/{r['n_seeds']})" if r["n_seeds"] > 1
-                                      else "")  # fmt: skip
+        return f"✗ {r['reason']}" + (
+            f" ({r['n_failed']}/{r['n_seeds']})" if r["n_seeds"] > 1 else ""
+        )
     ok = " ✓" if r["a_v"] < tables.comfort_threshold(COMFORTABLE)[0] else ""
     return f"{r['a_v']:.2f}{ok}"
 
@@ -59,8 +61,9 @@ def _paper_cell(c) -> str:
 
 def _grid_table(rows, cfg, key, digits) -> str:
     cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
-    body = [[f"{s:g}", *(rp.fmt(cell[(s, v)][key], digits) for v in cfg.speeds)]
-            for s in cfg.slopes]  # fmt: skip
+    body = [
+        [f"{s:g}", *(rp.fmt(cell[(s, v)][key], digits) for v in cfg.speeds)] for s in cfg.slopes
+    ]
     return rp.md_table(["slope [%]", *(f"{v:g} km/h" for v in cfg.speeds)], body)
 
 
@@ -99,8 +102,15 @@ def comparison(rows: list[dict]) -> dict:
     }
 
 
-def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.SlopeRule,
-                 wall_time: float, jobs_text: str, figures: dict[str, Path]) -> Path:  # fmt: skip
+def write_report(
+    path: Path,
+    rows: list[dict],
+    cfg: SweepConfig,
+    rule: tables.SlopeRule,
+    wall_time: float,
+    jobs_text: str,
+    figures: dict[str, Path],
+) -> Path:
     t2 = tables.paper_tables()["table2"]
     cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
     comfy = tables.SlopeRule.named(COMFORTABLE)
@@ -109,10 +119,12 @@ def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.Sl
     paper_rule = paper_max_slopes(rule)
     jtg_rows, _ = tables.jtg_limits()
     t3, t4 = tables.paper_tables()["table3"], tables.paper_tables()["table4"]
-    t3d = {float(v): float(g) for v, g in zip(t3["design_speed_kmh"], t3["max_slope_pct"],
-                                              strict=True)}  # fmt: skip
-    t4d = {float(v): float(g) for v, g in zip(t4["design_speed_kmh"], t4["max_slope_pct"],
-                                              strict=True)}  # fmt: skip
+    t3d = {
+        float(v): float(g) for v, g in zip(t3["design_speed_kmh"], t3["max_slope_pct"], strict=True)
+    }
+    t4d = {
+        float(v): float(g) for v, g in zip(t4["design_speed_kmh"], t4["max_slope_pct"], strict=True)
+    }
     jtgd = {r.design_speed: r.max_grade_pct for r in jtg_rows}
     failures = [r for r in rows if r["outcome"] != "completed"]
     cmp = comparison(rows)
@@ -144,20 +156,29 @@ def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.Sl
         "",
         "Ours (✓: a_v < 0.315 m/s^2, ISO 2631-1 'not uncomfortable'; ✗: failed run, reason):",
         "",
-        rp.md_table(["slope [%]", *(f"{v:g} km/h" for v in cfg.speeds)],
-                    [[f"{s:g}", *(_our_cell(cell[(s, v)]) for v in cfg.speeds)]
-                     for s in cfg.slopes]),
+        rp.md_table(
+            ["slope [%]", *(f"{v:g} km/h" for v in cfg.speeds)],
+            [[f"{s:g}", *(_our_cell(cell[(s, v)]) for v in cfg.speeds)] for s in cfg.slopes],
+        ),
         "",
         f"The paper's, as printed (✓ 'no discomfort', ✗ 'failed simulation'); source: "
         f"{tables.source_note('table2')}:",
         "",
-        rp.md_table(["slope [%]", *(f"{v:g} km/h" for v in t2["speed_kmh"])],
-                    [[f"{s:g}", *(_paper_cell(c) for c in row)]
-                     for s, row in zip(t2["slope_pct"], t2["cells"], strict=True)]),
+        rp.md_table(
+            ["slope [%]", *(f"{v:g} km/h" for v in t2["speed_kmh"])],
+            [
+                [f"{s:g}", *(_paper_cell(c) for c in row)]
+                for s, row in zip(t2["slope_pct"], t2["cells"], strict=True)
+            ],
+        ),
         "",
     ]
-    common = [(i, j) for i, s in enumerate(t2["slope_pct"]) for j, v in enumerate(t2["speed_kmh"])
-              if (float(s), float(v)) in cell]  # fmt: skip
+    common = [
+        (i, j)
+        for i, s in enumerate(t2["slope_pct"])
+        for j, v in enumerate(t2["speed_kmh"])
+        if (float(s), float(v)) in cell
+    ]
     if common:
         L += ["Side by side on the common cells (paper / ours):", ""]
         speeds = [v for j, v in enumerate(t2["speed_kmh"]) if any(jj == j for _, jj in common)]
@@ -169,8 +190,9 @@ def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.Sl
             for v in speeds:
                 j = list(t2["speed_kmh"]).index(v)
                 r = cell.get((float(s), float(v)))
-                line.append("-" if r is None else f"{_paper_cell(t2['cells'][i][j])} / "
-                                                  f"{_our_cell(r)}")  # fmt: skip
+                line.append(
+                    "-" if r is None else f"{_paper_cell(t2['cells'][i][j])} / {_our_cell(r)}"
+                )
             body.append(line)
         L += [rp.md_table(["slope [%]", *(f"{v:g} km/h" for v in speeds)], body), ""]
         L += [
@@ -184,17 +206,30 @@ def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.Sl
             "",
         ]
     text = tables.paper_tables()["table2_text"]
-    quoted = [(s, v, a)
-              for s, v, a in zip(text["slope_pct"], text["speed_kmh"], text["a_w"], strict=True)
-              if (float(s), float(v)) in cell]  # fmt: skip
+    quoted = [
+        (s, v, a)
+        for s, v, a in zip(text["slope_pct"], text["speed_kmh"], text["a_w"], strict=True)
+        if (float(s), float(v)) in cell
+    ]
     if quoted:
-        L += [f"Values quoted in the paper's text (source: {tables.source_note('table2_text')}):",
-              "",
-              rp.md_table(["slope [%]", "speed [km/h]", "paper a_w", "ours a_v", "ours - paper"],
-                          [[f"{s:g}", f"{v:g}", f"{a:g}", _our_cell(cell[(float(s), float(v))]),
-                            rp.fmt(cell[(float(s), float(v))]["a_v"] - a)]
-                           for s, v, a in quoted]),
-              ""]  # fmt: skip
+        L += [
+            f"Values quoted in the paper's text (source: {tables.source_note('table2_text')}):",
+            "",
+            rp.md_table(
+                ["slope [%]", "speed [km/h]", "paper a_w", "ours a_v", "ours - paper"],
+                [
+                    [
+                        f"{s:g}",
+                        f"{v:g}",
+                        f"{a:g}",
+                        _our_cell(cell[(float(s), float(v))]),
+                        rp.fmt(cell[(float(s), float(v))]["a_v"] - a),
+                    ]
+                    for s, v, a in quoted
+                ],
+            ),
+            "",
+        ]
     L += [
         "## Maximum slope per speed (paper Table 4, JTG Table 3)",
         "",
@@ -209,23 +244,39 @@ def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.Sl
     for v in speeds_all:
         o, oc, pr = ours.get(v), ours_comfy.get(v), paper_rule.get(v)
         j = jtgd.get(v)
-        body.append([
-            f"{v:g}", rp.fmt(j, 0) if j is not None else "-",
-            f"{t3d[v]:g}" if v in t3d else "-", f"{t4d[v]:g}" if v in t4d else "-",
-            pr.text() if pr else "-", o.text() if o else "-", oc.text() if oc else "-",
-            o.minus(j) if o and j is not None else "-",
-            o.minus(t4d[v]) if o and v in t4d else "-",
-        ])  # fmt: skip
+        body.append(
+            [
+                f"{v:g}",
+                rp.fmt(j, 0) if j is not None else "-",
+                f"{t3d[v]:g}" if v in t3d else "-",
+                f"{t4d[v]:g}" if v in t4d else "-",
+                pr.text() if pr else "-",
+                o.text() if o else "-",
+                oc.text() if oc else "-",
+                o.minus(j) if o and j is not None else "-",
+                o.minus(t4d[v]) if o and v in t4d else "-",
+            ]
+        )
     L += [
-        rp.md_table(["speed [km/h]", "JTG D20 max grade [%]", "paper Table 3 [%]",
-                     "paper Table 4 [%]", "rule on paper Table 2 [%]", "ours [%]",
-                     "ours, comfortable [%]", "ours - JTG [pp]", "ours - paper Table 4 [pp]"],
-                    body),
+        rp.md_table(
+            [
+                "speed [km/h]",
+                "JTG D20 max grade [%]",
+                "paper Table 3 [%]",
+                "paper Table 4 [%]",
+                "rule on paper Table 2 [%]",
+                "ours [%]",
+                "ours, comfortable [%]",
+                "ours - JTG [pp]",
+                "ours - paper Table 4 [pp]",
+            ],
+            body,
+        ),
         "",
         f"Sources: JTG D20: {tables.jtg_source_note()}; paper Table 3: "
         f"{tables.source_note('table3')}; paper Table 4: {tables.source_note('table4')}.",
         "",
-    ]  # fmt: skip
+    ]
     L += ["## Other columns (cell values; `slope_table.csv` has them all)", ""]
     for key, title, d in (
         ("mean_downhill_speed_kmh", "mean speed on the descent [km/h]", 1),
@@ -239,31 +290,50 @@ def write_report(path: Path, rows: list[dict], cfg: SweepConfig, rule: tables.Sl
         L += [f"![{name}]({p.name})", ""]
     L += ["## Notes (measured, not fitted)", ""]
     if not failures:
-        L.append(f"- No run failed: the truck completed every cell. The hottest drum reached "
-                 f"{max(r['max_brake_temperature_c'] for r in rows):.0f} C (brake failure at "
-                 f"455 C): the cruise controller brakes with the retarder first, and the service "
-                 f"brake only takes what the retarder and the engine cannot.")  # fmt: skip
+        L.append(
+            f"- No run failed: the truck completed every cell. The hottest drum reached "
+            f"{max(r['max_brake_temperature_c'] for r in rows):.0f} C (brake failure at "
+            f"455 C): the cruise controller brakes with the retarder first, and the service "
+            f"brake only takes what the retarder and the engine cannot."
+        )
     else:
         reasons = Counter(r["reason"] for r in failures)
-        L.append(f"- {len(failures)} of {len(rows)} cells failed: "
-                 + ", ".join(f"{k} {n}" for k, n in reasons.most_common()) + ".")
-    spread = max(max(cell[(s, v)]["a_v"] for s in cfg.slopes)
-                 - min(cell[(s, v)]["a_v"] for s in cfg.slopes) for v in cfg.speeds)
-    L.append(f"- The slope barely changes the ride: at any one speed a_v varies by at most "
-             f"{spread:.3f} m/s^2 over the slopes of the grid (the S-curve and the road "
-             f"roughness, not the grade, set the seat vibration).")  # fmt: skip
+        L.append(
+            f"- {len(failures)} of {len(rows)} cells failed: "
+            + ", ".join(f"{k} {n}" for k, n in reasons.most_common())
+            + "."
+        )
+    spread = max(
+        max(cell[(s, v)]["a_v"] for s in cfg.slopes) - min(cell[(s, v)]["a_v"] for s in cfg.slopes)
+        for v in cfg.speeds
+    )
+    L.append(
+        f"- The slope barely changes the ride: at any one speed a_v varies by at most "
+        f"{spread:.3f} m/s^2 over the slopes of the grid (the S-curve and the road "
+        f"roughness, not the grade, set the seat vibration)."
+    )
     limit = _gsrs_limit()
     hot = [r for r in rows if r["max_brake_temperature_c"] > limit]
-    L.append(f"- {len(hot)} of {len(rows)} cells took a drum above the GSRS {limit:g} C limit "
-             "(`assets/metrics/safety.toml`).")
+    L.append(
+        f"- {len(hot)} of {len(rows)} cells took a drum above the GSRS {limit:g} C limit "
+        "(`assets/metrics/safety.toml`)."
+    )
     slow = [r for r in rows if r["mean_downhill_speed_kmh"] < r["speed_kmh"] - 3.0]
     if slow:
-        L.append("- Cells whose mean speed on the descent is more than 3 km/h below the target "
-                 "(the truck could not hold the speed): " + ", ".join(
-                     f"{r['slope_pct']:g} % / {r['speed_kmh']:g} km/h "
-                     f"({r['mean_downhill_speed_kmh']:.1f})" for r in slow) + ".")  # fmt: skip
-    L.append("- Parameters come from their sources (`assets/`); nothing was tuned to the "
-             "paper's numbers.")
+        L.append(
+            "- Cells whose mean speed on the descent is more than 3 km/h below the target "
+            "(the truck could not hold the speed): "
+            + ", ".join(
+                f"{r['slope_pct']:g} % / {r['speed_kmh']:g} km/h "
+                f"({r['mean_downhill_speed_kmh']:.1f})"
+                for r in slow
+            )
+            + "."
+        )
+    L.append(
+        "- Parameters come from their sources (`assets/`); nothing was tuned to the "
+        "paper's numbers."
+    )
     L += ["", *criteria_report.section(rows, cfg)]
     path.write_text("\n".join(L) + "\n")
     return path
@@ -285,8 +355,18 @@ def _comfort_norm(vmax: float):
     return mcolors.BoundaryNorm(bounds, cmap.N), cmap, bounds
 
 
-def heatmap(path: Path, rows, cfg, key: str, title: str, label: str, *, comfort: bool = False,
-            paper_fail: bool = True, digits: int = 2) -> Path:  # fmt: skip
+def heatmap(
+    path: Path,
+    rows,
+    cfg,
+    key: str,
+    title: str,
+    label: str,
+    *,
+    comfort: bool = False,
+    paper_fail: bool = True,
+    digits: int = 2,
+) -> Path:
     """Slope (rows) x speed (columns) map of ``key`` with failed cells marked (and, optionally,
     the cells the paper's Table 2 reports as failed outlined)."""
     plt = rp.pyplot()
@@ -306,20 +386,40 @@ def heatmap(path: Path, rows, cfg, key: str, title: str, label: str, *, comfort:
             r = cell[(s, v)]
             if r["outcome"] != "completed":
                 ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, color="0.3", zorder=2))
-                ax.text(j, i, f"✗\n{r['reason']}", ha="center", va="center", fontsize=7,
-                        color="white", zorder=3)  # fmt: skip
+                ax.text(
+                    j,
+                    i,
+                    f"✗\n{r['reason']}",
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="white",
+                    zorder=3,
+                )
             else:
-                ax.text(j, i, f"{r[key]:.{digits}f}", ha="center", va="center", fontsize=8,
-                        zorder=3)  # fmt: skip
+                ax.text(
+                    j, i, f"{r[key]:.{digits}f}", ha="center", va="center", fontsize=8, zorder=3
+                )
             if paper_fail and tables.paper_table2_cell(s, v) == "fail":
-                ax.add_patch(plt.Rectangle((j - 0.45, i - 0.45), 0.9, 0.9, fill=False, ls="--",
-                                           lw=1.2, ec="tab:blue", zorder=4))  # fmt: skip
+                ax.add_patch(
+                    plt.Rectangle(
+                        (j - 0.45, i - 0.45),
+                        0.9,
+                        0.9,
+                        fill=False,
+                        ls="--",
+                        lw=1.2,
+                        ec="tab:blue",
+                        zorder=4,
+                    )
+                )
     ax.set_xticks(range(len(cfg.speeds)), [f"{v:g}" for v in cfg.speeds])
     ax.set_yticks(range(len(cfg.slopes)), [f"{s:g}" for s in cfg.slopes])
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("slope [%]")
-    note = "grey ✗: failed run" + ("; blue dashes: the paper's Table 2 reports a failure"
-                                   if paper_fail else "")  # fmt: skip
+    note = "grey ✗: failed run" + (
+        "; blue dashes: the paper's Table 2 reports a failure" if paper_fail else ""
+    )
     ax.set_title(f"{title}\n{note}", fontsize=9)
     return rp.save(fig, path)
 
@@ -328,24 +428,45 @@ def plot_max_slope(path: Path, rows, cfg, rule: tables.SlopeRule) -> Path:
     plt = rp.pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     jtg_rows, _ = tables.jtg_limits()
-    ax.step([r.design_speed for r in jtg_rows], [r.max_grade_pct for r in jtg_rows], where="mid",
-            color="k", lw=1.5, label="JTG D20 max grade (Table 3)")  # fmt: skip
+    ax.step(
+        [r.design_speed for r in jtg_rows],
+        [r.max_grade_pct for r in jtg_rows],
+        where="mid",
+        color="k",
+        lw=1.5,
+        label="JTG D20 max grade (Table 3)",
+    )
     t4 = tables.paper_tables()["table4"]
-    ax.plot(t4["design_speed_kmh"], t4["max_slope_pct"], "s--", color="tab:blue",
-            label="paper Table 4 (dynamic tire)")  # fmt: skip
+    ax.plot(
+        t4["design_speed_kmh"],
+        t4["max_slope_pct"],
+        "s--",
+        color="tab:blue",
+        label="paper Table 4 (dynamic tire)",
+    )
     marks = {"=": "o", ">=": "^", "<": "v"}
-    for r, color, name in ((rule, "tab:red", "ours"),
-                           (tables.SlopeRule.named(COMFORTABLE), "tab:green",
-                            "ours, comfortable (a_v < 0.315)")):  # fmt: skip
+    for r, color, name in (
+        (rule, "tab:red", "ours"),
+        (tables.SlopeRule.named(COMFORTABLE), "tab:green", "ours, comfortable (a_v < 0.315)"),
+    ):
         ms = derive_max_slopes(rows, r)
         v = list(ms)
         ax.plot(v, [ms[x].value for x in v], "-", color=color, alpha=0.6)
         for b, m in marks.items():
             xs = [x for x in v if ms[x].bound == b]
             if xs:
-                ax.plot(xs, [ms[x].value for x in xs], m, color=color, ms=8, ls="none",
-                        label=f"{name}" + {"=": "", ">=": " (≥: grid top allowed)",
-                                           "<": " (<: grid bottom refused)"}[b])  # fmt: skip
+                ax.plot(
+                    xs,
+                    [ms[x].value for x in xs],
+                    m,
+                    color=color,
+                    ms=8,
+                    ls="none",
+                    label=f"{name}"
+                    + {"=": "", ">=": " (≥: grid top allowed)", "<": " (<: grid bottom refused)"}[
+                        b
+                    ],
+                )
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("maximum slope [%]")
     ax.set_ylim(0, max(12.0, max(cfg.slopes) + 1))
@@ -355,5 +476,12 @@ def plot_max_slope(path: Path, rows, cfg, rule: tables.SlopeRule) -> Path:
     return rp.save(fig, path)
 
 
-__all__ = ["COMFORTABLE", "comparison", "derive_max_slopes", "heatmap", "paper_max_slopes",
-           "plot_max_slope", "write_report"]  # fmt: skip
+__all__ = [
+    "COMFORTABLE",
+    "comparison",
+    "derive_max_slopes",
+    "heatmap",
+    "paper_max_slopes",
+    "plot_max_slope",
+    "write_report",
+]

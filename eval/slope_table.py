@@ -59,31 +59,84 @@ DEFAULT_COMFORT_LIMIT = "extremely uncomfortable"
 
 #: the emergency stop's columns (the stop criterion; NaN without a stop)
 STOP_COLUMNS = (
-    "stop_outcome", "stop_initial_speed_kmh", "stop_total_distance_m", "sight_distance_m",
-    "stop_overrun_m", "stop_mfdd", "stop_drum_start_c", "stop_fade_start",
-)  # fmt: skip
+    "stop_outcome",
+    "stop_initial_speed_kmh",
+    "stop_total_distance_m",
+    "sight_distance_m",
+    "stop_overrun_m",
+    "stop_mfdd",
+    "stop_drum_start_c",
+    "stop_fade_start",
+)
 #: per criterion: passed (every seed) and the margin (the worst seed's), limit - value
 CRITERIA_COLUMNS = tuple(f"{c}_{k}" for c in CRITERIA for k in ("ok", "margin"))
 #: columns of slope_table.csv (one row per cell)
 CELL_COLUMNS = (
-    "slope_pct", "speed_kmh", "outcome", "reason", "n_seeds", "n_failed", "failed_criteria",
-    *CRITERIA_COLUMNS, "descent_length_m",
-    "a_w_x", "a_w_y", "a_w_z", "a_v", "l_aw_db", "comfort_label",
-    "max_ltr", "max_sideslip_deg", "max_brake_temperature_c", "brake_limit_distance_m",
-    "descent_driven_m", "reduced_model_temperature_c", *STOP_COLUMNS[1:],
-    "mean_downhill_speed_kmh", "mean_speed_kmh", "max_speed_kmh", "sim_time_s", "wall_time_s",
-    "cpu_time_s", "roughness_class", "adhesion", "tire_model", "vehicle", "payload",
-)  # fmt: skip
+    "slope_pct",
+    "speed_kmh",
+    "outcome",
+    "reason",
+    "n_seeds",
+    "n_failed",
+    "failed_criteria",
+    *CRITERIA_COLUMNS,
+    "descent_length_m",
+    "a_w_x",
+    "a_w_y",
+    "a_w_z",
+    "a_v",
+    "l_aw_db",
+    "comfort_label",
+    "max_ltr",
+    "max_sideslip_deg",
+    "max_brake_temperature_c",
+    "brake_limit_distance_m",
+    "descent_driven_m",
+    "reduced_model_temperature_c",
+    *STOP_COLUMNS[1:],
+    "mean_downhill_speed_kmh",
+    "mean_speed_kmh",
+    "max_speed_kmh",
+    "sim_time_s",
+    "wall_time_s",
+    "cpu_time_s",
+    "roughness_class",
+    "adhesion",
+    "tire_model",
+    "vehicle",
+    "payload",
+)
 #: columns of slope_table_runs.csv (one row per run)
 RUN_COLUMNS = (
-    "slope_pct", "speed_kmh", "seed", "outcome", "reason", "failed_criteria", *CRITERIA_COLUMNS,
-    "end_station_m", "descent_length_m",
-    "a_w_x", "a_w_y", "a_w_z", "a_v", "l_aw_db", "comfort_label",
-    "max_ltr", "max_sideslip_deg", "max_brake_temperature_c", "brake_limit_distance_m",
-    "descent_driven_m", "reduced_model_temperature_c", *STOP_COLUMNS,
-    "mean_downhill_speed_kmh", "mean_speed_kmh", "max_speed_kmh", "sim_time_s", "wall_time_s",
+    "slope_pct",
+    "speed_kmh",
+    "seed",
+    "outcome",
+    "reason",
+    "failed_criteria",
+    *CRITERIA_COLUMNS,
+    "end_station_m",
+    "descent_length_m",
+    "a_w_x",
+    "a_w_y",
+    "a_w_z",
+    "a_v",
+    "l_aw_db",
+    "comfort_label",
+    "max_ltr",
+    "max_sideslip_deg",
+    "max_brake_temperature_c",
+    "brake_limit_distance_m",
+    "descent_driven_m",
+    "reduced_model_temperature_c",
+    *STOP_COLUMNS,
+    "mean_downhill_speed_kmh",
+    "mean_speed_kmh",
+    "max_speed_kmh",
+    "sim_time_s",
+    "wall_time_s",
     "cpu_time_s",
-)  # fmt: skip
+)
 
 
 # ----------------------------------------------------------------------------- one run
@@ -118,17 +171,29 @@ def run_cell(task: CellRun) -> dict:
     v = task.speed_kmh
     stop = "stop" in task.criteria
     env = LongDownhillEnv(
-        slope=task.slope_pct / 100.0, roughness_class=task.roughness_class,
-        adhesion=task.adhesion, initial_speed_range=(v, v), tire_model=task.tire_model,
-        control_hz=task.control_hz, physics_hz=task.physics_hz, action_mode="target_speed",
-        vehicle=task.vehicle, payload=task.payload, descent_length=task.descent_length,
-        anti_lock=task.anti_lock, emergency_stop_at="bottom" if stop else None,
+        slope=task.slope_pct / 100.0,
+        roughness_class=task.roughness_class,
+        adhesion=task.adhesion,
+        initial_speed_range=(v, v),
+        tire_model=task.tire_model,
+        control_hz=task.control_hz,
+        physics_hz=task.physics_hz,
+        action_mode="target_speed",
+        vehicle=task.vehicle,
+        payload=task.payload,
+        descent_length=task.descent_length,
+        anti_lock=task.anti_lock,
+        emergency_stop_at="bottom" if stop else None,
         # the cell's speed plays the design speed (JTG's tables are per design speed)
         emergency_stop_design_speed=min(max(v, 20.0), 120.0) if stop else None,
-    )  # fmt: skip
+    )
     # [m] the env's road (LongDownhill builds this spec): twice its time at v plus 60 s
-    length = paper_road(slope=task.slope_pct / 100.0, road_class=task.roughness_class,
-                        adhesion=task.adhesion, downhill_length=task.descent_length).length
+    length = paper_road(
+        slope=task.slope_pct / 100.0,
+        road_class=task.roughness_class,
+        adhesion=task.adhesion,
+        downhill_length=task.descent_length,
+    ).length
     max_time = 2.0 * length / (v / 3.6) + 60.0  # [s]
     limit = default_limits().brake_temperature  # [C]
     seen: dict = {"hot_station": math.nan}
@@ -148,8 +213,13 @@ def run_cell(task: CellRun) -> dict:
         return False
 
     try:
-        rec = rollout(env, Cruise(v), on_step=on_step, seed=task.seed,
-                      max_steps=math.ceil(max_time * task.control_hz))  # fmt: skip
+        rec = rollout(
+            env,
+            Cruise(v),
+            on_step=on_step,
+            seed=task.seed,
+            max_steps=math.ceil(max_time * task.control_hz),
+        )
     finally:
         env.close()
     reason = rec.reason
@@ -194,8 +264,13 @@ def run_cell(task: CellRun) -> dict:
         from truckgym.envs.vehicle.descent import vehicle_descent_temperatures
 
         cfg = VehicleConfig.coerce(task.vehicle, task.payload)
-        t_red = vehicle_descent_temperatures(cfg, task.slope_pct / 100.0, driven, v / 3.6,
-                                             initial_temperature=seen["top_temperature"])
+        t_red = vehicle_descent_temperatures(
+            cfg,
+            task.slope_pct / 100.0,
+            driven,
+            v / 3.6,
+            initial_temperature=seen["top_temperature"],
+        )
         row["reduced_model_temperature_c"] = float(np.max(t_red))
     verdicts = judge(row, task.criteria, task.comfort_limit)
     for c in CRITERIA:
@@ -251,8 +326,11 @@ def aggregate(runs: list[dict], cfg: SweepConfig) -> list[dict]:
             rs = by_cell[(s, v)]
             fails = [r["reason"] for r in rs if r["outcome"] != "completed"]
             a_v = float(np.mean([r["a_v"] for r in rs]))
-            down = [r["mean_downhill_speed_kmh"] for r in rs
-                    if not math.isnan(r["mean_downhill_speed_kmh"])]  # fmt: skip
+            down = [
+                r["mean_downhill_speed_kmh"]
+                for r in rs
+                if not math.isnan(r["mean_downhill_speed_kmh"])
+            ]
             crit = {}
             for c in CRITERIA:
                 oks = [r[f"{c}_ok"] for r in rs]
@@ -260,97 +338,165 @@ def aggregate(runs: list[dict], cfg: SweepConfig) -> list[dict]:
                 crit[f"{c}_ok"] = None if oks[0] is None else all(oks)
                 crit[f"{c}_margin"] = min(margins) if margins else math.nan
             failed = [c for c in CRITERIA if crit[f"{c}_ok"] is False]
-            hot = [r["brake_limit_distance_m"] for r in rs
-                   if not math.isnan(r["brake_limit_distance_m"])]  # fmt: skip
-            rows.append({
-                "slope_pct": s,
-                "speed_kmh": v,
-                "outcome": "failed" if fails else "completed",
-                "reason": Counter(fails).most_common(1)[0][0] if fails else rs[0]["reason"],
-                "n_seeds": len(rs),
-                "n_failed": len(fails),
-                "failed_criteria": ";".join(failed),
-                **crit,
-                "descent_length_m": float(np.mean([r["descent_length_m"] for r in rs])),
-                "brake_limit_distance_m": min(hot) if hot else math.nan,
-                **{k: _mean(rs, k) for k in ("descent_driven_m", "reduced_model_temperature_c",
-                                             *STOP_COLUMNS[1:])},
-                "max_speed_kmh": max(r["max_speed_kmh"] for r in rs),
-                "a_w_x": float(np.mean([r["a_w_x"] for r in rs])),
-                "a_w_y": float(np.mean([r["a_w_y"] for r in rs])),
-                "a_w_z": float(np.mean([r["a_w_z"] for r in rs])),
-                "a_v": a_v,
-                "l_aw_db": _l_aw(a_v),
-                "comfort_label": comfort_label(a_v),
-                "max_ltr": max(r["max_ltr"] for r in rs),
-                "max_sideslip_deg": max(r["max_sideslip_deg"] for r in rs),
-                "max_brake_temperature_c": max(r["max_brake_temperature_c"] for r in rs),
-                "mean_downhill_speed_kmh": float(np.mean(down)) if down else math.nan,
-                "mean_speed_kmh": float(np.mean([r["mean_speed_kmh"] for r in rs])),
-                "sim_time_s": float(sum(r["sim_time_s"] for r in rs)),
-                "wall_time_s": float(sum(r["wall_time_s"] for r in rs)),
-                "cpu_time_s": float(sum(r["cpu_time_s"] for r in rs)),
-                "roughness_class": cfg.roughness_class or "smooth",
-                "adhesion": cfg.adhesion,
-                "tire_model": cfg.tire_model,
-                "vehicle": cfg.vehicle_config.name,
-                "payload": cfg.payload,
-            })  # fmt: skip
+            hot = [
+                r["brake_limit_distance_m"]
+                for r in rs
+                if not math.isnan(r["brake_limit_distance_m"])
+            ]
+            rows.append(
+                {
+                    "slope_pct": s,
+                    "speed_kmh": v,
+                    "outcome": "failed" if fails else "completed",
+                    "reason": Counter(fails).most_common(1)[0][0] if fails else rs[0]["reason"],
+                    "n_seeds": len(rs),
+                    "n_failed": len(fails),
+                    "failed_criteria": ";".join(failed),
+                    **crit,
+                    "descent_length_m": float(np.mean([r["descent_length_m"] for r in rs])),
+                    "brake_limit_distance_m": min(hot) if hot else math.nan,
+                    **{
+                        k: _mean(rs, k)
+                        for k in (
+                            "descent_driven_m",
+                            "reduced_model_temperature_c",
+                            *STOP_COLUMNS[1:],
+                        )
+                    },
+                    "max_speed_kmh": max(r["max_speed_kmh"] for r in rs),
+                    "a_w_x": float(np.mean([r["a_w_x"] for r in rs])),
+                    "a_w_y": float(np.mean([r["a_w_y"] for r in rs])),
+                    "a_w_z": float(np.mean([r["a_w_z"] for r in rs])),
+                    "a_v": a_v,
+                    "l_aw_db": _l_aw(a_v),
+                    "comfort_label": comfort_label(a_v),
+                    "max_ltr": max(r["max_ltr"] for r in rs),
+                    "max_sideslip_deg": max(r["max_sideslip_deg"] for r in rs),
+                    "max_brake_temperature_c": max(r["max_brake_temperature_c"] for r in rs),
+                    "mean_downhill_speed_kmh": float(np.mean(down)) if down else math.nan,
+                    "mean_speed_kmh": float(np.mean([r["mean_speed_kmh"] for r in rs])),
+                    "sim_time_s": float(sum(r["sim_time_s"] for r in rs)),
+                    "wall_time_s": float(sum(r["wall_time_s"] for r in rs)),
+                    "cpu_time_s": float(sum(r["cpu_time_s"] for r in rs)),
+                    "roughness_class": cfg.roughness_class or "smooth",
+                    "adhesion": cfg.adhesion,
+                    "tire_model": cfg.tire_model,
+                    "vehicle": cfg.vehicle_config.name,
+                    "payload": cfg.payload,
+                }
+            )
     return rows
 
 
 # ----------------------------------------------------------------------------- command
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/slope-table", help="output directory")
-    parser.add_argument("--quick", action="store_true",
-                        help=f"coarse grid: slopes {QUICK_SLOPES} %%, speeds {QUICK_SPEEDS} km/h "
-                             "and a 300 m long-downgrade table (about 4 min on 2 idle "
-                             "cores)")  # fmt: skip
-    parser.add_argument("--slopes", type=float, nargs="+", default=None,
-                        help="descent slopes [%%] (default 2 3 ... 10)")  # fmt: skip
-    parser.add_argument("--speeds", type=float, nargs="+", default=None,
-                        help="constant speeds [km/h] (default 20 30 ... 100)")  # fmt: skip
-    parser.add_argument("--roughness-class", default="B",
-                        help="ISO 8608 class A-H or 'smooth' (default B)")  # fmt: skip
-    parser.add_argument("--adhesion", default="dry_asphalt",
-                        help="surface condition name (dry_asphalt, wet_asphalt, snow, ice, "
-                             "gravel, grass) or theta in (0, 1.2]")  # fmt: skip
-    parser.add_argument("--tire-model", default="lugre",
-                        help="lugre, lugre_lumped, magic_formula or bullet (the last three are "
-                             "10-20x slower)")  # fmt: skip
-    parser.add_argument("--vehicle", default=PAPER_VEHICLE,
-                        help="vehicle preset or TOML (default %(default)s, the paper's kind)")
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"coarse grid: slopes {QUICK_SLOPES} %%, speeds {QUICK_SPEEDS} km/h "
+        "and a 300 m long-downgrade table (about 4 min on 2 idle "
+        "cores)",
+    )
+    parser.add_argument(
+        "--slopes",
+        type=float,
+        nargs="+",
+        default=None,
+        help="descent slopes [%%] (default 2 3 ... 10)",
+    )
+    parser.add_argument(
+        "--speeds",
+        type=float,
+        nargs="+",
+        default=None,
+        help="constant speeds [km/h] (default 20 30 ... 100)",
+    )
+    parser.add_argument(
+        "--roughness-class", default="B", help="ISO 8608 class A-H or 'smooth' (default B)"
+    )
+    parser.add_argument(
+        "--adhesion",
+        default="dry_asphalt",
+        help="surface condition name (dry_asphalt, wet_asphalt, snow, ice, "
+        "gravel, grass) or theta in (0, 1.2]",
+    )
+    parser.add_argument(
+        "--tire-model",
+        default="lugre",
+        help="lugre, lugre_lumped, magic_formula or bullet (the last three are 10-20x slower)",
+    )
+    parser.add_argument(
+        "--vehicle",
+        default=PAPER_VEHICLE,
+        help="vehicle preset or TOML (default %(default)s, the paper's kind)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=1.0,
+        help="fraction of the rated payload, 0-1.5 (default 1)",
+    )
     parser.add_argument("--seeds", type=int, default=1, help="runs per cell (road seeds)")
     parser.add_argument("--seed", type=int, default=0, help="first env seed")
-    parser.add_argument("--control-hz", type=float, default=5.0,
-                        help="env control rate [Hz], the action is constant (default 5)")
-    parser.add_argument("--comfort-limit", default=DEFAULT_COMFORT_LIMIT,
-                        help="a_v limit of the maximum-slope rule: an ISO 2631-1 reaction "
-                             "(its onset) or m/s^2 (default 'extremely uncomfortable', "
-                             "2 m/s^2)")  # fmt: skip
-    parser.add_argument("--descent-length", type=float, default=None,
-                        help="descent length [m] (default the paper road's 2000 m)")
-    parser.add_argument("--height-difference", type=float, default=None,
-                        help="descent drop [m] instead: length = H / slope, so slopes compare "
-                             "at equal energy")  # fmt: skip
-    parser.add_argument("--long-downgrade", type=float, default=None,
-                        help="with --quick: the height difference [m] of the companion "
-                             f"long-downgrade table (default {QUICK_HEIGHT_DIFFERENCE:g}; 0 "
-                             "for none)")  # fmt: skip
-    parser.add_argument("--criteria", default=",".join(CRITERIA),
-                        help="criteria the cells are judged by, comma-separated (default all: "
-                             "%(default)s)")  # fmt: skip
-    parser.add_argument("--no-abs", dest="anti_lock", action="store_false",
-                        help="service brakes without ABS (default with: N3 trucks have it)")
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="local worker processes (default: the CPUs available)")  # fmt: skip
-    parser.add_argument("--backend", default="local", choices=BACKENDS,
-                        help="local processes or a Ray cluster")  # fmt: skip
-    parser.add_argument("--address", default=None,
-                        help="Ray cluster address ('auto', 'host:port'; default: a new local "
-                             "instance)")  # fmt: skip
+    parser.add_argument(
+        "--control-hz",
+        type=float,
+        default=5.0,
+        help="env control rate [Hz], the action is constant (default 5)",
+    )
+    parser.add_argument(
+        "--comfort-limit",
+        default=DEFAULT_COMFORT_LIMIT,
+        help="a_v limit of the maximum-slope rule: an ISO 2631-1 reaction "
+        "(its onset) or m/s^2 (default 'extremely uncomfortable', "
+        "2 m/s^2)",
+    )
+    parser.add_argument(
+        "--descent-length",
+        type=float,
+        default=None,
+        help="descent length [m] (default the paper road's 2000 m)",
+    )
+    parser.add_argument(
+        "--height-difference",
+        type=float,
+        default=None,
+        help="descent drop [m] instead: length = H / slope, so slopes compare at equal energy",
+    )
+    parser.add_argument(
+        "--long-downgrade",
+        type=float,
+        default=None,
+        help="with --quick: the height difference [m] of the companion "
+        f"long-downgrade table (default {QUICK_HEIGHT_DIFFERENCE:g}; 0 "
+        "for none)",
+    )
+    parser.add_argument(
+        "--criteria",
+        default=",".join(CRITERIA),
+        help="criteria the cells are judged by, comma-separated (default all: %(default)s)",
+    )
+    parser.add_argument(
+        "--no-abs",
+        dest="anti_lock",
+        action="store_false",
+        help="service brakes without ABS (default with: N3 trucks have it)",
+    )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="local worker processes (default: the CPUs available)",
+    )
+    parser.add_argument(
+        "--backend", default="local", choices=BACKENDS, help="local processes or a Ray cluster"
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address ('auto', 'host:port'; default: a new local instance)",
+    )
 
 
 def make_config(quick: bool, slopes, speeds, **kw) -> SweepConfig:
@@ -363,14 +509,30 @@ def make_config(quick: bool, slopes, speeds, **kw) -> SweepConfig:
     )
 
 
-def run(out: str = "out/slope-table", *, quick: bool = False, slopes=None, speeds=None,
-        roughness_class: str | None = "B", adhesion: str | float = "dry_asphalt",
-        tire_model: str = "lugre", vehicle: str = PAPER_VEHICLE, payload: float = 1.0,
-        seeds: int = 1, seed: int = 0, control_hz: float = 5.0,
-        descent_length: float | None = None, height_difference: float | None = None,
-        long_downgrade: float | None = None, criteria=CRITERIA, anti_lock: bool = True,
-        comfort_limit=DEFAULT_COMFORT_LIMIT, jobs: int | None = None,
-        backend: str = "local", address: str | None = None) -> dict:  # fmt: skip
+def run(
+    out: str = "out/slope-table",
+    *,
+    quick: bool = False,
+    slopes=None,
+    speeds=None,
+    roughness_class: str | None = "B",
+    adhesion: str | float = "dry_asphalt",
+    tire_model: str = "lugre",
+    vehicle: str = PAPER_VEHICLE,
+    payload: float = 1.0,
+    seeds: int = 1,
+    seed: int = 0,
+    control_hz: float = 5.0,
+    descent_length: float | None = None,
+    height_difference: float | None = None,
+    long_downgrade: float | None = None,
+    criteria=CRITERIA,
+    anti_lock: bool = True,
+    comfort_limit=DEFAULT_COMFORT_LIMIT,
+    jobs: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+) -> dict:
     """Run the sweep and write the CSVs, the report and the figures to ``out``. Returns the
     cell rows, the run rows, the maximum slopes (the comfort rule's, and per criterion), the
     paths written and the wall time [s].
@@ -381,75 +543,151 @@ def run(out: str = "out/slope-table", *, quick: bool = False, slopes=None, speed
     :data:`QUICK_LONG_SPEEDS`, returned under ``"long_downgrade"``."""
     from truckgym.eval.backend import check_backend
 
-    common = {"roughness_class": roughness_class, "adhesion": adhesion,
-              "tire_model": tire_model, "vehicle": vehicle, "payload": payload, "seeds": seeds,
-              "seed": seed, "control_hz": control_hz, "criteria": criteria,
-              "anti_lock": anti_lock}
-    cfg = make_config(quick, slopes, speeds, descent_length=descent_length,
-                      height_difference=height_difference, **common)  # fmt: skip
+    common = {
+        "roughness_class": roughness_class,
+        "adhesion": adhesion,
+        "tire_model": tire_model,
+        "vehicle": vehicle,
+        "payload": payload,
+        "seeds": seeds,
+        "seed": seed,
+        "control_hz": control_hz,
+        "criteria": criteria,
+        "anti_lock": anti_lock,
+    }
+    cfg = make_config(
+        quick,
+        slopes,
+        speeds,
+        descent_length=descent_length,
+        height_difference=height_difference,
+        **common,
+    )
     companion = None
     if quick and descent_length is None and height_difference is None:
-        h = QUICK_HEIGHT_DIFFERENCE if long_downgrade is None else scalar_in_range(
-            "long_downgrade", long_downgrade, 0.0, 4800.0)  # fmt: skip
+        h = (
+            QUICK_HEIGHT_DIFFERENCE
+            if long_downgrade is None
+            else scalar_in_range("long_downgrade", long_downgrade, 0.0, 4800.0)
+        )
         if h > 0.0:
-            companion = make_config(False, QUICK_LONG_SLOPES, QUICK_LONG_SPEEDS,
-                                    height_difference=h, **common)  # fmt: skip
+            companion = make_config(
+                False, QUICK_LONG_SLOPES, QUICK_LONG_SPEEDS, height_difference=h, **common
+            )
     elif long_downgrade is not None:
-        raise ValueError("long_downgrade only goes with quick and no descent_length or "
-                         f"height_difference, got long_downgrade={long_downgrade!r}")  # fmt: skip
+        raise ValueError(
+            "long_downgrade only goes with quick and no descent_length or "
+            f"height_difference, got long_downgrade={long_downgrade!r}"
+        )
     rule = tables.SlopeRule.named(comfort_limit)
     backend, jobs = check_backend(backend, jobs, address)
     out_path = rp.out_dir(out)
     result = _sweep(cfg, rule, out_path, backend, jobs, address, "paper road")
     if companion is not None:
-        result["long_downgrade"] = _sweep(companion, rule, rp.out_dir(out_path / "long-downgrade"),
-                                          backend, jobs, address, "long downgrade")  # fmt: skip
+        result["long_downgrade"] = _sweep(
+            companion,
+            rule,
+            rp.out_dir(out_path / "long-downgrade"),
+            backend,
+            jobs,
+            address,
+            "long downgrade",
+        )
     return result
 
 
 def _sweep(cfg: SweepConfig, rule, out_path, backend, jobs, address, label: str) -> dict:
-    tasks = [CellRun(s, v, k, cfg.roughness_class, cfg.adhesion, cfg.tire_model, cfg.control_hz,
-                     cfg.physics_hz, cfg.vehicle, cfg.payload, cfg.descent_length_for(s),
-                     cfg.criteria, cfg.anti_lock, rule.comfort_limit)
-             for v in cfg.speeds for s in cfg.slopes for k in cfg.seed_list]  # fmt: skip
+    tasks = [
+        CellRun(
+            s,
+            v,
+            k,
+            cfg.roughness_class,
+            cfg.adhesion,
+            cfg.tire_model,
+            cfg.control_hz,
+            cfg.physics_hz,
+            cfg.vehicle,
+            cfg.payload,
+            cfg.descent_length_for(s),
+            cfg.criteria,
+            cfg.anti_lock,
+            rule.comfort_limit,
+        )
+        for v in cfg.speeds
+        for s in cfg.slopes
+        for k in cfg.seed_list
+    ]
     # longest first (the time of a run goes with length / speed), so the pool's tail is short
     order = sorted(range(len(tasks)), key=lambda i: -cfg.length_weight(tasks[i]))
     t0 = time.perf_counter()
-    results = run_tasks(run_cell, [tasks[i] for i in order], backend=backend, jobs=jobs,
-                        address=address, desc=f"slope x speed runs ({label})",
-                        fresh_process=cfg.tire_model == "bullet")  # fmt: skip
+    results = run_tasks(
+        run_cell,
+        [tasks[i] for i in order],
+        backend=backend,
+        jobs=jobs,
+        address=address,
+        desc=f"slope x speed runs ({label})",
+        fresh_process=cfg.tire_model == "bullet",
+    )
     wall = time.perf_counter() - t0
     runs = sorted(results, key=lambda r: (r["slope_pct"], r["speed_kmh"], r["seed"]))
     rows = aggregate(runs, cfg)
-    jobs_text = f"Ray at {address or 'a new local instance'}" if backend == "ray" else (
-        f"{jobs} local process(es)")  # fmt: skip
+    jobs_text = (
+        f"Ray at {address or 'a new local instance'}"
+        if backend == "ray"
+        else (f"{jobs} local process(es)")
+    )
     csv_path = rp.write_csv(out_path / "slope_table.csv", rows, CELL_COLUMNS)
     runs_path = rp.write_csv(out_path / "slope_table_runs.csv", runs, RUN_COLUMNS)
     road = f"{label}, {cfg.descent_text}"
     figures = {
-        "a_v heat map": heatmap(out_path / "a_v_heatmap.png", rows, cfg, "a_v",
-                                f"Seat a_v [m/s^2], {road}, {cfg.road_text}",
-                                "a_v [m/s^2] (ISO 2631-1 comfort bands)", comfort=True,
-                                paper_fail=cfg.is_paper_road),
+        "a_v heat map": heatmap(
+            out_path / "a_v_heatmap.png",
+            rows,
+            cfg,
+            "a_v",
+            f"Seat a_v [m/s^2], {road}, {cfg.road_text}",
+            "a_v [m/s^2] (ISO 2631-1 comfort bands)",
+            comfort=True,
+            paper_fail=cfg.is_paper_road,
+        ),
         "maximum slope": plot_max_slope(out_path / "max_slope.png", rows, cfg, rule),
-        "brake temperature": heatmap(out_path / "brake_temperature_heatmap.png", rows, cfg,
-                                     "max_brake_temperature_c",
-                                     "Hottest brake drum [C] (limit 260 C, failure at 455 C)",
-                                     "T [C]", digits=0, paper_fail=cfg.is_paper_road),
-        "criteria map": criteria_map(out_path / "criteria_map.png", rows, cfg,
-                                     f"Criteria, {road}, {cfg.vehicle_config.name}"),
-    }  # fmt: skip
+        "brake temperature": heatmap(
+            out_path / "brake_temperature_heatmap.png",
+            rows,
+            cfg,
+            "max_brake_temperature_c",
+            "Hottest brake drum [C] (limit 260 C, failure at 455 C)",
+            "T [C]",
+            digits=0,
+            paper_fail=cfg.is_paper_road,
+        ),
+        "criteria map": criteria_map(
+            out_path / "criteria_map.png", rows, cfg, f"Criteria, {road}, {cfg.vehicle_config.name}"
+        ),
+    }
     report_path = write_report(out_path / "report.md", rows, cfg, rule, wall, jobs_text, figures)
     max_slopes = derive_max_slopes(rows, rule)
     per_criterion = criteria_max_slopes(rows, cfg.slopes, cfg.speeds)
-    log.info("slope table (%s): %d cells (%d runs) in %.0f s wall (%s); %d failed; report %s",
-             label, len(rows), len(runs), wall, jobs_text,
-             sum(r["outcome"] != "completed" or bool(r["failed_criteria"]) for r in rows),
-             report_path)  # fmt: skip
+    log.info(
+        "slope table (%s): %d cells (%d runs) in %.0f s wall (%s); %d failed; report %s",
+        label,
+        len(rows),
+        len(runs),
+        wall,
+        jobs_text,
+        sum(r["outcome"] != "completed" or bool(r["failed_criteria"]) for r in rows),
+        report_path,
+    )
     for v, per in per_criterion.items():
         b = binding({c: m for c, m in per.items() if c != "combined"})
-        log.info("  %5.0f km/h: max slope %s %% (binding: %s)", v, per["combined"].text(),
-                 ", ".join(b) or "none on the grid")  # fmt: skip
+        log.info(
+            "  %5.0f km/h: max slope %s %% (binding: %s)",
+            v,
+            per["combined"].text(),
+            ", ".join(b) or "none on the grid",
+        )
     return {
         "config": cfg,
         "rows": rows,
@@ -464,9 +702,21 @@ def _sweep(cfg: SweepConfig, rule, out_path, backend, jobs, address, label: str)
     }
 
 
-__all__ = ["CELL_COLUMNS", "COMFORTABLE", "RUN_COLUMNS", "CellRun", "aggregate",
-           "derive_max_slopes", "heatmap", "make_config", "paper_max_slopes", "plot_max_slope",
-           "run", "run_cell", "write_report"]  # fmt: skip
+__all__ = [
+    "CELL_COLUMNS",
+    "COMFORTABLE",
+    "RUN_COLUMNS",
+    "CellRun",
+    "aggregate",
+    "derive_max_slopes",
+    "heatmap",
+    "make_config",
+    "paper_max_slopes",
+    "plot_max_slope",
+    "run",
+    "run_cell",
+    "write_report",
+]
 
 
 if __name__ == "__main__":

@@ -85,19 +85,50 @@ ALIASES = {"model": "gsrs"}
 
 #: columns of speed_profile.csv (one row per station)
 STATION_COLUMNS = (
-    "station_m", "x_m", "y_m", "elevation_m", "grade", "curvature_1pm", "cross_slope",
-    "drive_speed_kmh", "drive_brake_temperature_c", "drive_ltr",
-    *(f"limit_{c}_kmh" for c in CRITERIA), "cap_kmh", "limit_kmh", "binding", "advised_kmh",
-    "sign_kmh", "sign_binding", "cross_check_speed_kmh", "cross_check_brake_temperature_c",
-    "verify_speed_kmh", "verify_brake_temperature_c",
-)  # fmt: skip
+    "station_m",
+    "x_m",
+    "y_m",
+    "elevation_m",
+    "grade",
+    "curvature_1pm",
+    "cross_slope",
+    "drive_speed_kmh",
+    "drive_brake_temperature_c",
+    "drive_ltr",
+    *(f"limit_{c}_kmh" for c in CRITERIA),
+    "cap_kmh",
+    "limit_kmh",
+    "binding",
+    "advised_kmh",
+    "sign_kmh",
+    "sign_binding",
+    "cross_check_speed_kmh",
+    "cross_check_brake_temperature_c",
+    "verify_speed_kmh",
+    "verify_brake_temperature_c",
+)
 #: columns of speed_signs.csv (one row per signed segment)
 SEGMENT_COLUMNS = (
-    "segment", "start_m", "end_m", "length_m", "sign_kmh", "binding", "advised_min_kmh",
-    "cross_check_kmh", "lowered_steps", "mean_grade", "min_radius_m",
-    "verify_max_speed_kmh", "verify_max_overspeed_kmh", "verify_max_brake_temperature_c",
-    "verify_max_ltr", "stop_station_m", "stop_margin_m", "ok", "violations",
-)  # fmt: skip
+    "segment",
+    "start_m",
+    "end_m",
+    "length_m",
+    "sign_kmh",
+    "binding",
+    "advised_min_kmh",
+    "cross_check_kmh",
+    "lowered_steps",
+    "mean_grade",
+    "min_radius_m",
+    "verify_max_speed_kmh",
+    "verify_max_overspeed_kmh",
+    "verify_max_brake_temperature_c",
+    "verify_max_ltr",
+    "stop_station_m",
+    "stop_margin_m",
+    "ok",
+    "violations",
+)
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -124,24 +155,43 @@ class SignParams:
     max_iterations: int = field(metadata=unit("-", "verification drives at most"))
 
     def __post_init__(self) -> None:
-        check_positive(self, "sign_step", "min_sign_speed", "max_sign_speed",
-                       "min_segment_length", "station_step", "speed_resolution",
-                       "sign_deceleration", "ltr_design", "ltr_fit_min_accel",
-                       "roll_amplification", "comfort_exponent", "comfort_window",
-                       "abs_adhesion_utilisation", "initial_speed", "max_iterations")  # fmt: skip
+        check_positive(
+            self,
+            "sign_step",
+            "min_sign_speed",
+            "max_sign_speed",
+            "min_segment_length",
+            "station_step",
+            "speed_resolution",
+            "sign_deceleration",
+            "ltr_design",
+            "ltr_fit_min_accel",
+            "roll_amplification",
+            "comfort_exponent",
+            "comfort_window",
+            "abs_adhesion_utilisation",
+            "initial_speed",
+            "max_iterations",
+        )
         if not 0 < self.min_sign_speed <= self.max_sign_speed <= 120.0:
-            raise ValueError("SignParams: need 0 < min_sign_speed <= max_sign_speed <= 120 km/h, "
-                             f"got {self.min_sign_speed!r}, {self.max_sign_speed!r}")  # fmt: skip
+            raise ValueError(
+                "SignParams: need 0 < min_sign_speed <= max_sign_speed <= 120 km/h, "
+                f"got {self.min_sign_speed!r}, {self.max_sign_speed!r}"
+            )
         for name in ("min_sign_speed", "max_sign_speed"):
             v = getattr(self, name)
             if abs(v / self.sign_step - round(v / self.sign_step)) > 1e-9:
-                raise ValueError(f"SignParams.{name} must be a multiple of sign_step "
-                                 f"{self.sign_step:g} km/h, got {v!r}")  # fmt: skip
+                raise ValueError(
+                    f"SignParams.{name} must be a multiple of sign_step "
+                    f"{self.sign_step:g} km/h, got {v!r}"
+                )
         if not self.ltr_design < 1.0:
             raise ValueError(f"SignParams.ltr_design must be in (0, 1), got {self.ltr_design!r}")
         if not self.abs_adhesion_utilisation <= 1.0:
-            raise ValueError("SignParams.abs_adhesion_utilisation must be in (0, 1], got "
-                             f"{self.abs_adhesion_utilisation!r}")  # fmt: skip
+            raise ValueError(
+                "SignParams.abs_adhesion_utilisation must be in (0, 1], got "
+                f"{self.abs_adhesion_utilisation!r}"
+            )
         for name in ("stop_checks", "max_iterations"):
             v = getattr(self, name)
             if isinstance(v, bool) or int(v) != v or v < 0:
@@ -240,7 +290,7 @@ def merge_segments(stations, signs, binding, min_length: float) -> list[Segment]
         slower = [q for q in nb if q[2] < r[2]]
         if slower:  # r is faster than a neighbour: it takes the faster of the slower ones
             q = max(slower, key=lambda q: q[2])
-            v[r[0]:r[1]], b[r[0]:r[1]] = q[2], q[3]
+            v[r[0] : r[1]], b[r[0] : r[1]] = q[2], q[3]
             continue
         # a dip: grow it into its neighbours (half each way; all of it where one side is short)
         want = min(min_length, total) - length(r)
@@ -270,9 +320,10 @@ def binding_criterion(limits: dict, cap) -> np.ndarray:
     if unknown:
         raise ValueError(f"limits must be keyed by {CRITERIA}, got {sorted(unknown)}")
     names = [c for c in CRITERIA if c in limits]
-    stack = np.vstack([np.asarray(limits[c], dtype=float) for c in names] +
-                      [np.broadcast_to(np.asarray(cap, dtype=float),
-                                       np.shape(limits[names[0]]))])  # fmt: skip
+    stack = np.vstack(
+        [np.asarray(limits[c], dtype=float) for c in names]
+        + [np.broadcast_to(np.asarray(cap, dtype=float), np.shape(limits[names[0]]))]
+    )
     low = np.min(stack[:-1], axis=0)
     idx = np.argmin(stack[:-1], axis=0)
     out = np.array([names[i] for i in idx], dtype=object)
@@ -289,8 +340,16 @@ def signs_at(segments, station) -> float:
 
 
 # ----------------------------------------------------------------------------- road
-def load_road(road, *, route=None, road_id=None, lane=None, roughness_class="B",
-              adhesion="dry_asphalt", design_speed=None):  # fmt: skip
+def load_road(
+    road,
+    *,
+    route=None,
+    road_id=None,
+    lane=None,
+    roughness_class="B",
+    adhesion="dry_asphalt",
+    design_speed=None,
+):
     """The :class:`RoadSpec` of ``road``: an OpenDRIVE file (``.xodr``; ``route`` a list of
     road ids or a comma-separated string, or ``road_id``) or a design-profile table
     (``.csv``). ``ValueError`` naming the argument."""
@@ -312,11 +371,14 @@ def load_road(road, *, route=None, road_id=None, lane=None, roughness_class="B",
     if suffix == ".csv":
         for name, value in (("route", route), ("road_id", road_id), ("lane", lane)):
             if value:
-                raise ValueError(f"{name} only goes with an OpenDRIVE road (.xodr), got "
-                                 f"{name}={value!r} for {str(path)!r}")  # fmt: skip
+                raise ValueError(
+                    f"{name} only goes with an OpenDRIVE road (.xodr), got "
+                    f"{name}={value!r} for {str(path)!r}"
+                )
         return profile_csv_spec(path, **kw)
-    raise ValueError(f"road must be an OpenDRIVE (.xodr) or design-profile (.csv) file, got "
-                     f"{str(path)!r}")  # fmt: skip
+    raise ValueError(
+        f"road must be an OpenDRIVE (.xodr) or design-profile (.csv) file, got {str(path)!r}"
+    )
 
 
 def road_profile(spec, step: float) -> dict:
@@ -328,11 +390,16 @@ def road_profile(spec, step: float) -> dict:
     n = max(2, math.ceil(spec.length / step) + 1)
     s = np.linspace(0.0, spec.length, n)
     x, y, _ = road.centreline(s)
-    return {"station": s, "x": np.asarray(x), "y": np.asarray(y),
-            "z": np.asarray(road.elevation(s)), "grade": np.asarray(road.grade(s)),
-            "curvature": np.asarray(road.curvature(s)),
-            "cross_slope": np.asarray(road.cross_slope(s)),
-            "heading": np.asarray(road.heading(s))}  # fmt: skip
+    return {
+        "station": s,
+        "x": np.asarray(x),
+        "y": np.asarray(y),
+        "z": np.asarray(road.elevation(s)),
+        "grade": np.asarray(road.grade(s)),
+        "curvature": np.asarray(road.curvature(s)),
+        "cross_slope": np.asarray(road.cross_slope(s)),
+        "heading": np.asarray(road.heading(s)),
+    }
 
 
 # ----------------------------------------------------------------------------- drives
@@ -364,9 +431,10 @@ class SignController:
     action_mode = "target_speed"
 
     def __init__(self, segments):
-        segs = [s if isinstance(s, Segment) else Segment(float(s[0]), float(s[1]),
-                                                             float(s[2]), "")
-                for s in segments]  # fmt: skip
+        segs = [
+            s if isinstance(s, Segment) else Segment(float(s[0]), float(s[1]), float(s[2]), "")
+            for s in segments
+        ]
         if not segs:
             raise ValueError("segments must hold at least one signed segment")
         self.segments = segs
@@ -396,14 +464,24 @@ def drive(task: DriveTask) -> dict:
     from truckgym.envs.rollout import rollout
 
     t0, c0 = time.perf_counter(), time.process_time()
-    ctrl = (SignController(task.signs) if task.controller == "signs"
-            else make_drive_controller(task.controller))  # fmt: skip
+    ctrl = (
+        SignController(task.signs)
+        if task.controller == "signs"
+        else make_drive_controller(task.controller)
+    )
     v0 = task.initial_speed
-    env = CustomRoadEnv(task.spec, action_mode=ctrl.action_mode, vehicle=task.vehicle,
-                        payload=task.payload, initial_speed_range=(v0, v0),
-                        tire_model=task.tire_model, control_hz=task.control_hz,
-                        anti_lock=task.anti_lock, emergency_stop_at=task.stop_at,
-                        emergency_stop_design_speed=task.stop_design_speed)  # fmt: skip
+    env = CustomRoadEnv(
+        task.spec,
+        action_mode=ctrl.action_mode,
+        vehicle=task.vehicle,
+        payload=task.payload,
+        initial_speed_range=(v0, v0),
+        tire_model=task.tire_model,
+        control_hz=task.control_hz,
+        anti_lock=task.anti_lock,
+        emergency_stop_at=task.stop_at,
+        emergency_stop_design_speed=task.stop_design_speed,
+    )
     check = getattr(ctrl, "check_spaces", None)
     if check is not None:
         check(env.observation_space, env.action_space)
@@ -418,28 +496,51 @@ def drive(task: DriveTask) -> dict:
             stop.update(info["emergency_stop"])
             return False
         o = np.asarray(obs, dtype=float)
-        rows.append((float(info["station"]), float(o[i_v]), float(np.max(o[i_t])),
-                     float(o[i_ltr]), float(o[i_ay]), float(o[i_aw])))  # fmt: skip
+        rows.append(
+            (
+                float(info["station"]),
+                float(o[i_v]),
+                float(np.max(o[i_t])),
+                float(o[i_ltr]),
+                float(o[i_ay]),
+                float(o[i_aw]),
+            )
+        )
         return False
 
     try:
-        rec = rollout(env, ctrl, on_step=on_step, seed=task.seed,
-                      max_steps=math.ceil(task.max_time * task.control_hz))  # fmt: skip
+        rec = rollout(
+            env,
+            ctrl,
+            on_step=on_step,
+            seed=task.seed,
+            max_steps=math.ceil(task.max_time * task.control_hz),
+        )
     finally:
         env.close()
     a = np.array(rows, dtype=float).reshape(-1, 6)
     m = rec.info["metrics"]
     return {
-        "label": task.label, "controller": getattr(ctrl, "name", task.controller),
-        "reason": rec.reason, "completed": rec.reason in ("end", "emergency_stop"),
-        "station": a[:, 0], "speed": a[:, 1], "brake_temperature": a[:, 2], "ltr": a[:, 3],
-        "accel_lat": a[:, 4], "a_w_1s": a[:, 5],
+        "label": task.label,
+        "controller": getattr(ctrl, "name", task.controller),
+        "reason": rec.reason,
+        "completed": rec.reason in ("end", "emergency_stop"),
+        "station": a[:, 0],
+        "speed": a[:, 1],
+        "brake_temperature": a[:, 2],
+        "ltr": a[:, 3],
+        "accel_lat": a[:, 4],
+        "a_w_1s": a[:, 5],
         "max_brake_temperature": float(m["max_brake_temperature"]),
-        "max_ltr": float(m["max_ltr"]), "a_v": float(m["a_v"]),
-        "end_station": float(rec.info["station"]), "stop": stop or None,
-        "stop_at": task.stop_at, "sim_time": float(m["time"]),
-        "wall_time": time.perf_counter() - t0, "cpu_time": time.process_time() - c0,
-    }  # fmt: skip
+        "max_ltr": float(m["max_ltr"]),
+        "a_v": float(m["a_v"]),
+        "end_station": float(rec.info["station"]),
+        "stop": stop or None,
+        "stop_at": task.stop_at,
+        "sim_time": float(m["time"]),
+        "wall_time": time.perf_counter() - t0,
+        "cpu_time": time.process_time() - c0,
+    }
 
 
 def on_grid(trace: dict, key: str, stations) -> np.ndarray:
@@ -486,18 +587,22 @@ class Model:
         self.ltr_limit = default_limits().ltr
         self.sight = sight_distance()
         jtg = load_toml("roads/jtg_d20.toml")
-        e_max = float(load_toml("roads/cross_section.toml")["params"]["max_superelevation"]
-                      ["value"])  # fmt: skip
+        e_max = float(
+            load_toml("roads/cross_section.toml")["params"]["max_superelevation"]["value"]
+        )
         self.jtg_speeds = np.array(jtg["design_speed"]["value"], dtype=float)
         r_lim = np.array(jtg["min_radius_limit"]["value"], dtype=float)
         # JTG's R = V^2 / (127 (mu + e)) at the limit radius with e_max: the side friction
         self.jtg_mu = self.jtg_speeds**2 / (127.0 * r_lim) - e_max
         self.ssf = float(c.static_stability_factor())  # [g]
-        self.grid = np.arange(self.params.min_sign_speed,
-                              self.cap + 0.5 * self.params.speed_resolution,
-                              self.params.speed_resolution)  # [km/h]  # fmt: skip
-        self.retarding = np.array([self.driveline.max_retarding_force(v / 3.6, 1.0)[0]
-                                   for v in self.grid])  # [N]  # fmt: skip
+        self.grid = np.arange(
+            self.params.min_sign_speed,
+            self.cap + 0.5 * self.params.speed_resolution,
+            self.params.speed_resolution,
+        )  # [km/h]
+        self.retarding = np.array(
+            [self.driveline.max_retarding_force(v / 3.6, 1.0)[0] for v in self.grid]
+        )  # [N]
 
     def design_class(self, v_kmh) -> np.ndarray:
         """[km/h] the smallest JTG class at or above each speed (120 above)."""
@@ -519,8 +624,9 @@ class Model:
         for j, g in enumerate(grade):
             d = min(max(-float(g), 0.0), MAX_GRADE)
             if d > 0.0:
-                out[j] = steady_descent_brake_power(v, d, self.mass, self.retarding, None,
-                                                    self.config.road_loads)  # fmt: skip
+                out[j] = steady_descent_brake_power(
+                    v, d, self.mass, self.retarding, None, self.config.road_loads
+                )
         return out * self.share
 
     def march(self, stations, grade, t0, speeds_kmh=None) -> np.ndarray:
@@ -542,7 +648,7 @@ class Model:
                 out[j + 1] = temp
             return out
         vs = np.maximum(np.asarray(speeds_kmh, dtype=float), 1.0)
-        idx = np.clip(np.searchsorted(self.grid, vs) , 0, len(self.grid) - 1)
+        idx = np.clip(np.searchsorted(self.grid, vs), 0, len(self.grid) - 1)
         p = self.brake_power(mid)
         temp = float(t0)
         out = np.empty(len(s))
@@ -582,8 +688,9 @@ def brake_limit(model: Model, prof: dict, temperature) -> np.ndarray:
     for j in range(last + 1):
         # starts at or before station j march on; the later ones wait at their own t0
         act = slice(0, j + 1)
-        temp[act] = thermal_step(temp[act], p[j][None, :], v[None, :], (ds[j] / v)[None, :],
-                                 model.brakes)[0]  # fmt: skip
+        temp[act] = thermal_step(
+            temp[act], p[j][None, :], v[None, :], (ds[j] / v)[None, :], model.brakes
+        )[0]
         np.maximum(hottest[act], temp[act], out=hottest[act])
     return _largest_ok(model.grid, hottest < model.brake_limit)
 
@@ -613,8 +720,12 @@ def stop_limit(model: Model, prof: dict, temperature) -> tuple[np.ndarray, np.nd
     vv = model.grid[None, :]
     cls = model.design_class(model.grid)
     sight = np.array([[model.sight.distance(c, float(gi)) for c in cls] for gi in g])
-    dist = stop_distance(model, np.broadcast_to(vv, sight.shape),
-                         np.asarray(temperature, dtype=float)[:, None], g[:, None])
+    dist = stop_distance(
+        model,
+        np.broadcast_to(vv, sight.shape),
+        np.asarray(temperature, dtype=float)[:, None],
+        g[:, None],
+    )
     ok = dist <= sight
     return _largest_ok(model.grid, ok), sight - dist
 
@@ -652,9 +763,12 @@ def ltr_gain(model: Model, traces) -> tuple[float, str]:
     rigid = p.roll_amplification / (model.ssf * G)
     if r.size >= 20:
         return float(max(np.percentile(r, 90.0), 0.5 / (model.ssf * G))), (
-            f"fitted on {r.size} drive samples with |a_y| >= {p.ltr_fit_min_accel:g} m/s^2")
-    return rigid, (f"rigid-body 1/(g T/2h) x {p.roll_amplification:g} (the drive had only "
-                   f"{r.size} curve samples)")  # fmt: skip
+            f"fitted on {r.size} drive samples with |a_y| >= {p.ltr_fit_min_accel:g} m/s^2"
+        )
+    return rigid, (
+        f"rigid-body 1/(g T/2h) x {p.roll_amplification:g} (the drive had only "
+        f"{r.size} curve samples)"
+    )
 
 
 def station_limits(model: Model, prof: dict, trace: dict, temperature, gain: float) -> dict:
@@ -672,9 +786,11 @@ def station_limits(model: Model, prof: dict, trace: dict, temperature, gain: flo
     aw = on_grid(trace, "a_w_1s", s)
     aw = np.sqrt(np.maximum(_window_mean(s, aw * aw, p.comfort_window), 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
-        scale = np.where(v_drive[:, None] > 1.0,
-                         (grid[None, :] / 3.6 / np.maximum(v_drive[:, None], 1.0))
-                         ** p.comfort_exponent, 0.0)  # fmt: skip
+        scale = np.where(
+            v_drive[:, None] > 1.0,
+            (grid[None, :] / 3.6 / np.maximum(v_drive[:, None], 1.0)) ** p.comfort_exponent,
+            0.0,
+        )
     out["comfort"] = _largest_ok(grid, aw[:, None] * scale < model.comfort_limit)
     return out
 
@@ -699,15 +815,16 @@ def advise(model: Model, prof: dict, limits: dict) -> dict:
     sign = sign_floor(limit, p.sign_step, p.min_sign_speed, model.cap)
     led, led_b = lead_signs(prof["station"], sign, p.sign_deceleration, binding)
     segs = merge_segments(prof["station"], led, led_b, p.min_segment_length)
-    return {"limit": limit, "binding": binding, "advised": sign, "unsafe": unsafe,
-            "segments": segs}  # fmt: skip
+    return {"limit": limit, "binding": binding, "advised": sign, "unsafe": unsafe, "segments": segs}
 
 
 def per_station(segments, stations) -> tuple[np.ndarray, np.ndarray]:
     """The sign [km/h] and its binding name at each station."""
     v = np.array([signs_at(segments, float(x)) for x in stations])
-    b = np.array([next((g.binding for g in segments if x < g.end), segments[-1].binding)
-                  for x in stations], dtype=object)  # fmt: skip
+    b = np.array(
+        [next((g.binding for g in segments if x < g.end), segments[-1].binding) for x in stations],
+        dtype=object,
+    )
     return v, b
 
 
@@ -739,20 +856,30 @@ def violations(model: Model, prof: dict, segments, result: dict, stops: list[dic
     hot = np.flatnonzero(t >= model.brake_limit)
     if hot.size or result["reason"] == "brake_failure":
         x = float(st[hot[0]]) if hot.size else result["end_station"]
-        out.append(("brake", x, f"hottest drum {result['max_brake_temperature']:.0f} C "
-                                f">= {model.brake_limit:g} C from {x:.0f} m"))  # fmt: skip
+        out.append(
+            (
+                "brake",
+                x,
+                f"hottest drum {result['max_brake_temperature']:.0f} C "
+                f">= {model.brake_limit:g} C from {x:.0f} m",
+            )
+        )
     over = 3.6 * v - allowed_speed(segments, st, model.params.sign_deceleration)
     if over.size and (over.max() > lim.speed_hold or result["reason"] == "runaway"):
         k = int(np.argmax(over))
-        out.append(("runaway", float(st[k]), f"{over[k]:.1f} km/h over the sign at "
-                                             f"{st[k]:.0f} m"))  # fmt: skip
+        out.append(("runaway", float(st[k]), f"{over[k]:.1f} km/h over the sign at {st[k]:.0f} m"))
     bad_ltr = np.flatnonzero(np.abs(result["ltr"]) >= model.ltr_limit)
     if bad_ltr.size or result["reason"] in ("rollover", "lane_departure"):
         x = float(st[bad_ltr[0]]) if bad_ltr.size else result["end_station"]
-        out.append(("stability", x, f"{result['reason']} / |LTR| {result['max_ltr']:.2f} at "
-                                    f"{x:.0f} m"))  # fmt: skip
+        out.append(
+            ("stability", x, f"{result['reason']} / |LTR| {result['max_ltr']:.2f} at {x:.0f} m")
+        )
     if not result["completed"] and result["reason"] not in (
-            "brake_failure", "runaway", "rollover", "lane_departure"):  # fmt: skip
+        "brake_failure",
+        "runaway",
+        "rollover",
+        "lane_departure",
+    ):
         out.append(("invalid", result["end_station"], f"the drive ended {result['reason']}"))
     for r in stops:
         s = r.get("stop")
@@ -760,9 +887,14 @@ def violations(model: Model, prof: dict, segments, result: dict, stops: list[dic
             out.append(("stop", float(r["stop_at"]), f"no stop ran ({r['reason']})"))
             continue
         if s["outcome"] != "stopped" or s["margin"] < 0.0:
-            out.append(("stop", float(r["stop_at"]),
-                        f"stop {s['outcome']}, overran JTG's {s['sight_distance']:.0f} m by "
-                        f"{-s['margin']:.1f} m"))  # fmt: skip
+            out.append(
+                (
+                    "stop",
+                    float(r["stop_at"]),
+                    f"stop {s['outcome']}, overran JTG's {s['sight_distance']:.0f} m by "
+                    f"{-s['margin']:.1f} m",
+                )
+            )
     return out
 
 
@@ -804,8 +936,10 @@ def lower(model: Model, prof: dict, segments, found) -> tuple[list[Segment], lis
         g = segs[i]
         new = g.sign - p.sign_step
         if new < p.min_sign_speed:
-            notes.append(f"{g.start:.0f}-{g.end:.0f} m is at the slowest sign "
-                         f"{p.min_sign_speed:g} km/h already: not lowered")  # fmt: skip
+            notes.append(
+                f"{g.start:.0f}-{g.end:.0f} m is at the slowest sign "
+                f"{p.min_sign_speed:g} km/h already: not lowered"
+            )
             continue
         segs[i] = Segment(g.start, g.end, new, g.binding)
         notes.append(f"{g.start:.0f}-{g.end:.0f} m lowered {g.sign:g} -> {new:g} km/h")
@@ -846,8 +980,9 @@ def plot(path: Path, prof: dict, segments, columns: dict, title: str) -> Path:
     """Elevation and curvature above; advised speed, signs and drum temperature below."""
     plt = rp.pyplot()
     s_km = prof["station"] / 1000.0
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7), sharex=True,
-                                   gridspec_kw={"height_ratios": [1, 1.4]})  # fmt: skip
+    fig, (ax1, ax2) = plt.subplots(
+        2, 1, figsize=(11, 7), sharex=True, gridspec_kw={"height_ratios": [1, 1.4]}
+    )
     ax1.plot(s_km, prof["z"], color="k", lw=1.5, label="elevation")
     ax1.set_ylabel("elevation [m]")
     ax1b = ax1.twinx()
@@ -856,34 +991,75 @@ def plot(path: Path, prof: dict, segments, columns: dict, title: str) -> Path:
     ax1.set_title(title, fontsize=10)
     ax1.grid(alpha=0.3)
     ax2.plot(s_km, columns["limit_kmh"], color="0.6", lw=0.8, label="lowest limit (unrounded)")
-    ax2.plot(s_km, columns["drive_speed_kmh"], color="tab:blue", lw=1.0, alpha=0.8,
-             label=f"drive ({columns['drive_name']})")  # fmt: skip
+    ax2.plot(
+        s_km,
+        columns["drive_speed_kmh"],
+        color="tab:blue",
+        lw=1.0,
+        alpha=0.8,
+        label=f"drive ({columns['drive_name']})",
+    )
     if columns.get("verify_speed_kmh") is not None:
-        ax2.plot(s_km, columns["verify_speed_kmh"], color="tab:green", lw=1.0,
-                 label="verification drive (signs obeyed)")  # fmt: skip
+        ax2.plot(
+            s_km,
+            columns["verify_speed_kmh"],
+            color="tab:green",
+            lw=1.0,
+            label="verification drive (signs obeyed)",
+        )
     xs = [g.start / 1000.0 for g in segments] + [segments[-1].end / 1000.0]
     ys = [g.sign for g in segments] + [segments[-1].sign]
     ax2.step(xs, ys, where="post", color="tab:red", lw=2.0, label="signed limit")
     for g in segments:
-        ax2.annotate(f"{g.sign:.0f}", (g.start / 1000.0, g.sign), xytext=(0, 10),
-                     textcoords="offset points", ha="center", fontsize=8, fontweight="bold",
-                     bbox={"boxstyle": "circle", "fc": "white", "ec": "red", "lw": 1.5})
-        ax2.text(0.5 * (g.start + g.end) / 1000.0, 3.0, g.binding, ha="center", fontsize=7,
-                 rotation=90, va="bottom", color="0.3")  # fmt: skip
+        ax2.annotate(
+            f"{g.sign:.0f}",
+            (g.start / 1000.0, g.sign),
+            xytext=(0, 10),
+            textcoords="offset points",
+            ha="center",
+            fontsize=8,
+            fontweight="bold",
+            bbox={"boxstyle": "circle", "fc": "white", "ec": "red", "lw": 1.5},
+        )
+        ax2.text(
+            0.5 * (g.start + g.end) / 1000.0,
+            3.0,
+            g.binding,
+            ha="center",
+            fontsize=7,
+            rotation=90,
+            va="bottom",
+            color="0.3",
+        )
     ax2.set_ylabel("speed [km/h]")
     ax2.set_xlabel("station [km]")
     ax2.set_ylim(0, max(ys) + 25)
     ax2.grid(alpha=0.3)
     ax2b = ax2.twinx()
-    ax2b.plot(s_km, columns["drive_brake_temperature_c"], color="tab:orange", lw=1.0, ls="--",
-              label="drum T, drive")  # fmt: skip
+    ax2b.plot(
+        s_km,
+        columns["drive_brake_temperature_c"],
+        color="tab:orange",
+        lw=1.0,
+        ls="--",
+        label="drum T, drive",
+    )
     if columns.get("verify_brake_temperature_c") is not None:
-        ax2b.plot(s_km, columns["verify_brake_temperature_c"], color="tab:orange", lw=1.5,
-                  label="drum T, verification")  # fmt: skip
+        ax2b.plot(
+            s_km,
+            columns["verify_brake_temperature_c"],
+            color="tab:orange",
+            lw=1.5,
+            label="drum T, verification",
+        )
     ax2b.axhline(columns["brake_limit"], color="tab:orange", lw=0.8, ls=":")
     ax2b.set_ylabel("hottest drum [C]", color="tab:orange")
-    ax2b.set_ylim(0, max(columns["brake_limit"] * 1.3, 1.1 * float(np.max(
-        columns["drive_brake_temperature_c"]))))  # fmt: skip
+    ax2b.set_ylim(
+        0,
+        max(
+            columns["brake_limit"] * 1.3, 1.1 * float(np.max(columns["drive_brake_temperature_c"]))
+        ),
+    )
     h1, l1 = ax2.get_legend_handles_labels()
     h2, l2 = ax2b.get_legend_handles_labels()
     ax2.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right", ncol=2)
@@ -891,8 +1067,11 @@ def plot(path: Path, prof: dict, segments, columns: dict, title: str) -> Path:
     return rp.save(fig, path)
 
 
-_ELLIPSOIDS = {"WGS84": (6378137.0, 1 / 298.257223563), "GRS80": (6378137.0, 1 / 298.257222101),
-               "CGCS2000": (6378137.0, 1 / 298.257222101)}  # fmt: skip
+_ELLIPSOIDS = {
+    "WGS84": (6378137.0, 1 / 298.257223563),
+    "GRS80": (6378137.0, 1 / 298.257222101),
+    "CGCS2000": (6378137.0, 1 / 298.257222101),
+}
 
 
 def _proj_terms(text: str) -> dict:
@@ -913,8 +1092,9 @@ def geo_transform(geo_reference: str):
     try:
         import pyproj
 
-        t = pyproj.Transformer.from_crs(pyproj.CRS.from_user_input(text), "EPSG:4326",
-                                        always_xy=True)  # fmt: skip
+        t = pyproj.Transformer.from_crs(
+            pyproj.CRS.from_user_input(text), "EPSG:4326", always_xy=True
+        )
         return (lambda x, y: t.transform(x, y)), ""
     except ImportError:
         pass
@@ -924,8 +1104,10 @@ def geo_transform(geo_reference: str):
     proj = t.get("proj")
     ell = str(t.get("ellps", t.get("datum", "WGS84"))).upper()
     if ell not in _ELLIPSOIDS:
-        return None, (f"the geo-reference's ellipsoid {ell!r} is not one of "
-                      f"{tuple(_ELLIPSOIDS)} (install pyproj for any CRS)")  # fmt: skip
+        return None, (
+            f"the geo-reference's ellipsoid {ell!r} is not one of "
+            f"{tuple(_ELLIPSOIDS)} (install pyproj for any CRS)"
+        )
     a, f = _ELLIPSOIDS[ell]
     if proj in ("longlat", "latlong", "lonlat"):
         return (lambda x, y: (np.asarray(x), np.asarray(y))), ""
@@ -941,19 +1123,26 @@ def geo_transform(geo_reference: str):
         k0 = float(t.get("k_0", t.get("k", 1.0)))
         x0, y0 = float(t.get("x_0", 0.0)), float(t.get("y_0", 0.0))
     else:
-        return None, (f"the geo-reference's projection {proj!r} is not utm, tmerc or longlat "
-                      "(install pyproj for any CRS)")  # fmt: skip
-    return (lambda x, y: _inverse_tmerc(np.asarray(x, float), np.asarray(y, float), a, f, lon0,
-                                        lat0, k0, x0, y0)), ""  # fmt: skip
+        return None, (
+            f"the geo-reference's projection {proj!r} is not utm, tmerc or longlat "
+            "(install pyproj for any CRS)"
+        )
+    return (
+        lambda x, y: _inverse_tmerc(
+            np.asarray(x, float), np.asarray(y, float), a, f, lon0, lat0, k0, x0, y0
+        )
+    ), ""
 
 
 def _meridian(phi, a, e2):
     """[m] the meridian arc from the equator to latitude ``phi`` [rad] (Snyder 3-21)."""
     e4, e6 = e2 * e2, e2 * e2 * e2
-    return a * ((1 - e2 / 4 - 3 * e4 / 64 - 5 * e6 / 256) * phi
-                - (3 * e2 / 8 + 3 * e4 / 32 + 45 * e6 / 1024) * np.sin(2 * phi)
-                + (15 * e4 / 256 + 45 * e6 / 1024) * np.sin(4 * phi)
-                - (35 * e6 / 3072) * np.sin(6 * phi))  # fmt: skip
+    return a * (
+        (1 - e2 / 4 - 3 * e4 / 64 - 5 * e6 / 256) * phi
+        - (3 * e2 / 8 + 3 * e4 / 32 + 45 * e6 / 1024) * np.sin(2 * phi)
+        + (15 * e4 / 256 + 45 * e6 / 1024) * np.sin(4 * phi)
+        - (35 * e6 / 3072) * np.sin(6 * phi)
+    )
 
 
 def _inverse_tmerc(x, y, a, f, lon0, lat0, k0, x0, y0):
@@ -964,20 +1153,29 @@ def _inverse_tmerc(x, y, a, f, lon0, lat0, k0, x0, y0):
     m = _meridian(math.radians(lat0), a, e2) + (y - y0) / k0
     mu = m / (a * (1 - e2 / 4 - 3 * e2 * e2 / 64 - 5 * e2**3 / 256))
     e1 = (1 - math.sqrt(1 - e2)) / (1 + math.sqrt(1 - e2))
-    phi1 = (mu + (3 * e1 / 2 - 27 * e1**3 / 32) * np.sin(2 * mu)
-            + (21 * e1**2 / 16 - 55 * e1**4 / 32) * np.sin(4 * mu)
-            + (151 * e1**3 / 96) * np.sin(6 * mu) + (1097 * e1**4 / 512) * np.sin(8 * mu))
+    phi1 = (
+        mu
+        + (3 * e1 / 2 - 27 * e1**3 / 32) * np.sin(2 * mu)
+        + (21 * e1**2 / 16 - 55 * e1**4 / 32) * np.sin(4 * mu)
+        + (151 * e1**3 / 96) * np.sin(6 * mu)
+        + (1097 * e1**4 / 512) * np.sin(8 * mu)
+    )
     c1 = ep2 * np.cos(phi1) ** 2
     t1 = np.tan(phi1) ** 2
     n1 = a / np.sqrt(1 - e2 * np.sin(phi1) ** 2)
     r1 = a * (1 - e2) / (1 - e2 * np.sin(phi1) ** 2) ** 1.5
     d = (x - x0) / (n1 * k0)
     lat = phi1 - (n1 * np.tan(phi1) / r1) * (
-        d**2 / 2 - (5 + 3 * t1 + 10 * c1 - 4 * c1**2 - 9 * ep2) * d**4 / 24
-        + (61 + 90 * t1 + 298 * c1 + 45 * t1**2 - 252 * ep2 - 3 * c1**2) * d**6 / 720)
-    lon = (d - (1 + 2 * t1 + c1) * d**3 / 6
-           + (5 - 2 * c1 + 28 * t1 - 3 * c1**2 + 8 * ep2 + 24 * t1**2) * d**5 / 120) / np.cos(phi1)
-    return lon0 + np.degrees(lon), np.degrees(lat)  # fmt: skip
+        d**2 / 2
+        - (5 + 3 * t1 + 10 * c1 - 4 * c1**2 - 9 * ep2) * d**4 / 24
+        + (61 + 90 * t1 + 298 * c1 + 45 * t1**2 - 252 * ep2 - 3 * c1**2) * d**6 / 720
+    )
+    lon = (
+        d
+        - (1 + 2 * t1 + c1) * d**3 / 6
+        + (5 - 2 * c1 + 28 * t1 - 3 * c1**2 + 8 * ep2 + 24 * t1**2) * d**5 / 120
+    ) / np.cos(phi1)
+    return lon0 + np.degrees(lon), np.degrees(lat)
 
 
 def write_geojson(path: Path, prof: dict, segments, placement) -> tuple[Path | None, str]:
@@ -998,19 +1196,37 @@ def write_geojson(path: Path, prof: dict, segments, placement) -> tuple[Path | N
     feats = []
     for i, g in enumerate(segments):
         keep = (s >= g.start - 1e-9) & (s <= g.end + 1e-9)
-        coords = [[round(float(a), 8), round(float(b), 8)]
-                  for a, b in zip(lon[keep], lat[keep], strict=True)]  # fmt: skip
+        coords = [
+            [round(float(a), 8), round(float(b), 8)]
+            for a, b in zip(lon[keep], lat[keep], strict=True)
+        ]
         if len(coords) < 2:
             k = int(np.searchsorted(s, g.start))
-            coords = [[float(lon[max(k - 1, 0)]), float(lat[max(k - 1, 0)])],
-                      [float(lon[min(k, len(s) - 1)]), float(lat[min(k, len(s) - 1)])]]
-        props = {"segment": i + 1, "speed_limit_kmh": g.sign, "binding": g.binding,
-                 "start_station_m": round(g.start, 2), "end_station_m": round(g.end, 2)}
-        feats.append({"type": "Feature", "geometry": {"type": "LineString",
-                                                      "coordinates": coords},
-                      "properties": props})  # fmt: skip
-        feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": coords[0]},
-                      "properties": {"sign": f"truck speed limit {g.sign:.0f} km/h", **props}})
+            coords = [
+                [float(lon[max(k - 1, 0)]), float(lat[max(k - 1, 0)])],
+                [float(lon[min(k, len(s) - 1)]), float(lat[min(k, len(s) - 1)])],
+            ]
+        props = {
+            "segment": i + 1,
+            "speed_limit_kmh": g.sign,
+            "binding": g.binding,
+            "start_station_m": round(g.start, 2),
+            "end_station_m": round(g.end, 2),
+        }
+        feats.append(
+            {
+                "type": "Feature",
+                "geometry": {"type": "LineString", "coordinates": coords},
+                "properties": props,
+            }
+        )
+        feats.append(
+            {
+                "type": "Feature",
+                "geometry": {"type": "Point", "coordinates": coords[0]},
+                "properties": {"sign": f"truck speed limit {g.sign:.0f} km/h", **props},
+            }
+        )
     doc = {"type": "FeatureCollection", "features": feats}
     path.write_text(json.dumps(doc, indent=1))
     return path, ""
@@ -1018,41 +1234,84 @@ def write_geojson(path: Path, prof: dict, segments, placement) -> tuple[Path | N
 
 # ----------------------------------------------------------------------------- command
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--road", required=True,
-                        help="the road: an OpenDRIVE .xodr or a design-profile .csv")
-    parser.add_argument("--route", default=None,
-                        help="OpenDRIVE road ids driven in order, comma-separated")
+    parser.add_argument(
+        "--road", required=True, help="the road: an OpenDRIVE .xodr or a design-profile .csv"
+    )
+    parser.add_argument(
+        "--route", default=None, help="OpenDRIVE road ids driven in order, comma-separated"
+    )
     parser.add_argument("--road-id", default=None, help="OpenDRIVE road id (default: the only)")
-    parser.add_argument("--lane", type=int, default=None,
-                        help="OpenDRIVE lane id (default: the outermost driving lane)")
-    parser.add_argument("--vehicle", default=DEFAULT_VEHICLE,
-                        help="vehicle preset or TOML (default %(default)s)")
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")
-    parser.add_argument("--controller", default="ppo",
-                        help="the drive: ppo (reference policy, default), gsrs or model "
-                             "(the planner), cruise:<km/h>, jtg, module:Class")  # fmt: skip
-    parser.add_argument("--cross-check", default="gsrs",
-                        help="a second drive for comparison (default gsrs, the model-based "
-                             "planner; 'none' for none)")  # fmt: skip
-    parser.add_argument("--roughness-class", default="B",
-                        help="ISO 8608 class A-H or 'smooth' (default B)")
-    parser.add_argument("--adhesion", default="dry_asphalt",
-                        help="surface condition name or theta in (0, 1.2]")
-    parser.add_argument("--design-speed", type=float, default=None,
-                        help="road design speed [km/h] (default: the road file's or derived)")
+    parser.add_argument(
+        "--lane",
+        type=int,
+        default=None,
+        help="OpenDRIVE lane id (default: the outermost driving lane)",
+    )
+    parser.add_argument(
+        "--vehicle", default=DEFAULT_VEHICLE, help="vehicle preset or TOML (default %(default)s)"
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=1.0,
+        help="fraction of the rated payload, 0-1.5 (default 1)",
+    )
+    parser.add_argument(
+        "--controller",
+        default="ppo",
+        help="the drive: ppo (reference policy, default), gsrs or model "
+        "(the planner), cruise:<km/h>, jtg, module:Class",
+    )
+    parser.add_argument(
+        "--cross-check",
+        default="gsrs",
+        help="a second drive for comparison (default gsrs, the model-based "
+        "planner; 'none' for none)",
+    )
+    parser.add_argument(
+        "--roughness-class", default="B", help="ISO 8608 class A-H or 'smooth' (default B)"
+    )
+    parser.add_argument(
+        "--adhesion", default="dry_asphalt", help="surface condition name or theta in (0, 1.2]"
+    )
+    parser.add_argument(
+        "--design-speed",
+        type=float,
+        default=None,
+        help="road design speed [km/h] (default: the road file's or derived)",
+    )
     parser.add_argument("--tire-model", default="lugre", help="lugre (default) or another")
     parser.add_argument("--seed", type=int, default=0, help="env seed (roughness, start)")
-    parser.add_argument("--no-abs", dest="anti_lock", action="store_false",
-                        help="service brakes without ABS (default with)")
-    parser.add_argument("--max-iterations", type=int, default=None,
-                        help="verification drives at most (default the asset's)")
-    parser.add_argument("--stop-checks", type=int, default=None,
-                        help="simulated emergency stops per verification (default the asset's)")
-    parser.add_argument("--no-verify", dest="verify", action="store_false",
-                        help="skip the drive at the signed limits")
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="local worker processes (default: the CPUs available)")
+    parser.add_argument(
+        "--no-abs",
+        dest="anti_lock",
+        action="store_false",
+        help="service brakes without ABS (default with)",
+    )
+    parser.add_argument(
+        "--max-iterations",
+        type=int,
+        default=None,
+        help="verification drives at most (default the asset's)",
+    )
+    parser.add_argument(
+        "--stop-checks",
+        type=int,
+        default=None,
+        help="simulated emergency stops per verification (default the asset's)",
+    )
+    parser.add_argument(
+        "--no-verify",
+        dest="verify",
+        action="store_false",
+        help="skip the drive at the signed limits",
+    )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="local worker processes (default: the CPUs available)",
+    )
     parser.add_argument("--out", default="out/speed-profile", help="output directory")
 
 
@@ -1068,8 +1327,10 @@ def _check_args(vehicle, payload, controller, cross_check, seed, jobs):
         if spec in (None, "none") and name == "cross_check":
             continue
         if not isinstance(spec, str) or not spec.strip() or spec == "signs":
-            raise ValueError(f"{name} must be a controller spec (ppo, gsrs, model, "
-                             f"cruise:<km/h>, module:Class), got {spec!r}")  # fmt: skip
+            raise ValueError(
+                f"{name} must be a controller spec (ppo, gsrs, model, "
+                f"cruise:<km/h>, module:Class), got {spec!r}"
+            )
         try:
             make_drive_controller(spec)
         except ValueError as exc:
@@ -1081,13 +1342,29 @@ def _check_args(vehicle, payload, controller, cross_check, seed, jobs):
     return cfg
 
 
-def run(road, *, route=None, road_id=None, lane=None, vehicle: str = DEFAULT_VEHICLE,
-        payload: float = 1.0, controller: str = "ppo", cross_check: str | None = "gsrs",
-        roughness_class: str | None = "B", adhesion="dry_asphalt",
-        design_speed: float | None = None, tire_model: str = "lugre", seed: int = 0,
-        anti_lock: bool = True, max_iterations: int | None = None,
-        stop_checks: int | None = None, verify: bool = True, jobs: int | None = None,
-        out: str = "out/speed-profile", params: SignParams | None = None) -> dict:  # fmt: skip
+def run(
+    road,
+    *,
+    route=None,
+    road_id=None,
+    lane=None,
+    vehicle: str = DEFAULT_VEHICLE,
+    payload: float = 1.0,
+    controller: str = "ppo",
+    cross_check: str | None = "gsrs",
+    roughness_class: str | None = "B",
+    adhesion="dry_asphalt",
+    design_speed: float | None = None,
+    tire_model: str = "lugre",
+    seed: int = 0,
+    anti_lock: bool = True,
+    max_iterations: int | None = None,
+    stop_checks: int | None = None,
+    verify: bool = True,
+    jobs: int | None = None,
+    out: str = "out/speed-profile",
+    params: SignParams | None = None,
+) -> dict:
     """The speed-limit profile of ``road`` (module notes); writes the CSVs, the figure, the
     GeoJSON (or says why not) and ``report.md`` to ``out``. Returns the segments, the station
     columns, the verification outcome, the paths and the wall and CPU times [s]."""
@@ -1110,28 +1387,54 @@ def run(road, *, route=None, road_id=None, lane=None, vehicle: str = DEFAULT_VEH
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"{k} must be an integer >= 0, got {v!r}")
         p = replace(p, **overrides)
-    spec = load_road(road, route=route, road_id=road_id, lane=lane,
-                     roughness_class=roughness_class, adhesion=adhesion,
-                     design_speed=design_speed)  # fmt: skip
+    spec = load_road(
+        road,
+        route=route,
+        road_id=road_id,
+        lane=lane,
+        roughness_class=roughness_class,
+        adhesion=adhesion,
+        design_speed=design_speed,
+    )
     from truckgym.envs.roads.surface import theta_of
 
     cap = p.max_sign_speed
     if p.cap_at_design_speed:
         cap = min(cap, float(spec.design_speed))
     cap = float(sign_floor(cap, p.sign_step, p.min_sign_speed, p.max_sign_speed))
-    model = Model(cfg, p, cap, SlopeRule.named("extremely uncomfortable").comfort_limit,
-                  float(theta_of(spec.surface)))  # fmt: skip
+    model = Model(
+        cfg,
+        p,
+        cap,
+        SlopeRule.named("extremely uncomfortable").comfort_limit,
+        float(theta_of(spec.surface)),
+    )
     prof = road_profile(spec, p.station_step)
     out_path = rp.out_dir(out)
     s = prof["station"]
-    log.info("road %s: %.0f m, drop %.0f m, design speed %g km/h; vehicle %s at payload %g",
-             Path(road).name, spec.length, float(prof["z"][0] - prof["z"].min()),
-             spec.design_speed, cfg.name, payload)  # fmt: skip
+    log.info(
+        "road %s: %.0f m, drop %.0f m, design speed %g km/h; vehicle %s at payload %g",
+        Path(road).name,
+        spec.length,
+        float(prof["z"][0] - prof["z"].min()),
+        spec.design_speed,
+        cfg.name,
+        payload,
+    )
 
     # --- the drives: the controller and the cross-check, in parallel
     max_time = 2.0 * spec.length / (p.min_sign_speed / 3.6) + 60.0  # [s]
-    base = DriveTask(spec, controller, vehicle, float(payload), seed, anti_lock,
-                     min(p.initial_speed, cap), tire_model, max_time=max_time)  # fmt: skip
+    base = DriveTask(
+        spec,
+        controller,
+        vehicle,
+        float(payload),
+        seed,
+        anti_lock,
+        min(p.initial_speed, cap),
+        tire_model,
+        max_time=max_time,
+    )
     tasks = [replace(base, label="controller")]
     if cross_check is not None:
         tasks.append(replace(base, controller=cross_check, label="cross-check"))
@@ -1144,19 +1447,25 @@ def run(road, *, route=None, road_id=None, lane=None, vehicle: str = DEFAULT_VEH
         if not r["completed"]:
             return f"did not complete the road ({r['reason']} at {r['end_station']:.0f} m)"
         if r["max_brake_temperature"] >= model.brake_limit:
-            return (f"overheated its brakes ({r['max_brake_temperature']:.0f} C >= "
-                    f"{model.brake_limit:g} C)")  # fmt: skip
+            return (
+                f"overheated its brakes ({r['max_brake_temperature']:.0f} C >= "
+                f"{model.brake_limit:g} C)"
+            )
         if r["max_ltr"] >= model.ltr_limit:
             return f"lifted a wheel (|LTR| {r['max_ltr']:.2f})"
         return ""
 
     why = sound(primary)
-    choice = (f"`{controller}` drove the road to its end within the brake and stability limits; "
-              "its drive sets the drum state, seat vibration and load transfer the limits use")
+    choice = (
+        f"`{controller}` drove the road to its end within the brake and stability limits; "
+        "its drive sets the drum state, seat vibration and load transfer the limits use"
+    )
     if why:
         if check is not None and not sound(check):
-            choice = (f"`{controller}` {why}, so the cross-check `{cross_check}` (which did "
-                      "not) sets the drive the limits use")  # fmt: skip
+            choice = (
+                f"`{controller}` {why}, so the cross-check `{cross_check}` (which did "
+                "not) sets the drive the limits use"
+            )
             primary, check = check, primary
         else:
             choice = f"`{controller}` {why} and no other drive did better; the limits use it"
@@ -1183,8 +1492,9 @@ def run(road, *, route=None, road_id=None, lane=None, vehicle: str = DEFAULT_VEH
     check_segs = None
     if check is not None:
         t_check = np.maximum(on_grid(check, "brake_temperature", s), t_sign)
-        check_segs = advise(model, prof, station_limits(model, prof, check, t_check,
-                                                        gain))["segments"]  # fmt: skip
+        check_segs = advise(model, prof, station_limits(model, prof, check, t_check, gain))[
+            "segments"
+        ]
 
     # --- verification: the signs obeyed, emergency stops where most critical; lower, repeat
     lowered = dict.fromkeys(range(len(segments)), 0)
@@ -1193,21 +1503,42 @@ def run(road, *, route=None, road_id=None, lane=None, vehicle: str = DEFAULT_VEH
     for it in range(iterations):
         sign_tuple = tuple((g.start, g.end, g.sign) for g in segments)
         at = stop_stations(model, prof, segments, temp, p.stop_checks)
-        vtask = replace(base, controller="signs", signs=sign_tuple,
-                        initial_speed=min(segments[0].sign, p.initial_speed * 2),
-                        label=f"verification {it + 1}")  # fmt: skip
-        stasks = [replace(vtask, stop_at=x, label=f"stop at {x:.0f} m",
-                          stop_design_speed=float(model.design_class(signs_at(segments, x))))
-                  for x in at]  # fmt: skip
-        res = run_tasks(drive, [vtask, *stasks], jobs=jobs,
-                        desc=f"verification {it + 1} (drive + {len(stasks)} stops)")
+        vtask = replace(
+            base,
+            controller="signs",
+            signs=sign_tuple,
+            initial_speed=min(segments[0].sign, p.initial_speed * 2),
+            label=f"verification {it + 1}",
+        )
+        stasks = [
+            replace(
+                vtask,
+                stop_at=x,
+                label=f"stop at {x:.0f} m",
+                stop_design_speed=float(model.design_class(signs_at(segments, x))),
+            )
+            for x in at
+        ]
+        res = run_tasks(
+            drive,
+            [vtask, *stasks],
+            jobs=jobs,
+            desc=f"verification {it + 1} (drive + {len(stasks)} stops)",
+        )
         cpu_tasks += sum(r["cpu_time"] for r in res)
         vres, stops = res[0], res[1:]
         found = violations(model, prof, segments, vres, stops)
-        history.append({"iteration": it + 1, "signs": [g.sign for g in segments],
-                        "violations": found, "stops": [(r["stop_at"], r["stop"]) for r in stops]})
-        log.info("verification %d: %s", it + 1,
-                 "; ".join(f[2] for f in found) or "no criterion violated")  # fmt: skip
+        history.append(
+            {
+                "iteration": it + 1,
+                "signs": [g.sign for g in segments],
+                "violations": found,
+                "stops": [(r["stop_at"], r["stop"]) for r in stops],
+            }
+        )
+        log.info(
+            "verification %d: %s", it + 1, "; ".join(f[2] for f in found) or "no criterion violated"
+        )
         if not found:
             verified = True
             break
@@ -1226,62 +1557,104 @@ def run(road, *, route=None, road_id=None, lane=None, vehicle: str = DEFAULT_VEH
         verified = False
     # the verification's drum temperature, where the signs were driven
     if vres is not None and not verified and history and history[-1].get("notes"):
-        log.warning("the signs were lowered after the last verification drive and are not "
-                    "verified again (max_iterations %d)", p.max_iterations)  # fmt: skip
+        log.warning(
+            "the signs were lowered after the last verification drive and are not "
+            "verified again (max_iterations %d)",
+            p.max_iterations,
+        )
 
     # --- outputs
     sign_v, sign_b = per_station(segments, s)
     cols = {
-        "station_m": s, "x_m": prof["x"], "y_m": prof["y"], "elevation_m": prof["z"],
-        "grade": prof["grade"], "curvature_1pm": prof["curvature"],
+        "station_m": s,
+        "x_m": prof["x"],
+        "y_m": prof["y"],
+        "elevation_m": prof["z"],
+        "grade": prof["grade"],
+        "curvature_1pm": prof["curvature"],
         "cross_slope": prof["cross_slope"],
         "drive_speed_kmh": 3.6 * on_grid(primary, "speed", s),
-        "drive_brake_temperature_c": temp_drive, "drive_ltr": on_grid(primary, "ltr", s),
+        "drive_brake_temperature_c": temp_drive,
+        "drive_ltr": on_grid(primary, "ltr", s),
         **{f"limit_{c}_kmh": np.minimum(limits[c], cap) for c in CRITERIA},
-        "cap_kmh": np.full(len(s), cap), "limit_kmh": adv["limit"], "binding": adv["binding"],
-        "advised_kmh": adv["advised"], "sign_kmh": sign_v, "sign_binding": sign_b,
+        "cap_kmh": np.full(len(s), cap),
+        "limit_kmh": adv["limit"],
+        "binding": adv["binding"],
+        "advised_kmh": adv["advised"],
+        "sign_kmh": sign_v,
+        "sign_binding": sign_b,
         "cross_check_speed_kmh": 3.6 * on_grid(check, "speed", s) if check else np.zeros(len(s)),
-        "cross_check_brake_temperature_c": (on_grid(check, "brake_temperature", s) if check
-                                            else np.zeros(len(s))),
+        "cross_check_brake_temperature_c": (
+            on_grid(check, "brake_temperature", s) if check else np.zeros(len(s))
+        ),
         "verify_speed_kmh": 3.6 * on_grid(vres, "speed", s) if vres else np.zeros(len(s)),
-        "verify_brake_temperature_c": (on_grid(vres, "brake_temperature", s) if vres
-                                       else np.zeros(len(s))),
+        "verify_brake_temperature_c": (
+            on_grid(vres, "brake_temperature", s) if vres else np.zeros(len(s))
+        ),
     }
-    rows = [{k: (cols[k][i] if np.ndim(cols[k]) else cols[k]) for k in STATION_COLUMNS}
-            for i in range(len(s))]  # fmt: skip
+    rows = [
+        {k: (cols[k][i] if np.ndim(cols[k]) else cols[k]) for k in STATION_COLUMNS}
+        for i in range(len(s))
+    ]
     for r in rows:
         for k, v in r.items():
             if isinstance(v, float | np.floating) and not math.isfinite(v):
                 r[k] = cap if k.startswith("limit_") else 0.0
     csv_path = rp.write_csv(out_path / "speed_profile.csv", rows, STATION_COLUMNS)
-    seg_rows = segment_rows(model, prof, segments, adv, check_segs, vres, stops, lowered,
-                            history)  # fmt: skip
+    seg_rows = segment_rows(model, prof, segments, adv, check_segs, vres, stops, lowered, history)
     seg_path = rp.write_csv(out_path / "speed_signs.csv", seg_rows, SEGMENT_COLUMNS)
-    title = (f"{Path(road).name}: {cfg.name}, payload {payload:g}; drive {primary['controller']}"
-             f"; signs every >= {p.min_segment_length:g} m in {p.sign_step:g} km/h steps")
-    fig_cols = {**cols, "drive_name": primary["controller"], "brake_limit": model.brake_limit,
-                "verify_speed_kmh": cols["verify_speed_kmh"] if vres else None,
-                "verify_brake_temperature_c": (cols["verify_brake_temperature_c"] if vres
-                                               else None)}  # fmt: skip
+    title = (
+        f"{Path(road).name}: {cfg.name}, payload {payload:g}; drive {primary['controller']}"
+        f"; signs every >= {p.min_segment_length:g} m in {p.sign_step:g} km/h steps"
+    )
+    fig_cols = {
+        **cols,
+        "drive_name": primary["controller"],
+        "brake_limit": model.brake_limit,
+        "verify_speed_kmh": cols["verify_speed_kmh"] if vres else None,
+        "verify_brake_temperature_c": (cols["verify_brake_temperature_c"] if vres else None),
+    }
     fig_path = plot(out_path / "speed_profile.png", prof, segments, fig_cols, title)
-    geo_path, geo_why = write_geojson(out_path / "speed_profile.geojson", prof, segments,
-                                      spec.placement)  # fmt: skip
+    geo_path, geo_why = write_geojson(
+        out_path / "speed_profile.geojson", prof, segments, spec.placement
+    )
     if geo_path is None:
         log.warning("no GeoJSON: %s", geo_why)
     wall = time.perf_counter() - t_wall
     cpu = time.process_time() - t_cpu + cpu_tasks
     result = {
-        "spec": spec, "segments": segments, "rows": rows, "segment_rows": seg_rows,
-        "choice": choice, "ltr_gain": gain, "ltr_gain_text": gain_text,
-        "drives": results, "verification": vres, "stops": stops, "history": history,
-        "verified": verified, "csv": csv_path, "signs_csv": seg_path, "figure": fig_path,
-        "geojson": geo_path, "geojson_reason": geo_why, "wall_time_s": wall, "cpu_time_s": cpu,
-        "cross_check_segments": check_segs, "params": p, "cap": cap,
-    }  # fmt: skip
+        "spec": spec,
+        "segments": segments,
+        "rows": rows,
+        "segment_rows": seg_rows,
+        "choice": choice,
+        "ltr_gain": gain,
+        "ltr_gain_text": gain_text,
+        "drives": results,
+        "verification": vres,
+        "stops": stops,
+        "history": history,
+        "verified": verified,
+        "csv": csv_path,
+        "signs_csv": seg_path,
+        "figure": fig_path,
+        "geojson": geo_path,
+        "geojson_reason": geo_why,
+        "wall_time_s": wall,
+        "cpu_time_s": cpu,
+        "cross_check_segments": check_segs,
+        "params": p,
+        "cap": cap,
+    }
     result["report"] = write_report(out_path / "report.md", road, cfg, payload, result)
-    log.info("speed profile: %d signed segments, verification %s; %.0f s wall, %.0f s CPU; %s",
-             len(segments), {True: "passed", False: "FAILED", None: "not run"}[verified], wall,
-             cpu, out_path)  # fmt: skip
+    log.info(
+        "speed profile: %d signed segments, verification %s; %.0f s wall, %.0f s CPU; %s",
+        len(segments),
+        {True: "passed", False: "FAILED", None: "not run"}[verified],
+        wall,
+        cpu,
+        out_path,
+    )
     return result
 
 
@@ -1291,33 +1664,48 @@ def segment_rows(model, prof, segments, adv, check_segs, vres, stops, lowered, h
     found = history[-1]["violations"] if history else []
     rows = []
     for i, g in enumerate(segments):
-        keep = (s >= g.start - 1e-9) & (s < g.end - 1e-9) if i < len(segments) - 1 else (
-            s >= g.start - 1e-9)  # fmt: skip
+        keep = (
+            (s >= g.start - 1e-9) & (s < g.end - 1e-9)
+            if i < len(segments) - 1
+            else (s >= g.start - 1e-9)
+        )
         if not keep.any():
             keep = np.abs(s - g.start) == np.min(np.abs(s - g.start))
         k = np.abs(prof["curvature"][keep])
         row = {
-            "segment": i + 1, "start_m": g.start, "end_m": g.end, "length_m": g.length,
-            "sign_kmh": g.sign, "binding": g.binding,
+            "segment": i + 1,
+            "start_m": g.start,
+            "end_m": g.end,
+            "length_m": g.length,
+            "sign_kmh": g.sign,
+            "binding": g.binding,
             "advised_min_kmh": float(np.min(adv["advised"][keep])),
-            "cross_check_kmh": (min(x.sign for x in check_segs if x.end > g.start
-                                    and x.start < g.end) if check_segs else 0.0),
+            "cross_check_kmh": (
+                min(x.sign for x in check_segs if x.end > g.start and x.start < g.end)
+                if check_segs
+                else 0.0
+            ),
             "lowered_steps": lowered.get(i, 0),
-            "mean_grade": float((prof["z"][keep][-1] - prof["z"][keep][0])
-                                / max(s[keep][-1] - s[keep][0], 1e-9)),
+            "mean_grade": float(
+                (prof["z"][keep][-1] - prof["z"][keep][0]) / max(s[keep][-1] - s[keep][0], 1e-9)
+            ),
             "min_radius_m": float(1.0 / k.max()) if k.max() > 1e-6 else 0.0,
-        }  # fmt: skip
+        }
         if vres is not None and vres["station"].size:
             st = vres["station"]
             m = (st >= g.start) & (st < g.end)
             if m.any():
                 over = 3.6 * vres["speed"][m] - allowed_speed(
-                    segments, st[m], model.params.sign_deceleration)
-                row.update({"verify_max_speed_kmh": float(3.6 * vres["speed"][m].max()),
-                            "verify_max_overspeed_kmh": float(max(over.max(), 0.0)),
-                            "verify_max_brake_temperature_c":
-                                float(vres["brake_temperature"][m].max()),
-                            "verify_max_ltr": float(np.abs(vres["ltr"][m]).max())})
+                    segments, st[m], model.params.sign_deceleration
+                )
+                row.update(
+                    {
+                        "verify_max_speed_kmh": float(3.6 * vres["speed"][m].max()),
+                        "verify_max_overspeed_kmh": float(max(over.max(), 0.0)),
+                        "verify_max_brake_temperature_c": float(vres["brake_temperature"][m].max()),
+                        "verify_max_ltr": float(np.abs(vres["ltr"][m]).max()),
+                    }
+                )
         for r in stops:
             if g.start <= r["stop_at"] < g.end:
                 row["stop_station_m"] = r["stop_at"]
@@ -1334,37 +1722,90 @@ def segment_rows(model, prof, segments, adv, check_segs, vres, stops, lowered, h
 def write_report(path: Path, road, cfg, payload, res: dict) -> Path:
     """``report.md``: the choice of drive, the signs, the verification, the times."""
     p = res["params"]
-    lines = [f"# Truck speed-limit profile: {Path(road).name}", "",
-             f"Vehicle {cfg.name}, payload {payload:g} ({cfg.gross_mass / 1000:.1f} t); "
-             f"cap {res['cap']:g} km/h; sign step {p.sign_step:g} km/h; segments >= "
-             f"{p.min_segment_length:g} m.", "", f"Drive: {res['choice']}.", "",
-             f"LTR per m/s^2: {res['ltr_gain']:.3f} ({res['ltr_gain_text']}).", "",
-             rp.md_table(("segment", "from [m]", "to [m]", "sign [km/h]", "binding",
-                          "cross-check [km/h]", "verify max T [C]", "verify max |LTR|",
-                          "stop margin [m]", "ok"),
-                         [(r["segment"], f"{r['start_m']:.0f}", f"{r['end_m']:.0f}",
-                           f"{r['sign_kmh']:.0f}", r["binding"], f"{r['cross_check_kmh']:.0f}",
-                           f"{r['verify_max_brake_temperature_c']:.0f}",
-                           f"{r['verify_max_ltr']:.2f}",
-                           f"{r['stop_margin_m']:.1f}" if r["stop_station_m"] else "-",
-                           {True: "yes", False: "NO", None: "-"}[r["ok"]] if r["ok"] != "" else
-                           "-") for r in res["segment_rows"]]), ""]  # fmt: skip
+    lines = [
+        f"# Truck speed-limit profile: {Path(road).name}",
+        "",
+        f"Vehicle {cfg.name}, payload {payload:g} ({cfg.gross_mass / 1000:.1f} t); "
+        f"cap {res['cap']:g} km/h; sign step {p.sign_step:g} km/h; segments >= "
+        f"{p.min_segment_length:g} m.",
+        "",
+        f"Drive: {res['choice']}.",
+        "",
+        f"LTR per m/s^2: {res['ltr_gain']:.3f} ({res['ltr_gain_text']}).",
+        "",
+        rp.md_table(
+            (
+                "segment",
+                "from [m]",
+                "to [m]",
+                "sign [km/h]",
+                "binding",
+                "cross-check [km/h]",
+                "verify max T [C]",
+                "verify max |LTR|",
+                "stop margin [m]",
+                "ok",
+            ),
+            [
+                (
+                    r["segment"],
+                    f"{r['start_m']:.0f}",
+                    f"{r['end_m']:.0f}",
+                    f"{r['sign_kmh']:.0f}",
+                    r["binding"],
+                    f"{r['cross_check_kmh']:.0f}",
+                    f"{r['verify_max_brake_temperature_c']:.0f}",
+                    f"{r['verify_max_ltr']:.2f}",
+                    f"{r['stop_margin_m']:.1f}" if r["stop_station_m"] else "-",
+                    {True: "yes", False: "NO", None: "-"}[r["ok"]] if r["ok"] != "" else "-",
+                )
+                for r in res["segment_rows"]
+            ],
+        ),
+        "",
+    ]
     for h in res["history"]:
-        lines.append(f"- verification {h['iteration']}: signs {h['signs']}; "
-                     + ("; ".join(v[2] for v in h["violations"]) or "no criterion violated")
-                     + ("; " + "; ".join(h.get("notes", [])) if h.get("notes") else ""))
-    lines += ["", f"Verified: {res['verified']}.", "",
-              f"GeoJSON: {res['geojson'] or 'not written: ' + res['geojson_reason']}.", "",
-              f"Run time: {res['wall_time_s']:.0f} s wall, {res['cpu_time_s']:.0f} s CPU "
-              "(this process and the drives' workers).", ""]  # fmt: skip
+        lines.append(
+            f"- verification {h['iteration']}: signs {h['signs']}; "
+            + ("; ".join(v[2] for v in h["violations"]) or "no criterion violated")
+            + ("; " + "; ".join(h.get("notes", [])) if h.get("notes") else "")
+        )
+    lines += [
+        "",
+        f"Verified: {res['verified']}.",
+        "",
+        f"GeoJSON: {res['geojson'] or 'not written: ' + res['geojson_reason']}.",
+        "",
+        f"Run time: {res['wall_time_s']:.0f} s wall, {res['cpu_time_s']:.0f} s CPU "
+        "(this process and the drives' workers).",
+        "",
+    ]
     path.write_text("\n".join(lines))
     return path
 
 
-__all__ = ["BINDING", "CRITERIA", "SEGMENT_COLUMNS", "STATION_COLUMNS", "DriveTask", "Model",
-           "Segment", "SignController", "SignParams", "add_arguments", "binding_criterion",
-           "drive", "geo_transform", "lead_signs", "load_road", "merge_segments", "run",
-           "sign_floor", "signs_at", "write_geojson"]  # fmt: skip
+__all__ = [
+    "BINDING",
+    "CRITERIA",
+    "SEGMENT_COLUMNS",
+    "STATION_COLUMNS",
+    "DriveTask",
+    "Model",
+    "Segment",
+    "SignController",
+    "SignParams",
+    "add_arguments",
+    "binding_criterion",
+    "drive",
+    "geo_transform",
+    "lead_signs",
+    "load_road",
+    "merge_segments",
+    "run",
+    "sign_floor",
+    "signs_at",
+    "write_geojson",
+]
 
 
 if __name__ == "__main__":

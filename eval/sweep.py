@@ -15,8 +15,9 @@ from truckgym.envs.vehicle.config import PAPER_VEHICLE, VehicleConfig
 from truckgym.eval.criteria import CRITERIA, check_criteria
 
 
-def values(name: str, v, lo: float, hi: float, *, lo_open: bool = False,
-           unit: str = "") -> tuple[float, ...]:  # fmt: skip
+def values(
+    name: str, v, lo: float, hi: float, *, lo_open: bool = False, unit: str = ""
+) -> tuple[float, ...]:
     """A non-empty sequence of distinct finite numbers inside the interval, sorted."""
     if isinstance(v, (str, bytes)) or not isinstance(v, Sequence) or len(v) == 0:
         raise ValueError(f"{name} must be a non-empty list of numbers, got {v!r}")
@@ -87,8 +88,10 @@ def vehicle_config(vehicle, payload: float = 1.0) -> VehicleConfig:
 
 def vehicle_text(config: VehicleConfig) -> str:
     """A vehicle for a report: name, gross mass, payload fraction, endurance brake."""
-    return (f"`{config.name}` ({config.gross_mass / 1000:.1f} t at payload {config.payload:g}, "
-            f"{config.endurance_brake_kind} endurance brake)")  # fmt: skip
+    return (
+        f"`{config.name}` ({config.gross_mass / 1000:.1f} t at payload {config.payload:g}, "
+        f"{config.endurance_brake_kind} endurance brake)"
+    )
 
 
 @dataclass(frozen=True)
@@ -135,20 +138,27 @@ class SweepConfig:
         if not isinstance(self.anti_lock, bool):
             raise ValueError(f"anti_lock must be True or False, got {self.anti_lock!r}")
         if self.descent_length is not None and self.height_difference is not None:
-            raise ValueError("give descent_length or height_difference, not both, got "
-                             f"{self.descent_length!r} and {self.height_difference!r}")  # fmt: skip
+            raise ValueError(
+                "give descent_length or height_difference, not both, got "
+                f"{self.descent_length!r} and {self.height_difference!r}"
+            )
         lo, hi = scenario.DESCENT_LENGTH_RANGE
         if self.descent_length is not None:
             put("descent_length", scalar_in_range("descent_length", self.descent_length, lo, hi))
         if self.height_difference is not None:
-            h = scalar_in_range("height_difference", self.height_difference,
-                                *scenario.HEIGHT_DIFFERENCE_RANGE, lo_open=True)  # fmt: skip
+            h = scalar_in_range(
+                "height_difference",
+                self.height_difference,
+                *scenario.HEIGHT_DIFFERENCE_RANGE,
+                lo_open=True,
+            )
             for slope in self.slopes:
                 if not lo <= 100.0 * h / slope <= hi:
                     raise ValueError(
                         f"height_difference / slope = {100.0 * h / slope:.6g} m at {slope:g} % "
                         f"must be in [{lo:g}, {hi:g}] m (the descent_length range), got "
-                        f"height_difference={self.height_difference!r}")  # fmt: skip
+                        f"height_difference={self.height_difference!r}"
+                    )
             put("height_difference", h)
 
     def descent_length_for(self, slope_pct: float) -> float | None:
@@ -193,5 +203,16 @@ class SweepConfig:
         return f"{rc}, adhesion {self.adhesion}"
 
 
-__all__ = ["MAX_SLOPE_PCT", "SPEED_RANGE", "SweepConfig", "adhesion", "positive_int", "rate",
-           "roughness", "tire_model", "values", "vehicle_config", "vehicle_text"]  # fmt: skip
+__all__ = [
+    "MAX_SLOPE_PCT",
+    "SPEED_RANGE",
+    "SweepConfig",
+    "adhesion",
+    "positive_int",
+    "rate",
+    "roughness",
+    "tire_model",
+    "values",
+    "vehicle_config",
+    "vehicle_text",
+]

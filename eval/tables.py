@@ -106,8 +106,10 @@ def comfort_threshold(limit) -> tuple[float, str]:
     if isinstance(limit, str) and limit in names:
         x = names[limit]
         if x <= 0.0:
-            raise ValueError(f"comfort_limit {limit!r} begins at 0 m/s^2: no value is below it; "
-                             f"choose one of {list(names)[1:]}")  # fmt: skip
+            raise ValueError(
+                f"comfort_limit {limit!r} begins at 0 m/s^2: no value is below it; "
+                f"choose one of {list(names)[1:]}"
+            )
         return x, f"the onset of '{limit}' in ISO 2631-1 Annex C ({x:g} m/s^2)"
     try:
         x = float(limit)
@@ -152,9 +154,11 @@ class MaxSlope:
         if other.bound == "=":
             return self.minus(other.value)
         # other.value is a lower (>=) or strict upper (<) bound of the other limit
-        flip = {"=": "≤" if other.bound == ">=" else ">",
-                ">=": "?" if other.bound == ">=" else ">",
-                "<": "<" if other.bound == ">=" else "?"}[lower]
+        flip = {
+            "=": "≤" if other.bound == ">=" else ">",
+            ">=": "?" if other.bound == ">=" else ">",
+            "<": "<" if other.bound == ">=" else "?",
+        }[lower]
         return "?" if flip == "?" else f"{flip} {d}"
 
 
@@ -185,8 +189,10 @@ class SlopeRule:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.comfort_limit) and self.comfort_limit > 0.0):
-            raise ValueError(f"SlopeRule.comfort_limit must be a finite a_v > 0 m/s^2, "
-                             f"got {self.comfort_limit!r}")  # fmt: skip
+            raise ValueError(
+                f"SlopeRule.comfort_limit must be a finite a_v > 0 m/s^2, "
+                f"got {self.comfort_limit!r}"
+            )
 
     @classmethod
     def named(cls, limit) -> SlopeRule:

@@ -101,10 +101,14 @@ class _XdistRss:
 def pytest_terminal_summary(terminalreporter, config):
     if hasattr(config, "workeroutput"):
         return
-    peaks = {"main": _peak_rss_mb(), "main's children": _peak_rss_mb(resource.RUSAGE_CHILDREN),
-             **config._rss_peaks}  # fmt: skip
-    growth = sorted([*getattr(config, "_rss_growth", []), *config._rss_growth_all],
-                    reverse=True)[:_TOP_GROWTH]  # fmt: skip
+    peaks = {
+        "main": _peak_rss_mb(),
+        "main's children": _peak_rss_mb(resource.RUSAGE_CHILDREN),
+        **config._rss_peaks,
+    }
+    growth = sorted([*getattr(config, "_rss_growth", []), *config._rss_growth_all], reverse=True)[
+        :_TOP_GROWTH
+    ]
     tr = terminalreporter
     tr.section("peak RSS of the test processes")
     tr.write_line(", ".join(f"{name} {mb:.0f} MB" for name, mb in peaks.items()))

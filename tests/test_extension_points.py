@@ -32,8 +32,9 @@ ROAD_ID = "truckgym_toys/ToyGrade-v0"
 @pytest.fixture
 def registries():
     """Put every registry back as it was (order included) after the test."""
-    saved = [(d, dict(d)) for d in (TIRE_MODEL_FACTORIES, TERM_FUNCTIONS, TERM_WEIGHTS,
-                                    CONTROLLERS)]  # fmt: skip
+    saved = [
+        (d, dict(d)) for d in (TIRE_MODEL_FACTORIES, TERM_FUNCTIONS, TERM_WEIGHTS, CONTROLLERS)
+    ]
     yield
     for d, before in saved:
         d.clear()
@@ -59,8 +60,9 @@ class LinearBrush(TireModel):
     """The brush tire's linear range: F_x = c_x F_z s_x, F_y = c_y F_z s_y, M_z = 0, with the
     slips s = v_r / max(|v_x|, v_low) (no friction limit, no state)."""
 
-    def __init__(self, n_tires: int, params=None, c_x: float = 8.0, c_y: float = 6.0,
-                 v_low: float = 1.0):  # fmt: skip
+    def __init__(
+        self, n_tires: int, params=None, c_x: float = 8.0, c_y: float = 6.0, v_low: float = 1.0
+    ):
         self.n, self.c_x, self.c_y, self.v_low = n_tires, c_x, c_y, v_low
 
     def reset(self, mask=None) -> None:
@@ -98,8 +100,13 @@ def test_a_tire_model_gives_its_closed_form_steady_slip_on_a_wheel_set(registrie
 
 def test_a_tire_model_drives_the_vehicle_of_an_env(registries, make):
     register_tire_model("linear_brush", LinearBrush)
-    env = make(CustomRoadEnv, _toy_grade(), tire_model="linear_brush",
-               action_mode="target_speed", initial_speed_range=(40.0, 40.0))
+    env = make(
+        CustomRoadEnv,
+        _toy_grade(),
+        tire_model="linear_brush",
+        action_mode="target_speed",
+        initial_speed_range=(40.0, 40.0),
+    )
     states = []
     env.on_substep = states.append
     env.reset(seed=0)
@@ -126,8 +133,12 @@ def _toy_grade(slope: float = 0.04) -> RoadSpec:
 
 
 def test_a_road_preset_registered_as_an_env_id_is_made_and_stepped(registries):
-    gym.register(ROAD_ID, entry_point="truckgym.envs.downhill:CustomRoadEnv",
-                 max_episode_steps=4, kwargs={"road_spec": _toy_grade()})  # fmt: skip
+    gym.register(
+        ROAD_ID,
+        entry_point="truckgym.envs.downhill:CustomRoadEnv",
+        max_episode_steps=4,
+        kwargs={"road_spec": _toy_grade()},
+    )
     env = gym.make(ROAD_ID, initial_speed_range=(40.0, 40.0))
     try:
         assert isinstance(env.unwrapped, CustomRoadEnv)
@@ -150,8 +161,12 @@ def toy_distance(w, s, e) -> float:
 
 def test_a_reward_term_appears_in_the_info_with_its_weight(registries, make):
     register_reward_term("toy_distance", toy_distance, default_weight=0.5)
-    env = make(CustomRoadEnv, _toy_grade(), initial_speed_range=(40.0, 40.0),
-               reward_weights={"toy_distance": 2.0, "progress": 1.0})  # fmt: skip
+    env = make(
+        CustomRoadEnv,
+        _toy_grade(),
+        initial_speed_range=(40.0, 40.0),
+        reward_weights={"toy_distance": 2.0, "progress": 1.0},
+    )
     assert env.unwrapped._weights.extra == {"toy_distance": 2.0}
     env.reset(seed=0)
     for _ in range(2):
@@ -254,8 +269,13 @@ def test_a_vehicle_from_a_toml_file_drives_an_env(tmp_path, make):
     assert cfg.curb_mass == pytest.approx(base.curb_mass + 500.0, abs=1e-9)
     assert cfg.rated_payload_mass == pytest.approx(base.rated_payload_mass - 500.0, abs=1e-9)
     assert cfg.gross_mass == pytest.approx(cfg.curb_mass + 0.5 * cfg.rated_payload_mass)
-    env = make(CustomRoadEnv, _toy_grade(), vehicle=str(path), payload=0.5,
-               initial_speed_range=(40.0, 40.0))  # fmt: skip
+    env = make(
+        CustomRoadEnv,
+        _toy_grade(),
+        vehicle=str(path),
+        payload=0.5,
+        initial_speed_range=(40.0, 40.0),
+    )
     _, info = env.reset(seed=0)
     assert info["vehicle"]["name"] == "toy_6x4"
     assert info["vehicle"]["gross_mass"] == pytest.approx(cfg.gross_mass)
@@ -284,8 +304,9 @@ def test_a_controller_by_name_drives_a_rollout(registries, make):
     register_controller("hold", HoldSpeed)
     ctrl = make_controller("hold:45")
     assert isinstance(ctrl, HoldSpeed) and ctrl.speed == 45.0 and ctrl.name == "hold:45"
-    env = make(CustomRoadEnv, _toy_grade(), action_mode="target_speed",
-               initial_speed_range=(40.0, 40.0))  # fmt: skip
+    env = make(
+        CustomRoadEnv, _toy_grade(), action_mode="target_speed", initial_speed_range=(40.0, 40.0)
+    )
     rec = rollout(env, ctrl, seed=3, max_steps=3)
     assert ctrl.resets == [3] and rec.steps == 3 and rec.reason == "timeout"
     assert rec.info["speed"] > 0.0

@@ -141,8 +141,9 @@ class SafetyAccumulator:
         if wheel_roll is not None:
             wr = finite_array("wheel_roll", wheel_roll)
             if wr.shape != (self.n_wheels,):
-                raise ValueError(f"wheel_roll must hold {self.n_wheels} values, got shape "
-                                 f"{wr.shape}")  # fmt: skip
+                raise ValueError(
+                    f"wheel_roll must hold {self.n_wheels} values, got shape {wr.shape}"
+                )
         if lateral_offset is not None:
             off = scalar_in_range("lateral_offset", lateral_offset)
         if brake_temperature is not None:
@@ -264,13 +265,16 @@ class SafetyAccumulator:
                 " and never otherwise"
             )
         if self.track_wheel_roll != (wroll is not None):
-            raise ValueError("wheel_roll must be given at every step when track_wheel_roll=True "
-                             "and never otherwise")  # fmt: skip
+            raise ValueError(
+                "wheel_roll must be given at every step when track_wheel_roll=True "
+                "and never otherwise"
+            )
         if wroll is not None:
             wroll = finite_array("wheel_roll", wroll)
             if wroll.shape != (n, self.n_wheels):
-                raise ValueError(f"wheel_roll must have shape ({n}, {self.n_wheels}), got "
-                                 f"{wroll.shape}")  # fmt: skip
+                raise ValueError(
+                    f"wheel_roll must have shape ({n}, {self.n_wheels}), got {wroll.shape}"
+                )
         if offset is not None:
             offset = finite_array("lateral_offset", offset)
             if offset.shape != (n,):
@@ -315,8 +319,9 @@ class SafetyAccumulator:
             self._n_above += above.sum(axis=0)
             self._n_any_above += int(np.count_nonzero(above.any(axis=1)))
 
-    def update_reduced(self, n: int, *, ltr_axle, sideslip: float, roll: float,
-                       brake_temperature=None) -> None:  # fmt: skip
+    def update_reduced(
+        self, n: int, *, ltr_axle, sideslip: float, roll: float, brake_temperature=None
+    ) -> None:
         """Add ``n`` samples that the caller has already reduced: the largest |LTR| of each axle
         [-], the largest |sideslip| and |roll| [rad] over them, and the brake temperatures
         [degC] at their end (they stand for the whole chunk: drums change over minutes).

@@ -38,11 +38,33 @@ from truckgym.envs.metrics.weighting import (
 from truckgym.envs.params import check_fields_finite, check_positive, from_asset, unit
 from truckgym.envs.validation import finite_array, scalar_in_range
 
-__all__ = ["AXES", "COMFORT_LABELS", "SEAT_WEIGHTINGS", "WEIGHTINGS", "ComfortMeter",
-           "ComfortResult", "DesignSettings", "DigitalWeighting", "EvaluationParams",
-           "WeightingFilter", "WeightingParams", "comfort_label", "crest_factor", "design_filter",
-           "evaluate", "evaluation_params", "level_db", "mtvv", "rms", "total_value", "vdv",
-           "weighted", "weighting_magnitude", "weighting_params", "weighting_response"]  # fmt: skip
+__all__ = [
+    "AXES",
+    "COMFORT_LABELS",
+    "SEAT_WEIGHTINGS",
+    "WEIGHTINGS",
+    "ComfortMeter",
+    "ComfortResult",
+    "DesignSettings",
+    "DigitalWeighting",
+    "EvaluationParams",
+    "WeightingFilter",
+    "WeightingParams",
+    "comfort_label",
+    "crest_factor",
+    "design_filter",
+    "evaluate",
+    "evaluation_params",
+    "level_db",
+    "mtvv",
+    "rms",
+    "total_value",
+    "vdv",
+    "weighted",
+    "weighting_magnitude",
+    "weighting_params",
+    "weighting_response",
+]
 
 _EVALUATION_ASSET = "metrics/iso2631_evaluation.toml"
 
@@ -363,10 +385,14 @@ class ComfortMeter:
     ) -> None:
         self.fs = check_fs(fs)
         self.factors = _factors(factors)
-        if running_chunks is not None and (isinstance(running_chunks, bool) or not isinstance(
-                running_chunks, int) or running_chunks < 1):  # fmt: skip
-            raise ValueError(f"running_chunks must be an integer >= 1 or None, got "
-                             f"{running_chunks!r}")  # fmt: skip
+        if running_chunks is not None and (
+            isinstance(running_chunks, bool)
+            or not isinstance(running_chunks, int)
+            or running_chunks < 1
+        ):
+            raise ValueError(
+                f"running_chunks must be an integer >= 1 or None, got {running_chunks!r}"
+            )
         self.running_chunks = running_chunks
         # per update: (sum over its samples of the k^2-weighted squares, its sample count)
         self._chunks = deque(maxlen=running_chunks or 1)
@@ -437,8 +463,7 @@ class ComfortMeter:
     def _add_chunk(self, w: np.ndarray) -> None:
         if self.running_chunks is not None:
             sq = (w * w).sum(axis=1).tolist()
-            self._chunks.append((sum(k * q for k, q in zip(self._k2, sq, strict=True)),
-                                 w.shape[1]))  # fmt: skip
+            self._chunks.append((sum(k * q for k, q in zip(self._k2, sq, strict=True)), w.shape[1]))
 
     @property
     def a_v_running(self) -> float:

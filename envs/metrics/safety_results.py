@@ -9,8 +9,13 @@ from functools import lru_cache
 
 from truckgym.envs.params import check_fields_finite, from_asset, unit
 
-__all__ = ["BrakeTemperatureStats", "SafetyParams", "SafetySummary", "TireForceStats",
-           "safety_params"]  # fmt: skip
+__all__ = [
+    "BrakeTemperatureStats",
+    "SafetyParams",
+    "SafetySummary",
+    "TireForceStats",
+    "safety_params",
+]
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,7 @@ AVAILABLE = True  # numba is a dependency: the kernel is always compiled
 # scipy.special.fresnel is cephes ``fresnl`` (scipy's xsf C++ port): rational approximations for
 # x^2 < 2.5625 and the auxiliary functions f, g with sin/cos(pi x^2 / 2) by sinpi/cospi beyond.
 # Only |x| <= _FRESNEL_T_MAX is ever asked for here (the x > 36974 branch is left out).
+# fmt: off
 _SN = np.array([-2.99181919401019853726e3, 7.08840045257738576863e5, -6.29741486205862506537e7,
                 2.54890880573376359104e9, -4.42979518059697779103e10,
                 3.18016297876567817986e11])
@@ -77,6 +78,7 @@ _GD = np.array([1.47495759925128324529e0, 3.37748989120019970451e-1,
                 4.60680728146520428211e-10, 1.10273215066240270757e-12,
                 1.38796531259578871258e-15, 8.39158816283118707363e-19,
                 1.86958710162783236342e-22])  # leading 1 implied
+# fmt: on
 
 
 @njit(cache=True)
@@ -232,8 +234,21 @@ def _refine(x, y, s, el_s, el):
 # columns of the sample table
 _SC, _XC, _YC, _ER, _EI, _KS, _KC, _HD, _JUMP = range(9)
 # entries of the parameter vector
-(_P_INV_CELL, _P_STRIDE, _P_INV_H, _P_LAST, _P_PAVED, _P_VERGE, _P_INV_DX, _P_NPROF, _P_DL,
- _P_DR, _P_INV_B, _P_TH_BASE, _P_TH_VERGE) = range(13)
+(
+    _P_INV_CELL,
+    _P_STRIDE,
+    _P_INV_H,
+    _P_LAST,
+    _P_PAVED,
+    _P_VERGE,
+    _P_INV_DX,
+    _P_NPROF,
+    _P_DL,
+    _P_DR,
+    _P_INV_B,
+    _P_TH_BASE,
+    _P_TH_VERGE,
+) = range(13)
 
 
 @njit(cache=True, error_model="numpy")
@@ -346,8 +361,19 @@ _NO_GUESS = np.empty(0, np.int64)
 def _build_tables(road) -> tuple[np.ndarray, ...]:
     n = road._sc.size
     jump = np.zeros(n) if road._near_jump is None else road._near_jump.astype(float)
-    samp = np.column_stack([road._sc, road._pc.real, road._pc.imag, road._ec.real, road._ec.imag,
-                            road._ks, road._kc, road._hd, jump])
+    samp = np.column_stack(
+        [
+            road._sc,
+            road._pc.real,
+            road._pc.imag,
+            road._ec.real,
+            road._ec.imag,
+            road._ks,
+            road._kc,
+            road._hd,
+            jump,
+        ]
+    )
     seg = np.column_stack([road._seg_z0, road._seg_g0, road._seg_v, road._seg_c0, road._seg_c1])
     # profile values and steps per sample; the step column has one entry less (never read there)
     prof = np.zeros((road._n_prof, 4))
@@ -365,8 +391,18 @@ def _build_tables(road) -> tuple[np.ndarray, ...]:
     par[_P_INV_DX], par[_P_NPROF] = road._inv_dx, road._n_prof
     par[_P_DL], par[_P_DR], par[_P_INV_B] = road._d_left, road._d_right, road._inv_b
     par[_P_TH_BASE], par[_P_TH_VERGE] = road._theta_base, road._theta_verge
-    arrays = (samp, road._hash_keys, road._hash_idx.astype(np.int64), road._seg_s0, seg, prof,
-              zones, al.starts, el, par)
+    arrays = (
+        samp,
+        road._hash_keys,
+        road._hash_idx.astype(np.int64),
+        road._seg_s0,
+        seg,
+        prof,
+        zones,
+        al.starts,
+        el,
+        par,
+    )
     return tuple(np.ascontiguousarray(a) for a in arrays)
 
 

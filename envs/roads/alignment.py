@@ -106,8 +106,11 @@ def arc(
 
 def clothoid(length: float, k_start: float, k_end: float) -> Element:
     """A clothoid (Euler spiral) of ``length`` [m] from ``k_start`` to ``k_end`` [1/m]."""
-    return Element(length=scalar_in_range("length", length, 0.0, lo_open=True),
-                   k_start=float(k_start), k_end=float(k_end))
+    return Element(
+        length=scalar_in_range("length", length, 0.0, lo_open=True),
+        k_start=float(k_start),
+        k_end=float(k_end),
+    )
 
 
 def curve(
@@ -121,8 +124,9 @@ def curve(
     arc (curvature then jumps at both ends).
     """
     r = scalar_in_range("radius", radius, ABSOLUTE_MIN_RADIUS)
-    delta = math.radians(scalar_in_range("deflection_deg", deflection_deg, 0.0, 360.0,
-                                         lo_open=True))
+    delta = math.radians(
+        scalar_in_range("deflection_deg", deflection_deg, 0.0, 360.0, lo_open=True)
+    )
     ls = scalar_in_range("spiral_length", spiral_length, 0.0)
     arc_angle = delta - ls / r
     if arc_angle <= 0.0:
@@ -204,8 +208,9 @@ class HorizontalAlignment:
         x = y = h = 0.0
         for i, e in enumerate(elements):
             self._x0[i], self._y0[i], self._h0[i] = x, y, h
-            dx, dy = _local_xy(np.array([self._k0[i]]), np.array([self._c[i]]),
-                               np.array([e.length]))
+            dx, dy = _local_xy(
+                np.array([self._k0[i]]), np.array([self._c[i]]), np.array([e.length])
+            )
             ch, sh = math.cos(h), math.sin(h)
             x += ch * dx[0] - sh * dy[0]
             y += sh * dx[0] + ch * dy[0]
@@ -319,8 +324,9 @@ class VerticalAlignment:
         s = finite_array("s", s)
         j, u, rate = self._locate(s)
         below = s < 0.0
-        return np.where(below, self._bz[0] + self._bg[0] * s,
-                        self._bz[j] + self._bg[j] * u + 0.5 * rate * u * u)
+        return np.where(
+            below, self._bz[0] + self._bg[0] * s, self._bz[j] + self._bg[j] * u + 0.5 * rate * u * u
+        )
 
     def grade(self, s) -> np.ndarray:
         s = finite_array("s", s)

@@ -28,8 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--road-class", default="C", help="ISO 8608 class A-H")
     parser.add_argument("--design-speed", type=float, default=80.0, help="[km/h]")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--no-visual", dest="visual", action="store_false",
-                        help="collision tiles only")
+    parser.add_argument(
+        "--no-visual", dest="visual", action="store_false", help="collision tiles only"
+    )
     parser.add_argument("--rays", type=int, default=20000, help="ray casts for the check")
     parser.add_argument("--repeats", type=int, default=20000, help="query calls to time")
 
@@ -97,8 +98,11 @@ def run(
         "adhesion_us_6pts": per_call(road.adhesion),
         "station_offset_us_6pts": per_call(road.station_offset),
         "contact_us_6pts": per_call(lambda x, y: road.contact(x, y, backend="numpy")),
-        "contact_numba_us_6pts": (per_call(lambda x, y: road.contact(x, y, backend="numba"))
-                                  if _fast.AVAILABLE else float("nan")),
+        "contact_numba_us_6pts": (
+            per_call(lambda x, y: road.contact(x, y, backend="numba"))
+            if _fast.AVAILABLE
+            else float("nan")
+        ),
         "ray_max_error_mm": 1e3 * ray_err,
         "ray_misses": float(misses),
     }

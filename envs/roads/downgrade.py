@@ -78,8 +78,10 @@ class DowngradeRules:
     def __post_init__(self) -> None:
         check_fields_finite(self)
         if not 0.0 < self.relief_max_grade <= MAX_GRADE:
-            raise ValueError(f"DowngradeRules.relief_max_grade must be in (0, {MAX_GRADE:g}], "
-                             f"got {self.relief_max_grade!r}")  # fmt: skip
+            raise ValueError(
+                f"DowngradeRules.relief_max_grade must be in (0, {MAX_GRADE:g}], "
+                f"got {self.relief_max_grade!r}"
+            )
 
 
 @functools.cache
@@ -96,14 +98,24 @@ def _curves(grades: Sequence[float], lim: DesignLimits) -> list[float]:
 def _limits(grades, lim: DesignLimits) -> tuple[np.ndarray, np.ndarray]:
     """Lowest and highest length [m] of each section."""
     lv = _curves(grades, lim)
-    lo = np.array([max(lim.min_grade_length, lv[i] / 2 + lv[i + 1] / 2 + _CURVE_MARGIN)
-                   for i in range(len(grades))])  # fmt: skip
+    lo = np.array(
+        [
+            max(lim.min_grade_length, lv[i] / 2 + lv[i + 1] / 2 + _CURVE_MARGIN)
+            for i in range(len(grades))
+        ]
+    )
     hi = np.array([lim.max_grade_length(g) for g in grades])
     return lo, hi
 
 
-def _solve(grades: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarray,
-           length: float, drop: float) -> np.ndarray | None:  # fmt: skip
+def _solve(
+    grades: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    target: np.ndarray,
+    length: float,
+    drop: float,
+) -> np.ndarray | None:
     """Lengths in [lo, hi] with sum = length and sum grade * L = drop, closest (L1) to target;
     None if there are none."""
     from scipy.optimize import linprog
@@ -118,8 +130,10 @@ def _solve(grades: np.ndarray, lo: np.ndarray, hi: np.ndarray, target: np.ndarra
         b_ub=np.r_[target, -target],
         A_eq=np.vstack([np.r_[np.ones(n), np.zeros(n)], np.r_[grades, np.zeros(n)]]),
         b_eq=[length, drop],
-        bounds=[(a + _EPS, None if math.isinf(b) else b - _EPS)
-                for a, b in zip(lo, hi, strict=True)] + [(0.0, None)] * n,
+        bounds=[
+            (a + _EPS, None if math.isinf(b) else b - _EPS) for a, b in zip(lo, hi, strict=True)
+        ]
+        + [(0.0, None)] * n,
         method="highs",
     )
     if res.status != 0:
@@ -153,9 +167,14 @@ def _steepest_average(lim: DesignLimits, relief_top: float) -> float:
     return (g * a + relief_top * b) / (a + b)
 
 
-def jtg_downgrade_sections(average_grade: float, height_difference: float,
-                           design_speed: float, rng: np.random.Generator, *,
-                           max_length: float = MAX_LENGTH) -> Segments:  # fmt: skip
+def jtg_downgrade_sections(
+    average_grade: float,
+    height_difference: float,
+    design_speed: float,
+    rng: np.random.Generator,
+    *,
+    max_length: float = MAX_LENGTH,
+) -> Segments:
     """The sections of a JTG-conforming long descent, top first, as ``((grade, length), ...)``:
     grade positive downhill [-], length [m] along the station (PVI to PVI). Their total length is
     ``height_difference / average_grade`` and their drop ``height_difference`` (see the module).
@@ -169,8 +188,9 @@ def jtg_downgrade_sections(average_grade: float, height_difference: float,
         raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     lim = DesignLimits.for_speed(design_speed)
     g_avg = scalar_in_range("average_grade", average_grade, 0.0, lim.max_grade, lo_open=True)
-    h = scalar_in_range("height_difference", height_difference, *HEIGHT_DIFFERENCE_RANGE,
-                        lo_open=True)  # fmt: skip
+    h = scalar_in_range(
+        "height_difference", height_difference, *HEIGHT_DIFFERENCE_RANGE, lo_open=True
+    )
     length = h / g_avg  # [m]
     if not lim.min_grade_length <= length <= max_length:
         raise ValueError(
@@ -231,11 +251,18 @@ def jtg_downgrade_sections(average_grade: float, height_difference: float,
     )
 
 
-def jtg_downgrade(average_grade: float = 0.04, height_difference: float = 300.0,
-                  design_speed: float = 80.0, rng: np.random.Generator | None = None, *,
-                  road_class: str | None = "C", adhesion: str | float = "dry_asphalt",
-                  lead_in: float = 200.0, runout: float = 300.0,
-                  cross_section: CrossSection | None = None) -> RoadSpec:  # fmt: skip
+def jtg_downgrade(
+    average_grade: float = 0.04,
+    height_difference: float = 300.0,
+    design_speed: float = 80.0,
+    rng: np.random.Generator | None = None,
+    *,
+    road_class: str | None = "C",
+    adhesion: str | float = "dry_asphalt",
+    lead_in: float = 200.0,
+    runout: float = 300.0,
+    cross_section: CrossSection | None = None,
+) -> RoadSpec:
     """A straight JTG-conforming multi-segment long downgrade (module docstring): level
     ``lead_in`` [m], the sections of :func:`jtg_downgrade_sections` (``average_grade`` [-],
     ``height_difference`` [m], ``design_speed`` [km/h], drawn from ``rng``, required), level
@@ -248,14 +275,21 @@ def jtg_downgrade(average_grade: float = 0.04, height_difference: float = 300.0,
     lim = DesignLimits.for_speed(design_speed)
     # room for the level ends, lengthened for the longest vertical curve they could need
     end = 0.5 * max(lim.crest_radius, lim.sag_radius) * lim.max_grade + _CURVE_MARGIN  # [m]
-    sections = jtg_downgrade_sections(average_grade, height_difference, design_speed, rng,
-                                      max_length=MAX_LENGTH - max(lead_in, end)
-                                      - max(runout, end))  # fmt: skip
+    sections = jtg_downgrade_sections(
+        average_grade,
+        height_difference,
+        design_speed,
+        rng,
+        max_length=MAX_LENGTH - max(lead_in, end) - max(runout, end),
+    )
     lv = _curves([g for g, _ in sections], lim)
     lead_in = max(lead_in, lv[0] / 2 + _CURVE_MARGIN)
     runout = max(runout, lv[-1] / 2 + _CURVE_MARGIN)
-    vertical = (GradeSection(lead_in, 0.0), *(GradeSection(length, -g) for g, length in sections),
-                GradeSection(runout, 0.0))  # fmt: skip
+    vertical = (
+        GradeSection(lead_in, 0.0),
+        *(GradeSection(length, -g) for g, length in sections),
+        GradeSection(runout, 0.0),
+    )
     total = math.fsum(s.length for s in vertical)
     xs = CrossSection.default() if cross_section is None else cross_section
     g_avg = float(average_grade)
@@ -266,9 +300,11 @@ def jtg_downgrade(average_grade: float = 0.04, height_difference: float = 300.0,
         cross_section=xs,
         roughness=RoughnessSpec.default(road_class=road_class),
         surface=adhesion,
-        name=(f"JTG downgrade {100 * g_avg:g} % average, {float(height_difference):g} m, "
-              f"{len(sections)} sections at {lim.design_speed:g} km/h, class {road_class}"),
-    )  # fmt: skip
+        name=(
+            f"JTG downgrade {100 * g_avg:g} % average, {float(height_difference):g} m, "
+            f"{len(sections)} sections at {lim.design_speed:g} km/h, class {road_class}"
+        ),
+    )
 
 
 def downgrade_segments(spec: RoadSpec) -> Segments:
@@ -281,7 +317,7 @@ def downgrade_segments(spec: RoadSpec) -> Segments:
     down = [i for i, s in enumerate(spec.vertical) if s.grade < 0.0]
     if not down:
         return ()
-    return tuple((-s.grade, s.length) for s in spec.vertical[down[0]:down[-1] + 1])
+    return tuple((-s.grade, s.length) for s in spec.vertical[down[0] : down[-1] + 1])
 
 
 def gsrs_segments(road) -> Segments:
@@ -297,8 +333,9 @@ def gsrs_segments(road) -> Segments:
         try:
             g, length = seg
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"segments[{i}] must be a (grade, length_m) pair, "
-                             f"got {seg!r}") from exc  # fmt: skip
+            raise ValueError(
+                f"segments[{i}] must be a (grade, length_m) pair, got {seg!r}"
+            ) from exc
         g = scalar_in_range(f"segments[{i}] grade", g, -MAX_GRADE, MAX_GRADE)
         length = scalar_in_range(f"segments[{i}] length_m", length, 0.0, MAX_LENGTH, lo_open=True)
         out.append((g, length / METRES_PER_MILE))

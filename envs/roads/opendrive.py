@@ -79,8 +79,9 @@ def _num(el, name: str, default: float | None = None) -> float:
     try:
         x = float(v)
     except ValueError:
-        raise ValueError(f"OpenDRIVE {_where(el)}: attribute '{name}' must be a number, "
-                         f"got {v!r}") from None  # fmt: skip
+        raise ValueError(
+            f"OpenDRIVE {_where(el)}: attribute '{name}' must be a number, got {v!r}"
+        ) from None
     if not math.isfinite(x):
         raise ValueError(f"OpenDRIVE {_where(el)}: attribute '{name}' must be finite, got {v!r}")
     return x
@@ -118,8 +119,9 @@ def _load(path) -> etree._Element:
     except etree.XMLSyntaxError as exc:
         raise ValueError(f"OpenDRIVE file {str(path)!r} is not well-formed XML: {exc}") from None
     if root.tag != "OpenDRIVE":
-        raise ValueError(f"OpenDRIVE file {str(path)!r}: the root element must be <OpenDRIVE>, "
-                         f"got <{root.tag}>")  # fmt: skip
+        raise ValueError(
+            f"OpenDRIVE file {str(path)!r}: the root element must be <OpenDRIVE>, got <{root.tag}>"
+        )
     if root.find("header") is None:
         raise ValueError(f"OpenDRIVE file {str(path)!r}: <header> is missing")
     return root
@@ -188,8 +190,10 @@ def _geometry_elements(geo, where: str):
         raise ValueError(f"OpenDRIVE {where}: attribute 'length' must be > 0, got {length!r}")
     kids = [c for c in geo if isinstance(c.tag, str)]
     if len(kids) != 1:
-        raise ValueError(f"OpenDRIVE {where}: needs exactly one of <line>, <arc>, <spiral>, "
-                         f"<paramPoly3>, <poly3>, got {[c.tag for c in kids]}")  # fmt: skip
+        raise ValueError(
+            f"OpenDRIVE {where}: needs exactly one of <line>, <arc>, <spiral>, "
+            f"<paramPoly3>, <poly3>, got {[c.tag for c in kids]}"
+        )
     g = kids[0]
     if g.tag == "line":
         return [Element(length)], 0.0, length
@@ -207,12 +211,16 @@ def _geometry_elements(geo, where: str):
         V = tuple(_num(g, n) for n in ("aV", "bV", "cV", "dV"))
         p_range = g.get("pRange", "normalized")
         if p_range not in ("normalized", "arcLength"):
-            raise ValueError(f"OpenDRIVE {where} <paramPoly3>: pRange must be 'normalized' or "
-                             f"'arcLength', got {p_range!r}")  # fmt: skip
+            raise ValueError(
+                f"OpenDRIVE {where} <paramPoly3>: pRange must be 'normalized' or "
+                f"'arcLength', got {p_range!r}"
+            )
         p_end = 1.0 if p_range == "normalized" else length
         if U[0] != 0.0 or V[0] != 0.0:
-            warn(f"OpenDRIVE {where} <paramPoly3>: aU/aV are not 0; the curve is taken from its "
-                 "own start point")
+            warn(
+                f"OpenDRIVE {where} <paramPoly3>: aU/aV are not 0; the curve is taken from its "
+                "own start point"
+            )
     elif g.tag == "poly3":
         V = tuple(_num(g, n) for n in ("a", "b", "c", "d"))
         U = (0.0, 1.0, 0.0, 0.0)
@@ -223,12 +231,16 @@ def _geometry_elements(geo, where: str):
             lo, hi = (mid, hi) if _arclen(U, V, 0.0, mid, 16) < length else (lo, mid)
         p_end = 0.5 * (lo + hi)
     else:
-        raise ValueError(f"OpenDRIVE {where}: unknown geometry <{g.tag}> (allowed: line, arc, "
-                         "spiral, paramPoly3, poly3)")
+        raise ValueError(
+            f"OpenDRIVE {where}: unknown geometry <{g.tag}> (allowed: line, arc, "
+            "spiral, paramPoly3, poly3)"
+        )
     elems, th0, got = _poly_curve_elements(U, V, p_end, f"OpenDRIVE {where} <{g.tag}>")
     if abs(got - length) > 1e-3:
-        warn(f"OpenDRIVE {where} <{g.tag}>: the curve is {got:.4f} m long, the geometry says "
-             f"{length:.4f} m; the curve's own length is used")
+        warn(
+            f"OpenDRIVE {where} <{g.tag}>: the curve is {got:.4f} m long, the geometry says "
+            f"{length:.4f} m; the curve's own length is used"
+        )
     return elems, th0, got
 
 
@@ -255,11 +267,20 @@ class _Part:
         cs, cc = self.cross
         L = self.length
         ex, ey, eh = self.end
-        return _Part(self.id, self.label + " (driven backwards)", reverse_elements(self.elements),
-                     (ex, ey, eh + math.pi), (self.start[0], self.start[1],
-                                              self.start[2] + math.pi), L,
-                     (L - s[::-1], -g[::-1], z[::-1]), (L - cs[::-1], -cc[::-1]),
-                     -self.lane_offset, self.lane_width, self.shoulder, self.links)  # fmt: skip
+        return _Part(
+            self.id,
+            self.label + " (driven backwards)",
+            reverse_elements(self.elements),
+            (ex, ey, eh + math.pi),
+            (self.start[0], self.start[1], self.start[2] + math.pi),
+            L,
+            (L - s[::-1], -g[::-1], z[::-1]),
+            (L - cs[::-1], -cc[::-1]),
+            -self.lane_offset,
+            self.lane_width,
+            self.shoulder,
+            self.links,
+        )
 
 
 def _lane_samples(road, forward: bool, lane: int | None, label: str):
@@ -277,7 +298,7 @@ def _lane_samples(road, forward: bool, lane: int | None, label: str):
     for m, sec in enumerate(sections):
         side = sec.find(side_name)
         found = {}
-        for ln in ([] if side is None else side.findall("lane")):
+        for ln in [] if side is None else side.findall("lane"):
             lid = int(_num(ln, "id"))
             found[lid] = ln
             for bad in ("height",):
@@ -286,14 +307,17 @@ def _lane_samples(road, forward: bool, lane: int | None, label: str):
         driving = [i for i, ln in found.items() if ln.get("type") == "driving"]
         if lane is None:
             if not driving:
-                raise ValueError(f"OpenDRIVE {label} {_where(sec)}: no lane of type 'driving' on "
-                                 f"the {side_name} (the direction of travel)")  # fmt: skip
+                raise ValueError(
+                    f"OpenDRIVE {label} {_where(sec)}: no lane of type 'driving' on "
+                    f"the {side_name} (the direction of travel)"
+                )
             k = min(driving) if forward else max(driving)
         else:
             k = -abs(lane) if forward else abs(lane)
             if k not in found:
-                raise ValueError(f"OpenDRIVE {label} {_where(sec)}: no lane {k} (lanes "
-                                 f"{sorted(found)})")  # fmt: skip
+                raise ValueError(
+                    f"OpenDRIVE {label} {_where(sec)}: no lane {k} (lanes {sorted(found)})"
+                )
         s0, s1 = starts[m], starts[m + 1]
         s = np.linspace(s0, s1, 21)
         inner = [i for i in found if abs(i) < abs(k)]
@@ -302,18 +326,25 @@ def _lane_samples(road, forward: bool, lane: int | None, label: str):
             ln = found[i]
             if ln.find("width") is None:
                 what = "<border>" if ln.find("border") is not None else "no <width>"
-                raise ValueError(f"OpenDRIVE {label} {_where(sec)} lane {i}: {what} is not "
-                                 "supported (lane widths must be <width> records)")
+                raise ValueError(
+                    f"OpenDRIVE {label} {_where(sec)} lane {i}: {what} is not "
+                    "supported (lane widths must be <width> records)"
+                )
             recs = _records(ln.findall("width"), "sOffset")
             widths[i] = _eval_records(recs, s - s0)
         t = _eval_records(offsets, s) + sign * (sum(widths[i] for i in inner) + 0.5 * widths[k])
         t_all.append(t)
         w_all.append(widths[k])
         out = k - 1 if forward else k + 1
-        if m == 0 and out in found and found[out].get("type") == "shoulder" \
-                and found[out].find("width") is not None:
-            shoulder = float(_eval_records(_records(found[out].findall("width"), "sOffset"),
-                                           [0.0])[0])
+        if (
+            m == 0
+            and out in found
+            and found[out].get("type") == "shoulder"
+            and found[out].find("width") is not None
+        ):
+            shoulder = float(
+                _eval_records(_records(found[out].findall("width"), "sOffset"), [0.0])[0]
+            )
     return np.concatenate(t_all), np.concatenate(w_all), shoulder
 
 
@@ -337,16 +368,17 @@ def _road_part(road, lane: int | None, forward: bool = True) -> _Part:
         where = f"{label} {_where(geo)}"
         s = _num(geo, "s")
         if i and abs(s - s_file) > 1e-3:
-            raise ValueError(f"OpenDRIVE {where}: starts at s = {s:g} m but the previous "
-                             f"geometry ends at {s_file:g} m")  # fmt: skip
+            raise ValueError(
+                f"OpenDRIVE {where}: starts at s = {s:g} m but the previous "
+                f"geometry ends at {s_file:g} m"
+            )
         els, th0, _ = _geometry_elements(geo, where)
         starts.append(sum(e.length for e in elements))
         stated.append((_num(geo, "x"), _num(geo, "y"), _num(geo, "hdg") + th0, where))
         elements += els
         s_file = s + _num(geo, "length")
     if abs(s_file - length) > 1e-3:
-        warn(f"OpenDRIVE {label}: length says {length:g} m, the geometries add up to "
-             f"{s_file:g} m")  # fmt: skip
+        warn(f"OpenDRIVE {label}: length says {length:g} m, the geometries add up to {s_file:g} m")
     ha = HorizontalAlignment(tuple(elements))
     x0, y0, h0, _ = stated[0]
     ch, sh = math.cos(h0), math.sin(h0)
@@ -356,8 +388,10 @@ def _road_part(road, lane: int | None, forward: bool = True) -> _Part:
         gap = math.hypot(wx - stated[j][0], wy - stated[j][1])
         dh = (hd[j] + h0 - stated[j][2] + math.pi) % (2 * math.pi) - math.pi
         if gap > _JOINT_TOL or abs(dh) > _HEADING_TOL:
-            warn(f"OpenDRIVE {stated[j][3]}: its start is {gap:.3f} m and {dh:.2e} rad from the "
-                 "end of the previous geometry; the plan view is chained from the first one")
+            warn(
+                f"OpenDRIVE {stated[j][3]}: its start is {gap:.3f} m and {dh:.2e} rad from the "
+                "end of the previous geometry; the plan view is chained from the first one"
+            )
     ex, ey = ha.end_xy
     end = (x0 + ch * ex - sh * ey, y0 + sh * ex + ch * ey, h0 + ha.end_heading)
     total = ha.length
@@ -368,8 +402,10 @@ def _road_part(road, lane: int | None, forward: bool = True) -> _Part:
         grade = (np.array([0.0, total]), np.zeros(2), np.zeros(2))
     else:
         if recs[0][0] > 1e-9:
-            warn(f"OpenDRIVE {label}: the first <elevation> starts at s = {recs[0][0]:g} m; its "
-                 "polynomial is extended back to 0")
+            warn(
+                f"OpenDRIVE {label}: the first <elevation> starts at s = {recs[0][0]:g} m; its "
+                "polynomial is extended back to 0"
+            )
         parts = []
         for m, (s0, a, b, c, d, el) in enumerate(recs):
             lo = 0.0 if m == 0 else s0
@@ -416,11 +452,11 @@ def _road_part(road, lane: int | None, forward: bool = True) -> _Part:
     for kind in ("predecessor", "successor"):
         e = None if ln is None else ln.find(kind)
         if e is not None:
-            links[kind] = (e.get("elementType", "road"), e.get("elementId"),
-                           e.get("contactPoint"))
+            links[kind] = (e.get("elementType", "road"), e.get("elementId"), e.get("contactPoint"))
     t, w, shoulder = _lane_samples(road, forward, lane, label)
-    return _Part(str(rid), label, elements, (x0, y0, h0), end, total, grade, cross, t, w,
-                 shoulder, links)
+    return _Part(
+        str(rid), label, elements, (x0, y0, h0), end, total, grade, cross, t, w, shoulder, links
+    )
 
 
 # ------------------------------------------------------------------ routes
@@ -431,8 +467,10 @@ def _next_direction(prev: _Part, prev_fwd: bool, nxt_el, route_ids) -> bool:
     link = prev.links.get(exit_kind)
     if link is not None and link[0] == "road" and link[1] == b:
         if link[2] not in ("start", "end"):
-            raise ValueError(f"OpenDRIVE road '{a}' <link><{exit_kind}>: contactPoint must be "
-                             f"'start' or 'end', got {link[2]!r}")  # fmt: skip
+            raise ValueError(
+                f"OpenDRIVE road '{a}' <link><{exit_kind}>: contactPoint must be "
+                f"'start' or 'end', got {link[2]!r}"
+            )
         return link[2] == "start"
     ln = nxt_el.find("link")
     for kind in ("predecessor", "successor"):
@@ -444,15 +482,26 @@ def _next_direction(prev: _Part, prev_fwd: bool, nxt_el, route_ids) -> bool:
                 continue
             return kind == "predecessor"
     got = "nothing" if link is None else f"{link[0]} '{link[1]}'"
-    raise ValueError(f"OpenDRIVE route {route_ids}: road '{a}' does not link to road '{b}' "
-                     f"(road '{a}' <link><{exit_kind}> is {got}, and road '{b}' <link> does not "
-                     f"name road '{a}' at that end)")
+    raise ValueError(
+        f"OpenDRIVE route {route_ids}: road '{a}' does not link to road '{b}' "
+        f"(road '{a}' <link><{exit_kind}> is {got}, and road '{b}' <link> does not "
+        f"name road '{a}' at that end)"
+    )
 
 
-def opendrive_spec(path, road_id: str | int | None = None, lane: int | None = None,
-                   route=None, *, road_class: str | None = "B", surface="dry_asphalt",
-                   zones=(), design_speed: float | None = None,
-                   cross_section: CrossSection | None = None, name: str | None = None) -> RoadSpec:
+def opendrive_spec(
+    path,
+    road_id: str | int | None = None,
+    lane: int | None = None,
+    route=None,
+    *,
+    road_class: str | None = "B",
+    surface="dry_asphalt",
+    zones=(),
+    design_speed: float | None = None,
+    cross_section: CrossSection | None = None,
+    name: str | None = None,
+) -> RoadSpec:
     """The :class:`RoadSpec` of road ``road_id`` (or the file's only road), or of ``route`` (a
     list of road ids, driven in that order along their links), of the OpenDRIVE file ``path``.
 
@@ -465,8 +514,10 @@ def opendrive_spec(path, road_id: str | int | None = None, lane: int | None = No
     root = _load(path)
     for tag in _UNSUPPORTED_TOP:
         for el in root.findall(tag):
-            warn(f"OpenDRIVE {_where(el)}: {tag} geometry and connections are not modelled "
-                 "(a route may name its connecting roads)")
+            warn(
+                f"OpenDRIVE {_where(el)}: {tag} geometry and connections are not modelled "
+                "(a route may name its connecting roads)"
+            )
     roads = {r.get("id"): r for r in root.findall("road")}
     if not roads:
         raise ValueError(f"OpenDRIVE file {str(path)!r}: no <road>")
@@ -477,8 +528,10 @@ def opendrive_spec(path, road_id: str | int | None = None, lane: int | None = No
     if route is None:
         if road_id is None:
             if len(roads) != 1:
-                raise ValueError(f"OpenDRIVE file {str(path)!r} has {len(roads)} roads "
-                                 f"({', '.join(map(repr, roads))}): pass road_id or route")
+                raise ValueError(
+                    f"OpenDRIVE file {str(path)!r} has {len(roads)} roads "
+                    f"({', '.join(map(repr, roads))}): pass road_id or route"
+                )
             road_id = next(iter(roads))
         route = [road_id]
     route = [str(r) for r in route]
@@ -486,8 +539,10 @@ def opendrive_spec(path, road_id: str | int | None = None, lane: int | None = No
         raise ValueError("route must name at least one road id")
     for i, rid in enumerate(route):
         if rid not in roads:
-            raise ValueError(f"OpenDRIVE route[{i}]: no <road id='{rid}'> in {str(path)!r} "
-                             f"(ids: {', '.join(map(repr, roads))})")  # fmt: skip
+            raise ValueError(
+                f"OpenDRIVE route[{i}]: no <road id='{rid}'> in {str(path)!r} "
+                f"(ids: {', '.join(map(repr, roads))})"
+            )
     parts, fwd = [], True
     for i, rid in enumerate(route):
         if i:
@@ -500,27 +555,41 @@ def opendrive_spec(path, road_id: str | int | None = None, lane: int | None = No
             gap = math.hypot(part.start[0] - px, part.start[1] - py)
             dh = (part.start[2] - ph + math.pi) % (2 * math.pi) - math.pi
             if gap > _JOINT_TOL or abs(dh) > _HEADING_TOL:
-                warn(f"OpenDRIVE route: {part.label} starts {gap:.3f} m and {dh:.2e} rad from the "
-                     f"end of {parts[-1].label}; the plan view is chained")  # fmt: skip
+                warn(
+                    f"OpenDRIVE route: {part.label} starts {gap:.3f} m and {dh:.2e} rad from the "
+                    f"end of {parts[-1].label}; the plan view is chained"
+                )
         parts.append(part)
     elements = [e for p in parts for e in p.elements]
     s, g, z = join_grade_nodes([(*p.grade, p.label) for p in parts], where="OpenDRIVE route: ")
     cs = merge_cross_slope([(*p.cross, p.label) for p in parts], where="OpenDRIVE route: ")
     label = f"OpenDRIVE {', '.join(p.label for p in parts)}"
-    width = constant_value("lane width", np.concatenate([p.lane_width for p in parts]),
-                           label, _LANE_TOL)
-    offset = constant_value("lane centre offset",
-                            np.concatenate([p.lane_offset for p in parts]), label, _LANE_TOL)
+    width = constant_value(
+        "lane width", np.concatenate([p.lane_width for p in parts]), label, _LANE_TOL
+    )
+    offset = constant_value(
+        "lane centre offset", np.concatenate([p.lane_offset for p in parts]), label, _LANE_TOL
+    )
     xs = lane_cross_section(cross_section, width, offset, parts[0].shoulder)
     header = root.find("header")
     geo = header.find("geoReference") if header is not None else None
     x0, y0, h0 = parts[0].start
-    placement = Placement(x0, y0, float(z[0]), h0,
-                          "" if geo is None or geo.text is None else geo.text.strip())
+    placement = Placement(
+        x0, y0, float(z[0]), h0, "" if geo is None or geo.text is None else geo.text.strip()
+    )
     title = name if name is not None else f"{Path(path).name}: road {' -> '.join(route)}"
-    return assemble_spec(elements, (s, g), np.column_stack([cs[:, 0], cs[:, 1]]), xs,
-                         design_speed=design_speed, road_class=road_class, surface=surface,
-                         zones=zones, placement=placement, name=title)
+    return assemble_spec(
+        elements,
+        (s, g),
+        np.column_stack([cs[:, 0], cs[:, 1]]),
+        xs,
+        design_speed=design_speed,
+        road_class=road_class,
+        surface=surface,
+        zones=zones,
+        placement=placement,
+        name=title,
+    )
 
 
 # ------------------------------------------------------------------ export
@@ -535,22 +604,45 @@ def write_opendrive(road, path) -> Path:
     al, va = road.alignment, road.vertical
     root = etree.Element("OpenDRIVE")
     hx, hy, _ = pl.to_world(road._xc, road._yc)
-    head = etree.SubElement(root, "header", revMajor="1", revMinor="6",
-                            name=spec.name or "truckgym road", version="1.0",
-                            date=datetime.date.today().isoformat(),
-                            north=_f(np.max(hy)), south=_f(np.min(hy)), east=_f(np.max(hx)),
-                            west=_f(np.min(hx)), vendor="truckgym")  # fmt: skip
+    head = etree.SubElement(
+        root,
+        "header",
+        revMajor="1",
+        revMinor="6",
+        name=spec.name or "truckgym road",
+        version="1.0",
+        date=datetime.date.today().isoformat(),
+        north=_f(np.max(hy)),
+        south=_f(np.min(hy)),
+        east=_f(np.max(hx)),
+        west=_f(np.min(hx)),
+        vendor="truckgym",
+    )
     if pl.geo_reference:
         etree.SubElement(head, "geoReference").text = etree.CDATA(pl.geo_reference)
-    r = etree.SubElement(root, "road", name=spec.name or "road", length=_f(spec.length), id="1",
-                         junction="-1", rule="RHT")
+    r = etree.SubElement(
+        root,
+        "road",
+        name=spec.name or "road",
+        length=_f(spec.length),
+        id="1",
+        junction="-1",
+        rule="RHT",
+    )
     etree.SubElement(r, "link")
     etree.SubElement(r, "type", s="0.0", type="motorway")
     pv = etree.SubElement(r, "planView")
     wx, wy, _ = pl.to_world(al._x0, al._y0)
     for i, e in enumerate(spec.horizontal):
-        geo = etree.SubElement(pv, "geometry", s=_f(al.starts[i]), x=_f(wx[i]), y=_f(wy[i]),
-                               hdg=_f(pl.heading + al._h0[i]), length=_f(e.length))
+        geo = etree.SubElement(
+            pv,
+            "geometry",
+            s=_f(al.starts[i]),
+            x=_f(wx[i]),
+            y=_f(wy[i]),
+            hdg=_f(pl.heading + al._h0[i]),
+            length=_f(e.length),
+        )
         if e.kind == "tangent":
             etree.SubElement(geo, "line")
         elif e.kind == "arc":
@@ -562,8 +654,15 @@ def write_opendrive(road, path) -> Path:
     for j in range(len(bs) - 1):
         if not bs[j + 1] > bs[j]:
             continue
-        etree.SubElement(ep, "elevation", s=_f(bs[j]), a=_f(pl.z + va._bz[j]), b=_f(va._bg[j]),
-                         c=_f(0.5 * va._slope[j]), d="0.0")
+        etree.SubElement(
+            ep,
+            "elevation",
+            s=_f(bs[j]),
+            a=_f(pl.z + va._bz[j]),
+            b=_f(va._bg[j]),
+            c=_f(0.5 * va._slope[j]),
+            d="0.0",
+        )
     lp = etree.SubElement(r, "lateralProfile")
     cs_s, cs_c = road._cs_s, road._cs_c
     for j in range(len(cs_s) - 1):
@@ -576,13 +675,21 @@ def write_opendrive(road, path) -> Path:
         d0, d1 = rate / (1.0 + c0 * c0), rate / (1.0 + c1 * c1)
         cc = (3.0 * (p1 - p0) / L - 2.0 * d0 - d1) / L
         dd = (d0 + d1 - 2.0 * (p1 - p0) / L) / (L * L)
-        etree.SubElement(lp, "superelevation", s=_f(cs_s[j]), a=_f(p0), b=_f(d0), c=_f(cc),
-                         d=_f(dd))
+        etree.SubElement(
+            lp, "superelevation", s=_f(cs_s[j]), a=_f(p0), b=_f(d0), c=_f(cc), d=_f(dd)
+        )
     xs = spec.cross_section
     n, w, i = xs.n_lanes, xs.lane_width, xs.travel_lane
     lanes = etree.SubElement(r, "lanes")
-    etree.SubElement(lanes, "laneOffset", s="0.0", a=_f(xs.lane_centre + (n - i - 0.5) * w),
-                     b="0.0", c="0.0", d="0.0")
+    etree.SubElement(
+        lanes,
+        "laneOffset",
+        s="0.0",
+        a=_f(xs.lane_centre + (n - i - 0.5) * w),
+        b="0.0",
+        c="0.0",
+        d="0.0",
+    )
     sec = etree.SubElement(lanes, "laneSection", s="0.0")
     outer = [("shoulder", xs.shoulder_width), ("border", xs.verge_width)]
     left = etree.SubElement(sec, "left")
@@ -601,8 +708,9 @@ def write_opendrive(road, path) -> Path:
             _lane(right, lid, kind, width)
             lid -= 1
     path = Path(path)
-    etree.ElementTree(root).write(str(path), xml_declaration=True, encoding="UTF-8",
-                                  pretty_print=True)
+    etree.ElementTree(root).write(
+        str(path), xml_declaration=True, encoding="UTF-8", pretty_print=True
+    )
     return path
 
 

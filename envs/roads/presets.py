@@ -40,9 +40,17 @@ class PaperRoadParams:
     def __post_init__(self) -> None:
         check_fields_finite(self)
         check_positive(
-            self, "intro_length", "s_curve_length", "exit_length", "radius_1", "radius_2",
-            "deflection_1", "deflection_2", "downhill_length", "runout_length",
-        )  # fmt: skip
+            self,
+            "intro_length",
+            "s_curve_length",
+            "exit_length",
+            "radius_1",
+            "radius_2",
+            "deflection_1",
+            "deflection_2",
+            "downhill_length",
+            "runout_length",
+        )
         if not self.spiral_length >= 0.0:
             raise ValueError(
                 f"PaperRoadParams.spiral_length must be >= 0 m, got {self.spiral_length!r}"

@@ -56,25 +56,31 @@ def read_profile_csv(path) -> dict[str, np.ndarray]:
     head = [h.strip() for h in rows[0]]
     missing = [c for c in COLUMNS if c not in head]
     if missing:
-        raise ValueError(f"profile CSV {str(path)!r}: columns {missing} are missing (needs "
-                         f"{', '.join(COLUMNS)}, optional {', '.join(OPTIONAL)}; got {head})")
+        raise ValueError(
+            f"profile CSV {str(path)!r}: columns {missing} are missing (needs "
+            f"{', '.join(COLUMNS)}, optional {', '.join(OPTIONAL)}; got {head})"
+        )
     unknown = [c for c in head if c not in COLUMNS + OPTIONAL]
     if unknown:
-        raise ValueError(f"profile CSV {str(path)!r}: unknown columns {unknown} (allowed: "
-                         f"{', '.join(COLUMNS + OPTIONAL)})")
+        raise ValueError(
+            f"profile CSV {str(path)!r}: unknown columns {unknown} (allowed: "
+            f"{', '.join(COLUMNS + OPTIONAL)})"
+        )
     if len(rows) < 3:
         raise ValueError(f"profile CSV {str(path)!r}: needs at least 2 data rows")
     out = {c: np.empty(len(rows) - 1) for c in head}
     for r, row in enumerate(rows[1:], start=2):
         if len(row) != len(head):
-            raise ValueError(f"profile CSV {str(path)!r} row {r}: {len(row)} fields, the header "
-                             f"has {len(head)}")  # fmt: skip
+            raise ValueError(
+                f"profile CSV {str(path)!r} row {r}: {len(row)} fields, the header has {len(head)}"
+            )
         for c, v in zip(head, row, strict=True):
             try:
                 x = float(v)
             except ValueError:
-                raise ValueError(f"profile CSV {str(path)!r} row {r} column {c}: not a number: "
-                                 f"{v!r}") from None  # fmt: skip
+                raise ValueError(
+                    f"profile CSV {str(path)!r} row {r} column {c}: not a number: {v!r}"
+                ) from None
             if not np.isfinite(x):
                 raise ValueError(f"profile CSV {str(path)!r} row {r} column {c}: must be finite")
             out[c][r - 2] = x
@@ -102,10 +108,16 @@ def _grades(s: np.ndarray, z: np.ndarray) -> np.ndarray:
     return g
 
 
-def profile_csv_spec(path, *, road_class: str | None = "B", surface="dry_asphalt", zones=(),
-                     design_speed: float | None = None,
-                     cross_section: CrossSection | None = None,
-                     name: str | None = None) -> RoadSpec:
+def profile_csv_spec(
+    path,
+    *,
+    road_class: str | None = "B",
+    surface="dry_asphalt",
+    zones=(),
+    design_speed: float | None = None,
+    cross_section: CrossSection | None = None,
+    name: str | None = None,
+) -> RoadSpec:
     """The :class:`RoadSpec` of a design-profile table (module docstring). ``road_class``,
     ``surface``, ``zones``, ``design_speed`` and ``cross_section`` as for
     :func:`~truckgym.envs.roads.opendrive.opendrive_spec`."""
@@ -115,16 +127,22 @@ def profile_csv_spec(path, *, road_class: str | None = "B", surface="dry_asphalt
     ds = np.diff(st)
     bad = np.flatnonzero(ds < 0.0)
     if bad.size:
-        raise ValueError(f"{where} row {bad[0] + 3} column station: must not decrease "
-                         f"({st[bad[0] + 1]!r} after {st[bad[0]]!r})")  # fmt: skip
+        raise ValueError(
+            f"{where} row {bad[0] + 3} column station: must not decrease "
+            f"({st[bad[0] + 1]!r} after {st[bad[0]]!r})"
+        )
     dup = np.flatnonzero(ds == 0.0)
     if np.any(np.diff(dup) == 1):
-        raise ValueError(f"{where} row {dup[np.diff(dup) == 1][0] + 3} column station: a "
-                         "station may repeat only once")
+        raise ValueError(
+            f"{where} row {dup[np.diff(dup) == 1][0] + 3} column station: a "
+            "station may repeat only once"
+        )
     for i in dup:
         if t["elevation"][i] != t["elevation"][i + 1]:
-            raise ValueError(f"{where} row {i + 3} column elevation: rows at the same station "
-                             f"{st[i]!r} must have the same elevation")  # fmt: skip
+            raise ValueError(
+                f"{where} row {i + 3} column elevation: rows at the same station "
+                f"{st[i]!r} must have the same elevation"
+            )
     s = st - st[0]
     for i, k in enumerate(t["curvature"]):
         check_curvature(float(k), f"{where} row {i + 2} column curvature")
@@ -141,8 +159,10 @@ def profile_csv_spec(path, *, road_class: str | None = "B", surface="dry_asphalt
     miss = np.abs(va.elevation(su) - zu)
     if miss.max() > _MISS_TOL:
         j = int(np.argmax(miss))
-        warn(f"{where}: the C1 profile misses the elevation at station {st[u[j]]:g} m by "
-             f"{miss[j]:.4f} m (add rows where vertical curves begin and end)")
+        warn(
+            f"{where}: the C1 profile misses the elevation at station {st[u[j]]:g} m by "
+            f"{miss[j]:.4f} m (add rows where vertical curves begin and end)"
+        )
     # ---- cross slope: a repeated station is a jump, spread over 1 m
     e = t["superelevation"]
     jumps = set(dup.tolist())
@@ -157,8 +177,10 @@ def profile_csv_spec(path, *, road_class: str | None = "B", surface="dry_asphalt
             i += 2
             continue
         if abs(e[i + 1] - e[i]) > 1e-3:
-            warn(f"{where} row {i + 3}: the superelevation jumps by {e[i + 1] - e[i]:.4f} at "
-                 f"station {st[i]:g} m; spread over 1 m")  # fmt: skip
+            warn(
+                f"{where} row {i + 3}: the superelevation jumps by {e[i + 1] - e[i]:.4f} at "
+                f"station {st[i]:g} m; spread over 1 m"
+            )
         r = min(0.5, 0.45 * (s[i] - s[i - 1]), 0.45 * (s[i + 2] - s[i + 1]))
         pts.append((s[i] - r, e[i - 1] + (e[i] - e[i - 1]) * (1.0 - r / (s[i] - s[i - 1]))))
         pts.append((s[i] + r, e[i + 1] + (e[i + 2] - e[i + 1]) * r / (s[i + 2] - s[i + 1])))
@@ -169,9 +191,18 @@ def profile_csv_spec(path, *, road_class: str | None = "B", surface="dry_asphalt
         width = constant_value("lane width", t["lane_width"], where, 0.05)
         base = replace(base, lane_width=width)
     title = name if name is not None else f"{Path(path).name}"
-    return assemble_spec(elements, (su, g), pts, base, design_speed=design_speed,
-                         road_class=road_class, surface=surface, zones=zones, placement=None,
-                         name=title)
+    return assemble_spec(
+        elements,
+        (su, g),
+        pts,
+        base,
+        design_speed=design_speed,
+        road_class=road_class,
+        surface=surface,
+        zones=zones,
+        placement=None,
+        name=title,
+    )
 
 
 __all__ = ["COLUMNS", "OPTIONAL", "profile_csv_spec", "read_profile_csv"]

@@ -105,8 +105,10 @@ class Road:
         self._pl, self._pr = self.profiles[0].copy(), self.profiles[1].copy()
         self._dpl, self._dpr = dprof[0].copy(), dprof[1].copy()
         self._inv_dx = 1.0 / self.dx
-        self.track_offsets = (xs.lane_centre + 0.5 * rs.track_width,
-                              xs.lane_centre - 0.5 * rs.track_width)  # (left, right) [m]
+        self.track_offsets = (
+            xs.lane_centre + 0.5 * rs.track_width,
+            xs.lane_centre - 0.5 * rs.track_width,
+        )  # (left, right) [m]
         self._d_left, self._d_right = self.track_offsets
         self._inv_b = 1.0 / rs.track_width
         self._paved = xs.paved_half_width
@@ -114,8 +116,7 @@ class Road:
         # --- cross slope, piecewise linear
         self._cs_s, self._cs_c = _cross_slope_breakpoints(spec, self.alignment)
         seg = np.diff(self._cs_s)
-        self._cs_rate = np.divide(np.diff(self._cs_c), seg, out=np.zeros_like(seg),
-                                  where=seg > 0)
+        self._cs_rate = np.divide(np.diff(self._cs_c), seg, out=np.zeros_like(seg), where=seg > 0)
         # --- centreline samples for the projection
         n = max(2, math.ceil(self.length / _SAMPLE_STEP) + 1)
         self._h = self.length / (n - 1)  # [m]
@@ -133,8 +134,13 @@ class Road:
         # such a sample is wrong by |u kappa d| on the far side of the joint, so their points
         # get a Newton refinement on the exact centreline
         els = spec.horizontal
-        jumps = np.array([self.alignment.starts[m] for m in range(1, len(els))
-                          if els[m - 1].k_end != els[m].k_start])
+        jumps = np.array(
+            [
+                self.alignment.starts[m]
+                for m in range(1, len(els))
+                if els[m - 1].k_end != els[m].k_start
+            ]
+        )
         if jumps.size:
             gap = np.min(np.abs(self._sc[:, None] - jumps[None, :]), axis=1)
             self._near_jump = gap <= 1.01 * self._h
@@ -165,15 +171,28 @@ class Road:
         if rs.road_class is None:
             profiles = np.zeros((2, n))
         else:
-            profiles = iso8608_profile(rs.road_class, spec.length, rs.dx, rng,
-                                       track_width=rs.track_width, n_min=rs.n_min,
-                                       n_max=rs.n_max)
+            profiles = iso8608_profile(
+                rs.road_class,
+                spec.length,
+                rs.dx,
+                rng,
+                track_width=rs.track_width,
+                n_min=rs.n_min,
+                n_max=rs.n_max,
+            )
         return cls(spec, profiles)
 
     @classmethod
-    def from_opendrive(cls, path, road_id: str | int | None = None, lane: int | None = None,
-                       route=None, *, rng: np.random.Generator | None = None,
-                       **kwargs) -> Road:
+    def from_opendrive(
+        cls,
+        path,
+        road_id: str | int | None = None,
+        lane: int | None = None,
+        route=None,
+        *,
+        rng: np.random.Generator | None = None,
+        **kwargs,
+    ) -> Road:
         """The road of an ASAM OpenDRIVE file: road ``road_id`` (default the file's only road)
         or ``route`` (road ids in driving order, joined by their links); ``lane`` the travel
         lane's id (default the outermost driving lane in the direction of travel). Keyword
@@ -194,8 +213,7 @@ class Road:
         return write_opendrive(self, path)
 
     @classmethod
-    def from_profile_csv(cls, path, *, rng: np.random.Generator | None = None,
-                         **kwargs) -> Road:
+    def from_profile_csv(cls, path, *, rng: np.random.Generator | None = None, **kwargs) -> Road:
         """The road of a design-profile table (``docs/roads.md``, "Design-profile tables"):
         columns station [m], elevation [m], curvature [1/m], superelevation [-] and optionally
         lane_width [m]. Keyword arguments as for
@@ -493,8 +511,13 @@ class Road:
     def lateral_breaks(self) -> np.ndarray:
         """Offsets [m] where z(s, .) has a kink: corridor and paved edges, wheel tracks."""
         xs = self.spec.cross_section
-        b = [-xs.corridor_half_width, -xs.paved_half_width, *self.track_offsets[::-1],
-             xs.paved_half_width, xs.corridor_half_width]
+        b = [
+            -xs.corridor_half_width,
+            -xs.paved_half_width,
+            *self.track_offsets[::-1],
+            xs.paved_half_width,
+            xs.corridor_half_width,
+        ]
         return np.unique(np.array(b))
 
 

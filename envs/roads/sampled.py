@@ -96,8 +96,10 @@ def vertical_from_grade_nodes(s, g) -> tuple[tuple[GradeSection, ...], tuple[flo
     sections = []
     for k, grade in enumerate(grades):
         if abs(grade) > MAX_GRADE:
-            raise ValueError(f"grade {grade:.4f} near station {bounds[k]:.1f} m exceeds the "
-                             f"{MAX_GRADE:g} the model allows")  # fmt: skip
+            raise ValueError(
+                f"grade {grade:.4f} near station {bounds[k]:.1f} m exceeds the "
+                f"{MAX_GRADE:g} the model allows"
+            )
         sections.append(GradeSection(bounds[k + 1] - bounds[k], grade))
     return tuple(sections), tuple(lv)
 
@@ -115,14 +117,18 @@ def join_grade_nodes(parts, design_speed: float = 80.0, where: str = "") -> tupl
             jump_g = g[0] - g_all[-1]
             jump_z = z[0] - z_all[-1]
             if abs(jump_z) > 1e-3:
-                warn(f"{where}{label}: elevation jumps by {jump_z:.4f} m at station "
-                     f"{offset:.3f} m; the profile is kept continuous")  # fmt: skip
+                warn(
+                    f"{where}{label}: elevation jumps by {jump_z:.4f} m at station "
+                    f"{offset:.3f} m; the profile is kept continuous"
+                )
             if abs(jump_g) > GRADE_JUMP_TOL:
                 lv = max(lim.vertical_curve_length(g_all[-1], g[0]), 1.0)
                 left = s_all[-1] - s_all[-2]
                 lv = min(lv, 0.9 * left, 0.9 * (s[1] - s[0]))
-                warn(f"{where}{label}: the grade jumps by {jump_g:.5f} at station {offset:.3f} m "
-                     f"(the elevation is not C1); rounded with a {lv:.2f} m vertical curve")
+                warn(
+                    f"{where}{label}: the grade jumps by {jump_g:.5f} at station {offset:.3f} m "
+                    f"(the elevation is not C1); rounded with a {lv:.2f} m vertical curve"
+                )
                 # the grade at offset - lv/2 on the last piece, at offset + lv/2 on the next one
                 gl = g_all[-1] + (g_all[-2] - g_all[-1]) * (0.5 * lv) / left
                 gr = g[0] + (g[1] - g[0]) * (0.5 * lv) / (s[1] - s[0])
@@ -182,12 +188,13 @@ def merge_cross_slope(parts, where: str = "") -> np.ndarray:
             jump = c[0] - pts[-1][1]
             if abs(jump) > 1e-12:
                 if abs(jump) > 1e-3:
-                    warn(f"{where}{label}: the cross slope jumps by {jump:.4f} at station "
-                         f"{offset:.3f} m; spread over 1 m")  # fmt: skip
+                    warn(
+                        f"{where}{label}: the cross slope jumps by {jump:.4f} at station "
+                        f"{offset:.3f} m; spread over 1 m"
+                    )
                 r = min(0.5, 0.45 * (s[1] - s[0]), 0.45 * (pts[-1][0] - pts[-2][0]))
                 sl, cl = pts[-2]
-                pts[-1] = (offset - r, cl + (pts[-1][1] - cl) * (offset - r - sl)
-                           / (offset - sl))
+                pts[-1] = (offset - r, cl + (pts[-1][1] - cl) * (offset - r - sl) / (offset - sl))
                 c0 = c[0] + (c[1] - c[0]) * r / (s[1] - s[0])
                 pts.append((offset + r, c0))
             pts += list(zip(s[1:], c[1:], strict=True))
@@ -211,9 +218,11 @@ def design_speed_for(elements, design_speed: float | None) -> float:
 
 def check_curvature(k: float, where: str) -> None:
     if not abs(k) <= 1.0 / ABSOLUTE_MIN_RADIUS:
-        raise ValueError(f"{where}: curvature {k!r} 1/m is beyond the model's range "
-                         f"[{-1 / ABSOLUTE_MIN_RADIUS:g}, {1 / ABSOLUTE_MIN_RADIUS:g}] "
-                         f"(radius >= {ABSOLUTE_MIN_RADIUS:g} m)")  # fmt: skip
+        raise ValueError(
+            f"{where}: curvature {k!r} 1/m is beyond the model's range "
+            f"[{-1 / ABSOLUTE_MIN_RADIUS:g}, {1 / ABSOLUTE_MIN_RADIUS:g}] "
+            f"(radius >= {ABSOLUTE_MIN_RADIUS:g} m)"
+        )
 
 
 def constant_value(name: str, values, where: str, tol: float) -> float:
@@ -221,13 +230,16 @@ def constant_value(name: str, values, where: str, tol: float) -> float:
     v = np.asarray(values, dtype=float)
     lo, hi = float(v.min()), float(v.max())
     if hi - lo > tol:
-        warn(f"{where}: the {name} varies from {lo:.3f} to {hi:.3f} m along the road; the model "
-             f"keeps one value, the mean {v.mean():.3f} m")  # fmt: skip
+        warn(
+            f"{where}: the {name} varies from {lo:.3f} to {hi:.3f} m along the road; the model "
+            f"keeps one value, the mean {v.mean():.3f} m"
+        )
     return float(v.mean())
 
 
-def lane_cross_section(base: CrossSection | None, width: float, offset: float,
-                       shoulder: float | None = None) -> CrossSection:
+def lane_cross_section(
+    base: CrossSection | None, width: float, offset: float, shoulder: float | None = None
+) -> CrossSection:
     """``base`` (default: the package's section) carrying a lane of ``width`` centred at
     ``offset`` from the centreline: as many lanes as the paved width needs to hold it."""
     base = CrossSection.default() if base is None else base
@@ -244,9 +256,20 @@ def lane_cross_section(base: CrossSection | None, width: float, offset: float,
     return replace(base, **kw)
 
 
-def assemble_spec(elements, grade_nodes, cross_slope_pts, cross_section: CrossSection, *,
-                  design_speed, road_class, surface, zones, placement: Placement | None,
-                  name: str, roughness: RoughnessSpec | None = None) -> RoadSpec:
+def assemble_spec(
+    elements,
+    grade_nodes,
+    cross_slope_pts,
+    cross_section: CrossSection,
+    *,
+    design_speed,
+    road_class,
+    surface,
+    zones,
+    placement: Placement | None,
+    name: str,
+    roughness: RoughnessSpec | None = None,
+) -> RoadSpec:
     """The :class:`RoadSpec` of a horizontal alignment, grade nodes ``(s, g)`` and cross-slope
     points ``(n, 2)``."""
     length = float(sum(e.length for e in elements))
@@ -258,8 +281,10 @@ def assemble_spec(elements, grade_nodes, cross_slope_pts, cross_section: CrossSe
     cs[-1, 0] = length
     bad = np.flatnonzero(np.abs(cs[:, 1]) > MAX_CROSS_SLOPE)
     if bad.size:
-        raise ValueError(f"cross slope {cs[bad[0], 1]:.4f} at station {cs[bad[0], 0]:.1f} m "
-                         f"exceeds the {MAX_CROSS_SLOPE:g} the model allows")  # fmt: skip
+        raise ValueError(
+            f"cross slope {cs[bad[0], 1]:.4f} at station {cs[bad[0], 0]:.1f} m "
+            f"exceeds the {MAX_CROSS_SLOPE:g} the model allows"
+        )
     rough = RoughnessSpec.default(road_class=road_class) if roughness is None else roughness
     return RoadSpec(
         horizontal=tuple(elements),

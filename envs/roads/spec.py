@@ -267,8 +267,9 @@ class RoadSpec:
         try:
             pts = tuple((float(s), float(c)) for s, c in self.cross_slope)
         except (TypeError, ValueError) as exc:
-            raise ValueError("RoadSpec.cross_slope must be a sequence of (station, slope) "
-                             "pairs") from exc  # fmt: skip
+            raise ValueError(
+                "RoadSpec.cross_slope must be a sequence of (station, slope) pairs"
+            ) from exc
         object.__setattr__(self, "cross_slope", pts)
         if len(pts) < 2:
             raise ValueError(f"RoadSpec.cross_slope needs at least 2 points, got {len(pts)}")
@@ -315,5 +316,10 @@ class RoadSpec:
 
 
 __all__ = [
-    "MAX_CROSS_SLOPE", "MAX_LENGTH", "CrossSection", "Placement", "RoadSpec", "RoughnessSpec",
+    "MAX_CROSS_SLOPE",
+    "MAX_LENGTH",
+    "CrossSection",
+    "Placement",
+    "RoadSpec",
+    "RoughnessSpec",
 ]

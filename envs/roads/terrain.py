@@ -146,8 +146,10 @@ class Terrain:
         road, cid = self.road, self.client
         n = max(1, math.ceil((s1 - s0) / self.visual_step - 1e-9))
         st = [np.linspace(s0, s1, n + 1)]
-        offs = [road.lateral_breaks(), [-road.spec.cross_section.half_width,
-                                        road.spec.cross_section.half_width]]
+        offs = [
+            road.lateral_breaks(),
+            [-road.spec.cross_section.half_width, road.spec.cross_section.half_width],
+        ]
         half = road.spec.cross_section.corridor_half_width
         for z in road.spec.zones:
             st.append([v for v in (z.start, z.end) if s0 < v < s1])
@@ -187,7 +189,8 @@ class Terrain:
         s = scalar_in_range("station", station)
         lo, hi = s - self.window[0], s + self.window[1]
         want = {
-            k for k in range(len(self.tile_edges) - 1)
+            k
+            for k in range(len(self.tile_edges) - 1)
             if self.tile_edges[k + 1] >= lo and self.tile_edges[k] <= hi
         }
         for k in sorted(set(self.tiles) - want):
@@ -219,11 +222,15 @@ def ray_heights(
     allowed = None if body_ids is None else set(body_ids)
     chunk = 8192
     for a in range(0, len(start), chunk):
-        hits = p.rayTestBatch(start[a:a + chunk].tolist(), end[a:a + chunk].tolist(),
-                              physicsClientId=physics_client_id)
-        if len(hits) != len(start[a:a + chunk]):
-            raise RuntimeError(f"rayTestBatch returned {len(hits)} results for "
-                               f"{len(start[a:a + chunk])} rays")
+        hits = p.rayTestBatch(
+            start[a : a + chunk].tolist(),
+            end[a : a + chunk].tolist(),
+            physicsClientId=physics_client_id,
+        )
+        if len(hits) != len(start[a : a + chunk]):
+            raise RuntimeError(
+                f"rayTestBatch returned {len(hits)} results for {len(start[a : a + chunk])} rays"
+            )
         for j, h in enumerate(hits):
             if h[0] >= 0 and (allowed is None or h[0] in allowed):
                 out[a + j] = h[3][2]

@@ -38,8 +38,9 @@ def register_tire_model(name: str, factory: Callable[..., TireModel]) -> None:
     if name in TIRE_MODEL_FACTORIES or name in _RESERVED:
         raise ValueError(f"name {name!r} is taken: {(*TIRE_MODEL_FACTORIES, *_RESERVED)}")
     if not callable(factory):
-        raise ValueError(f"factory must be callable as factory(n_tires, params=None, **kwargs), "
-                         f"got {factory!r}")  # fmt: skip
+        raise ValueError(
+            f"factory must be callable as factory(n_tires, params=None, **kwargs), got {factory!r}"
+        )
     TIRE_MODEL_FACTORIES[name] = factory
 
 
@@ -55,8 +56,10 @@ def make_tire_model(name: str, n_tires: int, params=None, **kwargs) -> TireModel
         raise ValueError(f"tire model must be one of {tire_model_names()}, got {name!r}")
     model = factory(n_tires, params, **kwargs)
     if not isinstance(model, TireModel) or getattr(model, "n", None) != n_tires:
-        raise ValueError(f"tire model {name!r}: its factory must return a TireModel of n_tires = "
-                         f"{n_tires!r} tires, got {model!r}")  # fmt: skip
+        raise ValueError(
+            f"tire model {name!r}: its factory must return a TireModel of n_tires = "
+            f"{n_tires!r} tires, got {model!r}"
+        )
     return model
 
 

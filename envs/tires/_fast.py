@@ -79,9 +79,27 @@ def _moment_hat(x, xi, n, coef):
 
 @njit(cache=True)
 def _linearize(
-    i, dt, vrx, vry, w, fz, pl, theta, z, mu_c, mu_s, v_s, alpha_s, d0, d1, d2,
-    a_nodes, b_nodes, ab, xs,
-):  # fmt: skip
+    i,
+    dt,
+    vrx,
+    vry,
+    w,
+    fz,
+    pl,
+    theta,
+    z,
+    mu_c,
+    mu_s,
+    v_s,
+    alpha_s,
+    d0,
+    d1,
+    d2,
+    a_nodes,
+    b_nodes,
+    ab,
+    xs,
+):
     """Affine force map F_d / F_n = ab[d, 0] + ab[d, 1] v_rd for wheel i; fills the node maps."""
     n_el = z.shape[2]
     u = math.hypot(vrx, vry)
@@ -119,12 +137,34 @@ def _linearize(
 
 @njit(cache=True)
 def distributed_wheel_step(
-    dt, vx, vy, fz, patch_length, drive, cap, theta, radius, inertia, n_iter,
-    omega, z,
-    mu_c, mu_s, v_s, alpha_s, d0, d1, d2,
-    cell_lever, mz_xi, mz_k, mz_coef, q0, coef,
+    dt,
+    vx,
+    vy,
+    fz,
+    patch_length,
+    drive,
+    cap,
+    theta,
+    radius,
+    inertia,
+    n_iter,
+    omega,
+    z,
+    mu_c,
+    mu_s,
+    v_s,
+    alpha_s,
+    d0,
+    d1,
+    d2,
+    cell_lever,
+    mz_xi,
+    mz_k,
+    mz_coef,
+    q0,
+    coef,
     out,
-):  # fmt: skip
+):
     """One coupled step for all wheels (see ``wheel.py`` for the scheme); updates ``omega`` and
     ``z`` in place and writes fx, fy, mz, friction torque, held into ``out`` (5, n)."""
     n = omega.shape[0]
@@ -406,10 +446,10 @@ def lumped_wheel_step(w, omega, z, t, out):
         y_lat = 0.0
         for it in range(w.n_iter):
             omega_r = om_est * r
-            y_lat = _lumped_linearize(dt, omega_r - vxi, vry, omega_r, pl, w.theta[i], z, i, t,
-                                      lin)  # fmt: skip
-            om_new, held, free = _spin(dt, w.inertia[i], omega[i], w.drive[i], w.cap[i], r, fzi,
-                                       vxi, lin.a[0], lin.b[0])  # fmt: skip
+            y_lat = _lumped_linearize(dt, omega_r - vxi, vry, omega_r, pl, w.theta[i], z, i, t, lin)
+            om_new, held, free = _spin(
+                dt, w.inertia[i], omega[i], w.drive[i], w.cap[i], r, fzi, vxi, lin.a[0], lin.b[0]
+            )
             if it == w.n_iter - 1:
                 break
             om_est, prev_est, prev_res = _secant(om_est, om_new, prev_est, prev_res, it > 0)
@@ -439,13 +479,36 @@ def lumped_wheel_step(w, omega, z, t, out):
 def empty_distributed() -> DistributedTables:
     """Stand-in tables of the right kinds, for a fused step whose tire is another model."""
     e1, e2 = np.zeros(0), np.zeros((0, 0))
-    return DistributedTables(np.zeros(2), np.ones(2), 1.0, 1.0, np.zeros(2), np.zeros(2),
-                             np.zeros(2), e1, e1, np.zeros(0, np.int64), e2, 0.0,
-                             np.zeros((_N_SERIES, 3)))  # fmt: skip
+    return DistributedTables(
+        np.zeros(2),
+        np.ones(2),
+        1.0,
+        1.0,
+        np.zeros(2),
+        np.zeros(2),
+        np.zeros(2),
+        e1,
+        e1,
+        np.zeros(0, np.int64),
+        e2,
+        0.0,
+        np.zeros((_N_SERIES, 3)),
+    )
 
 
 def empty_lumped() -> LumpedTables:
     """Stand-in tables of the right kinds, for a fused step whose tire is another model."""
-    return LumpedTables(np.zeros(2), np.ones(2), 1.0, 1.0, np.zeros(2), np.zeros(2), np.zeros(2),
-                        np.zeros(0), np.zeros(0, np.int64), np.zeros(0), 0.0,
-                        np.zeros((_N_SERIES, 3)))  # fmt: skip
+    return LumpedTables(
+        np.zeros(2),
+        np.ones(2),
+        1.0,
+        1.0,
+        np.zeros(2),
+        np.zeros(2),
+        np.zeros(2),
+        np.zeros(0),
+        np.zeros(0, np.int64),
+        np.zeros(0),
+        0.0,
+        np.zeros((_N_SERIES, 3)),
+    )

@@ -21,11 +21,71 @@ from truckgym.envs.tires._fast import _secant, _spin
 from truckgym.envs.tires.params import MF_COEFFICIENTS
 
 # indices into MagicFormulaTables.coeffs: MF_COEFFICIENTS' order (checked below)
-(PCX1, PDX1, PDX2, PEX1, PEX2, PEX3, PEX4, PKX1, PKX2, PKX3, PHX1, PHX2, PVX1, PVX2, RBX1, RBX2,
- RCX1, REX1, REX2, RHX1, PCY1, PDY1, PDY2, PEY1, PEY2, PEY3, PKY1, PKY2, PHY1, PHY2, PVY1, PVY2,
- RBY1, RBY2, RBY3, RCY1, REY1, REY2, RHY1, RHY2, RVY1, RVY2, RVY4, RVY5, RVY6, QBZ1, QBZ2, QBZ3,
- QBZ9, QBZ10, QCZ1, QDZ1, QDZ2, QDZ6, QDZ7, QEZ1, QEZ2, QEZ3, QEZ4, QHZ1, QHZ2, SSZ1,
- SSZ2) = range(63)  # fmt: skip
+(
+    PCX1,
+    PDX1,
+    PDX2,
+    PEX1,
+    PEX2,
+    PEX3,
+    PEX4,
+    PKX1,
+    PKX2,
+    PKX3,
+    PHX1,
+    PHX2,
+    PVX1,
+    PVX2,
+    RBX1,
+    RBX2,
+    RCX1,
+    REX1,
+    REX2,
+    RHX1,
+    PCY1,
+    PDY1,
+    PDY2,
+    PEY1,
+    PEY2,
+    PEY3,
+    PKY1,
+    PKY2,
+    PHY1,
+    PHY2,
+    PVY1,
+    PVY2,
+    RBY1,
+    RBY2,
+    RBY3,
+    RCY1,
+    REY1,
+    REY2,
+    RHY1,
+    RHY2,
+    RVY1,
+    RVY2,
+    RVY4,
+    RVY5,
+    RVY6,
+    QBZ1,
+    QBZ2,
+    QBZ3,
+    QBZ9,
+    QBZ10,
+    QCZ1,
+    QDZ1,
+    QDZ2,
+    QDZ6,
+    QDZ7,
+    QEZ1,
+    QEZ2,
+    QEZ3,
+    QEZ4,
+    QHZ1,
+    QHZ2,
+    SSZ1,
+    SSZ2,
+) = range(63)
 if any(globals()[k] != i for i, k in enumerate(MF_COEFFICIENTS)) or len(MF_COEFFICIENTS) != 63:
     raise ImportError("_fast_mf's coefficient indices do not follow MF_COEFFICIENTS")
 
@@ -122,8 +182,11 @@ def mf_forces_one(t, kappa, alpha, fz, theta, full):
     bt = (q[QBZ1] + q[QBZ2] * dfz + q[QBZ3] * dfz**2) * lky / lmuy
     ct = q[QCZ1]
     dt = fzs * (q[QDZ1] + q[QDZ2] * dfz) * r0 / fz0
-    et = min((q[QEZ1] + q[QEZ2] * dfz + q[QEZ3] * dfz**2)
-             * (1 + q[QEZ4] * (2 / np.pi) * math.atan(bt * ct * at)), 1.0)  # fmt: skip
+    et = min(
+        (q[QEZ1] + q[QEZ2] * dfz + q[QEZ3] * dfz**2)
+        * (1 + q[QEZ4] * (2 / np.pi) * math.atan(bt * ct * at)),
+        1.0,
+    )
     shf = shy + svy / (kya + _EPS)
     ar = alpha + shf
     br = q[QBZ9] * lky / lmuy + q[QBZ10] * by * cy
@@ -179,8 +242,9 @@ def mf_wheel_step(w, omega, t, out):
             f0 = _eval(t, vrx, vry, omega_r, fzi, th, False)[0]
             bx = (fp - fm) / (2 * h) / fzs
             ax = f0 / fzs - bx * vrx
-            om_new, held, free = _spin(dt, w.inertia[i], omega[i], w.drive[i], w.cap[i], r, fzi,
-                                       vxi, ax, bx)  # fmt: skip
+            om_new, held, free = _spin(
+                dt, w.inertia[i], omega[i], w.drive[i], w.cap[i], r, fzi, vxi, ax, bx
+            )
             if it == w.n_iter - 1:
                 break
             om_est, prev_est, prev_res = _secant(om_est, om_new, prev_est, prev_res, it > 0)

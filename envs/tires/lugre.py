@@ -143,10 +143,19 @@ class DistributedLuGre(_LuGreModel):
         p = self.params
         xi, k = self._mz_cols
         return DistributedTables(
-            p.mu_c, p.mu_s, float(p.v_s), float(p.alpha_s), p.delta0, p.delta1, p.delta2,
-            np.ascontiguousarray(self._cell_lever), np.ascontiguousarray(xi, dtype=np.float64),
-            np.ascontiguousarray(k, dtype=np.int64), np.ascontiguousarray(self._mz_coef),
-            float(self._q0), np.ascontiguousarray(_COEF),
+            p.mu_c,
+            p.mu_s,
+            float(p.v_s),
+            float(p.alpha_s),
+            p.delta0,
+            p.delta1,
+            p.delta2,
+            np.ascontiguousarray(self._cell_lever),
+            np.ascontiguousarray(xi, dtype=np.float64),
+            np.ascontiguousarray(k, dtype=np.int64),
+            np.ascontiguousarray(self._mz_coef),
+            float(self._q0),
+            np.ascontiguousarray(_COEF),
         )
 
     def linearize(self, dt, vrx, vry, omega_r, fz, patch_length, theta) -> Linearization:
@@ -268,11 +277,19 @@ class LumpedLuGre(_LuGreModel):
 
         p, m = self.params, self._mz_moment
         return LumpedTables(
-            p.mu_c, p.mu_s, float(p.v_s), float(p.alpha_s), p.delta0, p.delta1, p.delta2,
-            np.ascontiguousarray(m._xi, dtype=np.float64), np.ascontiguousarray(m._n, np.int64),
-            np.ascontiguousarray(m._g, dtype=np.float64), float(self._q0),
+            p.mu_c,
+            p.mu_s,
+            float(p.v_s),
+            float(p.alpha_s),
+            p.delta0,
+            p.delta1,
+            p.delta2,
+            np.ascontiguousarray(m._xi, dtype=np.float64),
+            np.ascontiguousarray(m._n, np.int64),
+            np.ascontiguousarray(m._g, dtype=np.float64),
+            float(self._q0),
             np.ascontiguousarray(_COEF),
-        )  # fmt: skip
+        )
 
     def linearize(self, dt, vrx, vry, omega_r, fz, patch_length, theta) -> Linearization:
         w, pl, y, sigma, direction = _common(

@@ -153,8 +153,15 @@ class MagicFormulaTire(TireModel):
 
         p = self.params
         coeffs = np.array([float(p.coeffs[k]) for k in MF_COEFFICIENTS])
-        return MagicFormulaTables(coeffs, float(p.fz_nominal), float(p.unloaded_radius),
-                                  float(p.lmux), float(p.lmuy), float(p.lky), float(p.v_low))
+        return MagicFormulaTables(
+            coeffs,
+            float(p.fz_nominal),
+            float(p.unloaded_radius),
+            float(p.lmux),
+            float(p.lmuy),
+            float(p.lky),
+            float(p.v_low),
+        )
 
     def _eval(self, vrx, vry, omega_r, fz, theta):
         vx = omega_r - vrx  # [m/s] hub velocity along the wheel heading

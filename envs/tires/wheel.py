@@ -79,8 +79,10 @@ class WheelSet:
         # _fast_mf.py); the numpy path below is the reference they are tested against.
         kind = _kernel_kind(model)
         if backend == "numba" and kind is None:
-            raise ValueError("backend 'numba' needs numba and a built-in tire model (a "
-                             "DistributedLuGre, LumpedLuGre or MagicFormulaTire)")  # fmt: skip
+            raise ValueError(
+                "backend 'numba' needs numba and a built-in tire model (a "
+                "DistributedLuGre, LumpedLuGre or MagicFormulaTire)"
+            )
         if backend == "numpy":
             kind = None
         #: the compiled step's constant tables (None on the numpy backend)
@@ -219,12 +221,26 @@ class WheelSet:
         kind = self.kernel_kind
         if kind == _fast.KIND_DISTRIBUTED:
             _fast.distributed_wheel_step(
-                dt, vx, vy, fz, patch_length, drive, cap, theta, r, inertia, self.n_iter,
-                self.omega, self.model.z, *self.kernel_tables, out,
-            )  # fmt: skip
+                dt,
+                vx,
+                vy,
+                fz,
+                patch_length,
+                drive,
+                cap,
+                theta,
+                r,
+                inertia,
+                self.n_iter,
+                self.omega,
+                self.model.z,
+                *self.kernel_tables,
+                out,
+            )
             return
-        w = _fast.WheelInputs(float(dt), vx, vy, fz, patch_length, drive, cap, theta, r, inertia,
-                              self.n_iter)  # fmt: skip
+        w = _fast.WheelInputs(
+            float(dt), vx, vy, fz, patch_length, drive, cap, theta, r, inertia, self.n_iter
+        )
         if kind == _fast.KIND_LUMPED:
             _fast.lumped_wheel_step(w, self.omega, self.model.z, self.kernel_tables, out)
         else:
@@ -244,10 +260,15 @@ class WheelSet:
         vrx = omega * r - vx
         speed = np.maximum(np.abs(vx), _V_SLIP_MIN)
         return WheelStep(
-            fx=out[0], fy=out[1], mz=out[2], omega=omega, slip_ratio=vrx / speed,
-            slip_angle=np.arctan2(vy, np.abs(vx)), friction_torque=out[3],
+            fx=out[0],
+            fy=out[1],
+            mz=out[2],
+            omega=omega,
+            slip_ratio=vrx / speed,
+            slip_angle=np.arctan2(vy, np.abs(vx)),
+            friction_torque=out[3],
             locked=held & (cap > 0.0),
-        )  # fmt: skip
+        )
 
 
 def _kernel_kind(model: TireModel) -> int | None:
@@ -258,9 +279,11 @@ def _kernel_kind(model: TireModel) -> int | None:
 
     if not _fast.AVAILABLE:
         return None
-    for cls, kind in ((DistributedLuGre, _fast.KIND_DISTRIBUTED),
-                      (LumpedLuGre, _fast.KIND_LUMPED),
-                      (MagicFormulaTire, _fast.KIND_MAGIC_FORMULA)):  # fmt: skip
+    for cls, kind in (
+        (DistributedLuGre, _fast.KIND_DISTRIBUTED),
+        (LumpedLuGre, _fast.KIND_LUMPED),
+        (MagicFormulaTire, _fast.KIND_MAGIC_FORMULA),
+    ):
         if isinstance(model, cls):
             return kind
     return None

@@ -121,9 +121,25 @@ def _bump_force(x_tab, f_tab, excess):
 
 @njit(cache=True)
 def suspension_forces(
-    q, qd, js, ks, pre, travel, jd, cd, deg_c, deg_e, w_damp, dt, x_tab, f_tab,
-    pitch_index, pitch_damping, pitch_travel, half_spread,
-):  # fmt: skip
+    q,
+    qd,
+    js,
+    ks,
+    pre,
+    travel,
+    jd,
+    cd,
+    deg_c,
+    deg_e,
+    w_damp,
+    dt,
+    x_tab,
+    f_tab,
+    pitch_index,
+    pitch_damping,
+    pitch_travel,
+    half_spread,
+):
     """Generalised joint forces of springs (preload, rate, bump stops), degressive dampers
     (trapezoidal in time, see ``truck.py``) and the bogie's trunnion friction and end stops."""
     n_s = js.shape[0]

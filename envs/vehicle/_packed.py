@@ -81,8 +81,9 @@ def pack(**tables) -> Packed:
             a = np.asarray(v)
             ndim = int(kind[1:]) if len(kind) > 1 else 0
             if a.ndim != ndim or (ndim and a.dtype != dtype):
-                raise ValueError(f"{name}: a field of kind {kind} got {a.dtype} with shape "
-                                 f"{a.shape}")  # fmt: skip
+                raise ValueError(
+                    f"{name}: a field of kind {kind} got {a.dtype} with shape {a.shape}"
+                )
             flat = np.ascontiguousarray(a, dtype=dtype).ravel()
             shape = list(a.shape) + [0] * (3 - a.ndim)
             if kind[0] == "f":
@@ -116,7 +117,7 @@ def views(packed: Packed, name: str):
             out.append(buf[o].item())
         else:
             shape = tuple(int(s) for s in shape[:ndim])
-            out.append(buf[o:o + int(np.prod(shape))].reshape(shape))
+            out.append(buf[o : o + int(np.prod(shape))].reshape(shape))
         k += 1
     return out[0] if cls is None else cls(*out)
 
@@ -134,13 +135,13 @@ def _is(ib, sp, k):
 @njit(cache=True)
 def _a1(buf, sp, k):
     o = sp[k, 0]
-    return buf[o:o + sp[k, 1]]
+    return buf[o : o + sp[k, 1]]
 
 
 @njit(cache=True)
 def _a2(buf, sp, k):
     o = sp[k, 0]
-    return buf[o:o + sp[k, 1] * sp[k, 2]].reshape((sp[k, 1], sp[k, 2]))
+    return buf[o : o + sp[k, 1] * sp[k, 2]].reshape((sp[k, 1], sp[k, 2]))
 
 
 def _starts() -> tuple[int, ...]:
@@ -154,8 +155,18 @@ def _starts() -> tuple[int, ...]:
 
 # compile-time constants of _unpack
 (_GROUND, _KIND, _TIRE, _LUMPED, _MF, _PAR, _OFFSETS, _SUSP, _CARRIERS, _WORK) = _starts()
-if tuple(SIGNATURE) != ("ground", "tire_kind", "tire", "lumped", "mf", "par", "offsets", "susp",
-                        "carriers", "work"):  # fmt: skip
+if tuple(SIGNATURE) != (
+    "ground",
+    "tire_kind",
+    "tire",
+    "lumped",
+    "mf",
+    "par",
+    "offsets",
+    "susp",
+    "carriers",
+    "work",
+):
     raise ImportError("_packed._unpack does not follow SIGNATURE")
 
 
@@ -164,48 +175,98 @@ def _unpack(fb, ib, sp):
     """The tables of :data:`SIGNATURE`, as views into the buffers (same order)."""
     g = _GROUND
     ground = GroundTables(
-        _is(ib, sp, g), _a2(fb, sp, g + 1), _a1(fb, sp, g + 2), _a1(ib, sp, g + 3),
-        _a1(fb, sp, g + 4), _a2(fb, sp, g + 5), _a2(fb, sp, g + 6), _a2(fb, sp, g + 7),
-        _a1(fb, sp, g + 8), _a2(fb, sp, g + 9), _a1(fb, sp, g + 10),
-    )  # fmt: skip
+        _is(ib, sp, g),
+        _a2(fb, sp, g + 1),
+        _a1(fb, sp, g + 2),
+        _a1(ib, sp, g + 3),
+        _a1(fb, sp, g + 4),
+        _a2(fb, sp, g + 5),
+        _a2(fb, sp, g + 6),
+        _a2(fb, sp, g + 7),
+        _a1(fb, sp, g + 8),
+        _a2(fb, sp, g + 9),
+        _a1(fb, sp, g + 10),
+    )
     kind = _is(ib, sp, _KIND)
     t = _TIRE
     tire = DistributedTables(
-        _a1(fb, sp, t), _a1(fb, sp, t + 1), _fs(fb, sp, t + 2), _fs(fb, sp, t + 3),
-        _a1(fb, sp, t + 4), _a1(fb, sp, t + 5), _a1(fb, sp, t + 6), _a1(fb, sp, t + 7),
-        _a1(fb, sp, t + 8), _a1(ib, sp, t + 9), _a2(fb, sp, t + 10), _fs(fb, sp, t + 11),
+        _a1(fb, sp, t),
+        _a1(fb, sp, t + 1),
+        _fs(fb, sp, t + 2),
+        _fs(fb, sp, t + 3),
+        _a1(fb, sp, t + 4),
+        _a1(fb, sp, t + 5),
+        _a1(fb, sp, t + 6),
+        _a1(fb, sp, t + 7),
+        _a1(fb, sp, t + 8),
+        _a1(ib, sp, t + 9),
+        _a2(fb, sp, t + 10),
+        _fs(fb, sp, t + 11),
         _a2(fb, sp, t + 12),
-    )  # fmt: skip
+    )
     u = _LUMPED
     lumped = LumpedTables(
-        _a1(fb, sp, u), _a1(fb, sp, u + 1), _fs(fb, sp, u + 2), _fs(fb, sp, u + 3),
-        _a1(fb, sp, u + 4), _a1(fb, sp, u + 5), _a1(fb, sp, u + 6), _a1(fb, sp, u + 7),
-        _a1(ib, sp, u + 8), _a1(fb, sp, u + 9), _fs(fb, sp, u + 10), _a2(fb, sp, u + 11),
-    )  # fmt: skip
+        _a1(fb, sp, u),
+        _a1(fb, sp, u + 1),
+        _fs(fb, sp, u + 2),
+        _fs(fb, sp, u + 3),
+        _a1(fb, sp, u + 4),
+        _a1(fb, sp, u + 5),
+        _a1(fb, sp, u + 6),
+        _a1(fb, sp, u + 7),
+        _a1(ib, sp, u + 8),
+        _a1(fb, sp, u + 9),
+        _fs(fb, sp, u + 10),
+        _a2(fb, sp, u + 11),
+    )
     m = _MF
     mf = MagicFormulaTables(
-        _a1(fb, sp, m), _fs(fb, sp, m + 1), _fs(fb, sp, m + 2), _fs(fb, sp, m + 3),
-        _fs(fb, sp, m + 4), _fs(fb, sp, m + 5), _fs(fb, sp, m + 6),
-    )  # fmt: skip
+        _a1(fb, sp, m),
+        _fs(fb, sp, m + 1),
+        _fs(fb, sp, m + 2),
+        _fs(fb, sp, m + 3),
+        _fs(fb, sp, m + 4),
+        _fs(fb, sp, m + 5),
+        _fs(fb, sp, m + 6),
+    )
     par = _a1(fb, sp, _PAR)
     offsets = _a1(fb, sp, _OFFSETS)
     s = _SUSP
     susp = SuspensionTables(
-        _a2(fb, sp, s), _a1(fb, sp, s + 1), _a1(fb, sp, s + 2), _a1(fb, sp, s + 3),
-        _a2(fb, sp, s + 4), _a1(fb, sp, s + 5), _a1(fb, sp, s + 6), _a1(fb, sp, s + 7),
-        _a2(fb, sp, s + 8), _a1(fb, sp, s + 9), _a1(fb, sp, s + 10), _is(ib, sp, s + 11),
-        _fs(fb, sp, s + 12), _fs(fb, sp, s + 13), _fs(fb, sp, s + 14),
-    )  # fmt: skip
+        _a2(fb, sp, s),
+        _a1(fb, sp, s + 1),
+        _a1(fb, sp, s + 2),
+        _a1(fb, sp, s + 3),
+        _a2(fb, sp, s + 4),
+        _a1(fb, sp, s + 5),
+        _a1(fb, sp, s + 6),
+        _a1(fb, sp, s + 7),
+        _a2(fb, sp, s + 8),
+        _a1(fb, sp, s + 9),
+        _a1(fb, sp, s + 10),
+        _is(ib, sp, s + 11),
+        _fs(fb, sp, s + 12),
+        _fs(fb, sp, s + 13),
+        _fs(fb, sp, s + 14),
+    )
     c = _CARRIERS
     carriers = CarrierTables(
-        _a1(ib, sp, c), _a2(fb, sp, c + 1), _is(ib, sp, c + 2), _a1(fb, sp, c + 3),
-        _a1(fb, sp, c + 4), _a1(fb, sp, c + 5), _a1(fb, sp, c + 6),
-    )  # fmt: skip
+        _a1(ib, sp, c),
+        _a2(fb, sp, c + 1),
+        _is(ib, sp, c + 2),
+        _a1(fb, sp, c + 3),
+        _a1(fb, sp, c + 4),
+        _a1(fb, sp, c + 5),
+        _a1(fb, sp, c + 6),
+    )
     w = _WORK
     work = Workspace(
-        _a1(fb, sp, w), _a1(fb, sp, w + 1), _a2(fb, sp, w + 2), _a2(fb, sp, w + 3),
+        _a1(fb, sp, w),
+        _a1(fb, sp, w + 1),
+        _a2(fb, sp, w + 2),
+        _a2(fb, sp, w + 3),
         _a1(fb, sp, w + 4),
-    )  # fmt: skip
+    )
     return ground, kind, tire, lumped, mf, par, offsets, susp, carriers, work
 
 
@@ -214,8 +275,9 @@ def tire_step_packed(flat, steer_left, steer_right, io, n_iter, fb, ib, sp):
     """:func:`truckgym.envs.vehicle._step.tire_step` on the packed tables; its status."""
     ground, kind, tire, lumped, mf, par, offsets, susp, carriers, work = _unpack(fb, ib, sp)
     tires = TireTables(kind, tire, lumped, mf)
-    return tire_step(flat, steer_left, steer_right, io, ground, tires, n_iter, par, offsets,
-                     susp, carriers, work)  # fmt: skip
+    return tire_step(
+        flat, steer_left, steer_right, io, ground, tires, n_iter, par, offsets, susp, carriers, work
+    )
 
 
 __all__ = ["SIGNATURE", "Packed", "pack", "tire_step_packed", "views"]

@@ -53,12 +53,26 @@ from truckgym.envs.vehicle._contact import (
 #: ground kinds of :func:`tire_step`
 GROUND_ROAD, GROUND_PLANE = 0, 1
 #: rows of the per-wheel record :func:`tire_step` fills
-(R_FX, R_FY, R_FZ, R_MZ, R_OMEGA, R_SLIP, R_ALPHA, R_FRICTION, R_THETA, R_VX, R_VY,
- R_CX, R_CY, R_CZ, R_HELD) = range(15)  # fmt: skip
+(
+    R_FX,
+    R_FY,
+    R_FZ,
+    R_MZ,
+    R_OMEGA,
+    R_SLIP,
+    R_ALPHA,
+    R_FRICTION,
+    R_THETA,
+    R_VX,
+    R_VY,
+    R_CX,
+    R_CY,
+    R_CZ,
+    R_HELD,
+) = range(15)
 N_RECORD = 15
 #: entries of the float parameter vector
-(P_DT, P_R0, P_QA1, P_QA2, P_RR, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA,
- P_SERVO_ZETA) = range(9)  # fmt: skip
+(P_DT, P_R0, P_QA1, P_QA2, P_RR, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA, P_SERVO_ZETA) = range(9)
 N_PARAMS = 9
 #: where the wheel carriers start in ``Truck.state()`` (after the chassis' 13 values)
 S_CARRIERS = 13
@@ -160,8 +174,9 @@ class Workspace(NamedTuple):
 
 
 @njit(cache=True)
-def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offsets, susp,
-              carriers, work):  # fmt: skip
+def tire_step(
+    flat, steer_left, steer_right, io, ground, tire, n_iter, par, offsets, susp, carriers, work
+):
     """The truck's tire and suspension step (module docstring); returns a status.
 
     ``flat``: ``Truck.state()``; of it, the carriers' block (n_carriers, 13): each wheel
@@ -184,11 +199,11 @@ def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offs
     xs, ys, geom, wrench, gen = work.xs, work.ys, work.geom, work.wrench, work.gen
     n = carrier.shape[0]
     n_car = wrench.shape[0]
-    link = flat[S_CARRIERS:S_CARRIERS + 13 * n_car].reshape(n_car, 13)
+    link = flat[S_CARRIERS : S_CARRIERS + 13 * n_car].reshape(n_car, 13)
     s_q = S_CARRIERS + 13 * (n_car + 1)  # after the carriers and the cab
     n_q = (flat.shape[0] - s_q) // 2
-    q = flat[s_q:s_q + n_q]
-    qd = flat[s_q + n_q:]
+    q = flat[s_q : s_q + n_q]
+    qd = flat[s_q + n_q :]
     inertia = np.empty(n)
     for i in range(n):
         inertia[i] = carriers.spin_inertia[i] + extra_inertia[i]
@@ -218,9 +233,20 @@ def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offs
     else:
         g = ground
         zs, ns, ths, _, status = contact_kernel(
-            xs, ys, g.hidx[:0], g.samp, g.hkeys, g.hidx, g.seg_s0, g.seg, g.prof, g.zones,
-            g.el_s, g.el, g.gpar,
-        )  # fmt: skip
+            xs,
+            ys,
+            g.hidx[:0],
+            g.samp,
+            g.hkeys,
+            g.hidx,
+            g.seg_s0,
+            g.seg,
+            g.prof,
+            g.zones,
+            g.el_s,
+            g.el,
+            g.gpar,
+        )
         if status != 0:
             return status
     zg = np.empty(n)
@@ -229,9 +255,19 @@ def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offs
     envelope_average(zs, ns, ths, offsets.shape[0], zg, ng, tg)
     dt = par[P_DT]
     wheel_contact(
-        centre, quat, vel, zg, ng, par[P_R0], carriers.k_tire, carriers.c_tire,
-        carriers.fz_nominal, par[P_QA1], par[P_QA2], geom,
-    )  # fmt: skip
+        centre,
+        quat,
+        vel,
+        zg,
+        ng,
+        par[P_R0],
+        carriers.k_tire,
+        carriers.c_tire,
+        carriers.fz_nominal,
+        par[P_QA1],
+        par[P_QA2],
+        geom,
+    )
     cap = np.empty(n)
     rr = par[P_RR]
     for i in range(n):
@@ -240,13 +276,38 @@ def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offs
     if tire.kind == KIND_DISTRIBUTED:
         t = tire.distributed
         distributed_wheel_step(
-            dt, geom[12], geom[13], geom[9], geom[10], drive, cap, tg, geom[11], inertia, n_iter,
-            omega, z, t.mu_c, t.mu_s, t.v_s, t.alpha_s, t.delta0, t.delta1, t.delta2,
-            t.cell_lever, t.mz_xi, t.mz_k, t.mz_coef, t.q0, t.coef, out,
-        )  # fmt: skip
+            dt,
+            geom[12],
+            geom[13],
+            geom[9],
+            geom[10],
+            drive,
+            cap,
+            tg,
+            geom[11],
+            inertia,
+            n_iter,
+            omega,
+            z,
+            t.mu_c,
+            t.mu_s,
+            t.v_s,
+            t.alpha_s,
+            t.delta0,
+            t.delta1,
+            t.delta2,
+            t.cell_lever,
+            t.mz_xi,
+            t.mz_k,
+            t.mz_coef,
+            t.q0,
+            t.coef,
+            out,
+        )
     else:
-        w = WheelInputs(dt, geom[12], geom[13], geom[9], geom[10], drive, cap, tg, geom[11],
-                        inertia, n_iter)  # fmt: skip
+        w = WheelInputs(
+            dt, geom[12], geom[13], geom[9], geom[10], drive, cap, tg, geom[11], inertia, n_iter
+        )
         if tire.kind == KIND_LUMPED:
             lumped_wheel_step(w, omega, z[:, :, 0], tire.lumped, out)
         else:
@@ -294,9 +355,25 @@ def tire_step(flat, steer_left, steer_right, io, ground, tire, n_iter, par, offs
     m = carriers.n_susp
     u = susp
     g = suspension_forces(
-        q[:m], qd[:m], u.js, u.ks, u.pre, u.travel, u.jd, u.cd, u.deg_c, u.deg_e, u.w_damp, dt,
-        u.x_tab, u.f_tab, u.pitch_index, u.pitch_damping, u.pitch_travel, u.half_spread,
-    )  # fmt: skip
+        q[:m],
+        qd[:m],
+        u.js,
+        u.ks,
+        u.pre,
+        u.travel,
+        u.jd,
+        u.cd,
+        u.deg_c,
+        u.deg_e,
+        u.w_damp,
+        dt,
+        u.x_tab,
+        u.f_tab,
+        u.pitch_index,
+        u.pitch_damping,
+        u.pitch_travel,
+        u.half_spread,
+    )
     gen[:m] = g
     # the steering actuators hold the knuckles (wheels 0 and 1 on carriers 0 and 1) against
     # the tire's moment about the kingpin (the knuckle's z axis through the wheel centre)
@@ -342,8 +419,24 @@ def steer_servo(angle, rate, target, w, omega_s, zeta, dt):
 
 
 #: entries of :func:`chassis_record`'s output vector; the axles' LTRs follow from C_LTR_AXLE
-(C_X, C_Y, C_Z, C_ROLL, C_PITCH, C_YAW, C_SPEED, C_AX, C_AY, C_YAW_RATE, C_SIDESLIP,
- C_SEAT_X, C_SEAT_Y, C_SEAT_Z, C_LTR, C_LTR_AXLE) = range(16)  # fmt: skip
+(
+    C_X,
+    C_Y,
+    C_Z,
+    C_ROLL,
+    C_PITCH,
+    C_YAW,
+    C_SPEED,
+    C_AX,
+    C_AY,
+    C_YAW_RATE,
+    C_SIDESLIP,
+    C_SEAT_X,
+    C_SEAT_Y,
+    C_SEAT_Z,
+    C_LTR,
+    C_LTR_AXLE,
+) = range(16)
 
 
 def n_chassis(n_axles: int) -> int:
@@ -380,8 +473,9 @@ def chassis_record(
     _rot(b, 3, r)
     _rot(cab, 3, rc)
     for k in range(3):  # chassis reference point = CG - R c
-        out[C_X + k] = b[k] - (r[k, 0] * com_offset[0] + r[k, 1] * com_offset[1]
-                               + r[k, 2] * com_offset[2])  # fmt: skip
+        out[C_X + k] = b[k] - (
+            r[k, 0] * com_offset[0] + r[k, 1] * com_offset[1] + r[k, 2] * com_offset[2]
+        )
     qx, qy, qz, qw = b[3], b[4], b[5], b[6]
     out[C_ROLL] = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
     out[C_PITCH] = -np.arcsin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx))))  # nose up > 0
@@ -437,8 +531,18 @@ def vehicle_record(flat, s_cab, rec, brake, mem, power, out):
     unboxing on every call from Python."""
     n = rec.shape[1]
     chassis_record(
-        flat[:S_CARRIERS], flat[s_cab:s_cab + 13], mem[M_COM:M_COM + 3], mem[M_SEAT:M_SEAT + 3],
-        mem[M_PREV:M_PREV + 7], mem[M_DT], rec[R_FZ], brake, rec[R_FRICTION], rec[R_OMEGA],
-        mem[M_RR], mem[M_HEAT:M_HEAT + n], power, out,
-    )  # fmt: skip
-
+        flat[:S_CARRIERS],
+        flat[s_cab : s_cab + 13],
+        mem[M_COM : M_COM + 3],
+        mem[M_SEAT : M_SEAT + 3],
+        mem[M_PREV : M_PREV + 7],
+        mem[M_DT],
+        rec[R_FZ],
+        brake,
+        rec[R_FRICTION],
+        rec[R_OMEGA],
+        mem[M_RR],
+        mem[M_HEAT : M_HEAT + n],
+        power,
+        out,
+    )

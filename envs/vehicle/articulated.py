@@ -29,17 +29,51 @@ from truckgym.envs.vehicle.params import PAYLOAD_RANGE, G, TruckParams
 
 #: fields shared with the rigid truck's TruckParams (the tractor's cab, axles, suspension)
 _SHARED = (
-    "axle_x", "track", "frame_mass", "frame_inertia", "frame_cg", "cab_mass", "cab_inertia",
-    "cab_cg", "cab_mounts", "cab_mount_stiffness", "cab_mount_damping", "cab_travel", "seat",
-    "front_axle_mass", "front_axle_inertia", "knuckle_mass", "rear_axle_mass",
-    "rear_axle_inertia", "wheel_mass", "wheel_inertia", "front_spring", "front_damper",
-    "rear_spring", "rear_damper", "suspension_travel", "bump_stop", "bogie_pitch_damping",
-    "bogie_pitch_travel", "tire_vertical", "contact_length", "max_steer", "steer_rate",
+    "axle_x",
+    "track",
+    "frame_mass",
+    "frame_inertia",
+    "frame_cg",
+    "cab_mass",
+    "cab_inertia",
+    "cab_cg",
+    "cab_mounts",
+    "cab_mount_stiffness",
+    "cab_mount_damping",
+    "cab_travel",
+    "seat",
+    "front_axle_mass",
+    "front_axle_inertia",
+    "knuckle_mass",
+    "rear_axle_mass",
+    "rear_axle_inertia",
+    "wheel_mass",
+    "wheel_inertia",
+    "front_spring",
+    "front_damper",
+    "rear_spring",
+    "rear_damper",
+    "suspension_travel",
+    "bump_stop",
+    "bogie_pitch_damping",
+    "bogie_pitch_travel",
+    "tire_vertical",
+    "contact_length",
+    "max_steer",
+    "steer_rate",
     "steer_servo",
 )
-_VECTORS = {"design_loads": 3, "rear_track": 0, "trailer_body_cg": 2, "trailer_body_inertia": 3,
-            "trailer_axle_x": 3, "trailer_axle_inertia": 3, "trailer_spring": 2,
-            "trailer_damper": 4, "payload_box": 3}  # fmt: skip
+_VECTORS = {
+    "design_loads": 3,
+    "rear_track": 0,
+    "trailer_body_cg": 2,
+    "trailer_body_inertia": 3,
+    "trailer_axle_x": 3,
+    "trailer_axle_inertia": 3,
+    "trailer_spring": 2,
+    "trailer_damper": 4,
+    "payload_box": 3,
+}
 
 
 def _tuple(obj, name: str, n: int) -> None:
@@ -115,9 +149,19 @@ class ArticulatedParams:
             if n:
                 _tuple(self, name, n)
         check_fields_finite(self)
-        check_positive(self, "track", "rear_track", "trailer_track", "frame_mass", "cab_mass",
-                       "trailer_body_mass", "trailer_axle_mass", "fifth_wheel_height",
-                       "payload_height", "wheel_mass")  # fmt: skip
+        check_positive(
+            self,
+            "track",
+            "rear_track",
+            "trailer_track",
+            "frame_mass",
+            "cab_mass",
+            "trailer_body_mass",
+            "trailer_axle_mass",
+            "fifth_wheel_height",
+            "payload_height",
+            "wheel_mass",
+        )
         name = type(self).__name__
         if not self.axle_x[0] > self.axle_x[1] > self.axle_x[2]:
             raise ValueError(f"{name}.axle_x must decrease front to rear, got {self.axle_x}")
@@ -126,8 +170,10 @@ class ArticulatedParams:
             raise ValueError(f"{name}.trailer_axle_x must be behind the kingpin, front to rear")
         lo, hi = PAYLOAD_RANGE
         if isinstance(self.payload_fraction, bool) or not lo <= self.payload_fraction <= hi:
-            raise ValueError(f"{name}.payload_fraction must be in [{lo:g}, {hi:g}], got "
-                             f"{self.payload_fraction!r}")  # fmt: skip
+            raise ValueError(
+                f"{name}.payload_fraction must be in [{lo:g}, {hi:g}], got "
+                f"{self.payload_fraction!r}"
+            )
         if self.rated_payload_mass <= 0.0:
             raise ValueError(f"{name}: the design loads leave no payload for the trailer")
         if not self.axle_x[2] < self.fifth_wheel_x < self.axle_x[0]:
@@ -137,8 +183,9 @@ class ArticulatedParams:
             )
 
     @classmethod
-    def from_asset(cls, name: str = "vehicle/tractor_semitrailer.toml",
-                   **overrides) -> ArticulatedParams:  # fmt: skip
+    def from_asset(
+        cls, name: str = "vehicle/tractor_semitrailer.toml", **overrides
+    ) -> ArticulatedParams:
         return from_asset(cls, name, **overrides)
 
     # ------------------------------------------------------------------ masses
@@ -194,7 +241,8 @@ class ArticulatedParams:
         m_t = self.trailer_body_mass + self.rated_payload_mass  # [kg] trailer sprung
         x_t = s3 / 3.0 * sum(self.trailer_axle_x) / m_t  # [m] its CG from the kingpin
         x_p = (m_t * x_t - self.trailer_body_mass * self.trailer_body_cg[0]) / (
-            self.rated_payload_mass)  # fmt: skip
+            self.rated_payload_mass
+        )
         return x_p, self.payload_box[2] + 0.5 * self.payload_height
 
     def _trailer_statics(self) -> tuple[float, float]:
@@ -214,8 +262,11 @@ class ArticulatedParams:
         x_f, x_r = self.axle_x[0], self.tandem_x
         kingpin = d[0] + d[1] - self.tractor_curb  # [kg]
         front_sprung = d[0] - self.front_unsprung
-        moment = front_sprung * (x_f - x_r) - self.frame_mass * (self.frame_cg[0] - x_r) - (
-            self.cab_mass * (self.cab_cg[0] - x_r))  # fmt: skip
+        moment = (
+            front_sprung * (x_f - x_r)
+            - self.frame_mass * (self.frame_cg[0] - x_r)
+            - (self.cab_mass * (self.cab_cg[0] - x_r))
+        )
         return x_r + moment / kingpin
 
     @property
@@ -223,8 +274,11 @@ class ArticulatedParams:
         """[kg] steer, drive 1, drive 2, trailer 1-3 at this payload."""
         kingpin, spring = self._trailer_statics()
         x_f, x_r, x_k = self.axle_x[0], self.tandem_x, self.fifth_wheel_x
-        moment = (self.frame_mass * (self.frame_cg[0] - x_r)
-                  + self.cab_mass * (self.cab_cg[0] - x_r) + kingpin * (x_k - x_r))  # fmt: skip
+        moment = (
+            self.frame_mass * (self.frame_cg[0] - x_r)
+            + self.cab_mass * (self.cab_cg[0] - x_r)
+            + kingpin * (x_k - x_r)
+        )
         front = moment / (x_f - x_r) + self.front_unsprung
         tractor = self.frame_mass + self.cab_mass + kingpin + self.front_unsprung
         rear = 0.5 * (tractor - front) + 0.5 * self.rear_unsprung
@@ -262,10 +316,15 @@ class ArticulatedParams:
         """[m] of the whole combination at static equilibrium."""
         r0 = self.wheel_radius_unloaded
         _, zp = self.payload_cg
-        parts = [(self.frame_mass, self.frame_cg[1]), (self.cab_mass, self.cab_cg[1]),
-                 (self.trailer_body_mass, self.trailer_body_cg[1]), (self.payload_mass, zp)]
-        for k, m in enumerate((self.front_unsprung, *(self.rear_unsprung / 2,) * 2,
-                               *(self.trailer_unsprung / 3,) * 3)):  # fmt: skip
+        parts = [
+            (self.frame_mass, self.frame_cg[1]),
+            (self.cab_mass, self.cab_cg[1]),
+            (self.trailer_body_mass, self.trailer_body_cg[1]),
+            (self.payload_mass, zp),
+        ]
+        for k, m in enumerate(
+            (self.front_unsprung, *(self.rear_unsprung / 2,) * 2, *(self.trailer_unsprung / 3,) * 3)
+        ):
             parts.append((m, r0 - self.static_deflection(k)))
         return sum(m * z for m, z in parts) / self.gross_mass
 

@@ -29,14 +29,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("--steps", type=int, default=3000, help="timed physics steps per case")
     parser.add_argument("--rounds", type=int, default=10, help="interleaved timing rounds")
-    parser.add_argument("--hz", type=float, default=None,
-                        help="physics rate [Hz] (default: DEFAULT_PHYSICS_HZ)")  # fmt: skip
+    parser.add_argument(
+        "--hz", type=float, default=None, help="physics rate [Hz] (default: DEFAULT_PHYSICS_HZ)"
+    )
     parser.add_argument("--speed", type=float, default=16.7, help="truck speed [m/s]")
-    parser.add_argument("--vehicle", default=DEFAULT_VEHICLE,
-                        help="preset name or vehicle TOML, or 'all' for every preset "
-                             "(default %(default)s)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
+    parser.add_argument(
+        "--vehicle",
+        default=DEFAULT_VEHICLE,
+        help="preset name or vehicle TOML, or 'all' for every preset (default %(default)s)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=1.0,
+        help="fraction of the rated payload, 0-1.5 (default 1)",
+    )
 
 
 def _vehicles(vehicle, payload) -> list:
@@ -50,8 +57,12 @@ def _vehicles(vehicle, payload) -> list:
 
 
 def run(
-    steps: int = 3000, rounds: int = 10, hz: float | None = None, speed: float = 16.7,
-    vehicle: str | None = None, payload: float = 1.0,
+    steps: int = 3000,
+    rounds: int = 10,
+    hz: float | None = None,
+    speed: float = 16.7,
+    vehicle: str | None = None,
+    payload: float = 1.0,
 ) -> dict[str, dict]:
     """Time every case; returns per case ``us_per_step`` (best round), ``us_median`` (median
     round), ``real_time_factor``, ``x_floor`` (ratio to the bare multibody's best round of the
@@ -111,8 +122,9 @@ def run(
                     truck.reset(pos + np.array([0, 0, 0.01]), yaw, speed)
                     if case == "bare multibody":
                         for link in range(-1, pb.getNumJoints(truck.body, physicsClientId=cid)):
-                            pb.setCollisionFilterGroupMask(truck.body, link, 0, 0,
-                                                           physicsClientId=cid)  # fmt: skip
+                            pb.setCollisionFilterGroupMask(
+                                truck.body, link, 0, 0, physicsClientId=cid
+                            )
 
                         def once(cid=cid):
                             pb.stepSimulation(physicsClientId=cid)
@@ -143,21 +155,32 @@ def run(
                     "real_time_factor": dt / best,
                     "vehicle": cfg.name,
                 }
-        log.info("truck physics step at %g Hz, straight class-C road, %d rounds of %d steps "
-                 "(best round; median in brackets)", hz, rounds, per_round)  # fmt: skip
+        log.info(
+            "truck physics step at %g Hz, straight class-C road, %d rounds of %d steps "
+            "(best round; median in brackets)",
+            hz,
+            rounds,
+            per_round,
+        )
         for cfg in configs:
-            log.info("vehicle %s (payload %g, %.1f t)", cfg.name, cfg.payload,
-                     cfg.gross_mass / 1e3)  # fmt: skip
+            log.info("vehicle %s (payload %g, %.1f t)", cfg.name, cfg.payload, cfg.gross_mass / 1e3)
             floor = results[key(cfg, "bare multibody")]["us_per_step"]
             for case in cases:
                 r = results[key(cfg, case)]
                 r["x_floor"] = r["us_per_step"] / floor
-                log.info("  %-16s %8.1f us/step (%7.1f)  real-time x%6.1f  (x%.1f the bare "
-                         "multibody)", case, r["us_per_step"], r["us_median"],
-                         r["real_time_factor"], r["x_floor"])  # fmt: skip
+                log.info(
+                    "  %-16s %8.1f us/step (%7.1f)  real-time x%6.1f  (x%.1f the bare multibody)",
+                    case,
+                    r["us_per_step"],
+                    r["us_median"],
+                    r["real_time_factor"],
+                    r["x_floor"],
+                )
             if "bullet" in cases and "lugre" in cases:
-                ratio = (results[key(cfg, "bullet")]["us_per_step"]
-                         / results[key(cfg, "lugre")]["us_per_step"])  # fmt: skip
+                ratio = (
+                    results[key(cfg, "bullet")]["us_per_step"]
+                    / results[key(cfg, "lugre")]["us_per_step"]
+                )
                 log.info("  lugre is x%.2f faster than the bullet baseline", ratio)
         if several:
             ref = configs[0]
@@ -166,10 +189,13 @@ def run(
                 for case in cases:
                     r = results[key(cfg, case)]
                     r["x_reference"] = r["us_per_step"] / results[key(ref, case)]["us_per_step"]
-                log.info("  %-26s bare x%.2f  lugre x%.2f  vehicle (lugre) x%.2f", cfg.name,
-                         results[key(cfg, "bare multibody")]["x_reference"],
-                         results[key(cfg, "lugre")]["x_reference"],
-                         results[key(cfg, "vehicle (lugre)")]["x_reference"])  # fmt: skip
+                log.info(
+                    "  %-26s bare x%.2f  lugre x%.2f  vehicle (lugre) x%.2f",
+                    cfg.name,
+                    results[key(cfg, "bare multibody")]["x_reference"],
+                    results[key(cfg, "lugre")]["x_reference"],
+                    results[key(cfg, "vehicle (lugre)")]["x_reference"],
+                )
         return results
     finally:
         for cid in clients:

@@ -113,10 +113,17 @@ class BrakeParams:
             object.__setattr__(self, f, vals)
         check_fields_finite(self)
         check_positive(
-            self, "max_pressure", "max_torque_front", "max_torque_rear", "max_torque_trailer",
+            self,
+            "max_pressure",
+            "max_torque_front",
+            "max_torque_rear",
+            "max_torque_trailer",
             "drum_mass",
-            "specific_heat", "cooling_area", "convection_still", "reference_speed",
-        )  # fmt: skip
+            "specific_heat",
+            "cooling_area",
+            "convection_still",
+            "reference_speed",
+        )
         check_nonnegative(self, "dead_time", "time_constant", "park_torque", "convection_ref")
         if not 0.0 <= self.convection_exponent <= 1.5:
             raise ValueError(f"{name}.convection_exponent must be in [0, 1.5]")
@@ -203,8 +210,23 @@ def thermal_step(temperature, power, speed, dt, params: BrakeParams, ambient=Non
 
 
 @njit(cache=True)
-def _thermal_kernel(temp, power, speed, dt, c, h_still, h_ref, v_ref, n_exp, area, emissivity,
-                    t_amb, t_new, convected, radiated):  # fmt: skip
+def _thermal_kernel(
+    temp,
+    power,
+    speed,
+    dt,
+    c,
+    h_still,
+    h_ref,
+    v_ref,
+    n_exp,
+    area,
+    emissivity,
+    t_amb,
+    t_new,
+    convected,
+    radiated,
+):
     """:func:`thermal_step` for one set of drums at one speed, in a loop (no array temporaries);
     fills ``t_new`` [C], ``convected`` [J], ``radiated`` [J] (tested against it)."""
     h_a = (h_still + h_ref * (abs(speed) / v_ref) ** n_exp) * area  # [W/K]
@@ -230,8 +252,11 @@ class BrakeSystem:
     def __init__(self, params: BrakeParams | None = None, max_torque=None, park=None):
         self.params = _default_brakes() if params is None else params
         p = self.params
-        self._max_torque = p.max_torque if max_torque is None else finite_array(
-            "max_torque", max_torque, nonnegative=True).astype(np.float64)  # fmt: skip
+        self._max_torque = (
+            p.max_torque
+            if max_torque is None
+            else finite_array("max_torque", max_torque, nonnegative=True).astype(np.float64)
+        )
         self.n = n = self._max_torque.shape[0]
         park = DRIVEN if park is None else np.asarray(park, dtype=bool)
         if self._max_torque.shape != (n,) or park.shape != (n,):
@@ -317,10 +342,22 @@ class BrakeSystem:
         n = self.n
         t_new, conv, rad = np.empty(n), np.empty(n), np.empty(n)
         _thermal_kernel(
-            self._temp, pw, vehicle_speed, dt, p.heat_capacity, p.convection_still,
-            p.convection_ref, p.reference_speed, p.convection_exponent, p.cooling_area,
-            p.emissivity, p.ambient_temperature, t_new, conv, rad,
-        )  # fmt: skip
+            self._temp,
+            pw,
+            vehicle_speed,
+            dt,
+            p.heat_capacity,
+            p.convection_still,
+            p.convection_ref,
+            p.reference_speed,
+            p.convection_exponent,
+            p.cooling_area,
+            p.emissivity,
+            p.ambient_temperature,
+            t_new,
+            conv,
+            rad,
+        )
         self._temp = t_new
         self._heat_in += pw * dt
         self._convected += conv

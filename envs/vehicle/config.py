@@ -81,8 +81,11 @@ LAYOUTS: dict[str, tuple[tuple[bool, bool], ...]] = {
 #: the axle names of the three observation groups of each layout
 LAYOUT_GROUPS: dict[str, tuple[tuple[str, ...], ...]] = {
     "rigid_6x4": (("front",), ("middle",), ("rear",)),
-    "tractor_semitrailer": (("steer",), ("drive_1", "drive_2"),
-                            ("trailer_1", "trailer_2", "trailer_3")),
+    "tractor_semitrailer": (
+        ("steer",),
+        ("drive_1", "drive_2"),
+        ("trailer_1", "trailer_2", "trailer_3"),
+    ),
 }
 TIRES = ("single", "dual")
 SUSPENSIONS = ("solid_axle_leaf", "tandem_bogie_leaf", "trailer_axle_leaf")
@@ -296,8 +299,9 @@ class VehicleConfig:
     def engine_power(self) -> float:
         """[W] rated: the largest full-load torque x speed on the engine map."""
         d = self.driveline
-        return max(t * w * RPM for t, w in zip(d.full_load_torque, d.engine_speed_points,
-                                                 strict=True))  # fmt: skip
+        return max(
+            t * w * RPM for t, w in zip(d.full_load_torque, d.engine_speed_points, strict=True)
+        )
 
     @property
     def power_to_weight(self) -> float:
@@ -339,8 +343,9 @@ class VehicleConfig:
     @property
     def wheel_groups(self) -> tuple[tuple[int, ...], ...]:
         """The wheels (indices into every wheel array) of each of :attr:`axle_groups`."""
-        return tuple(tuple(i for a in group for i in (2 * a, 2 * a + 1))
-                     for group in self.axle_groups)  # fmt: skip
+        return tuple(
+            tuple(i for a in group for i in (2 * a, 2 * a + 1)) for group in self.axle_groups
+        )
 
     @property
     def brake_torques(self) -> np.ndarray:
@@ -349,8 +354,13 @@ class VehicleConfig:
         b = self.brakes
         out = []
         for ax in self.axles:
-            t = b.max_torque_front if ax.steered else b.max_torque_rear if ax.driven else (
-                b.max_torque_trailer)  # fmt: skip
+            t = (
+                b.max_torque_front
+                if ax.steered
+                else b.max_torque_rear
+                if ax.driven
+                else (b.max_torque_trailer)
+            )
             out += [t, t]
         return np.array(out, dtype=np.float64)
 

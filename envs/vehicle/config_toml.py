@@ -117,8 +117,9 @@ def build(doc: dict, where: str, base: Path | None, payload: float) -> VehicleCo
         return from_table(cls, entries, f"{src} ([parts].{name})", **extra)
 
     if head["layout"] not in BODIES:
-        raise ValueError(f"{where}: [vehicle].layout must be one of {sorted(BODIES)}, got "
-                         f"{head['layout']!r}")  # fmt: skip
+        raise ValueError(
+            f"{where}: [vehicle].layout must be one of {sorted(BODIES)}, got {head['layout']!r}"
+        )
     body = part("body", BODIES[head["layout"]], payload_fraction=payload)
     brakes = part("brakes", BrakeParams)
     driveline = part("driveline", DrivelineParams)
@@ -152,8 +153,10 @@ def build(doc: dict, where: str, base: Path | None, payload: float) -> VehicleCo
 
     design = doc.get("driver") or {}
     units = {f.name: f.metadata.get("unit") for f in dataclasses.fields(DriverParams)}
-    unknown, missing = sorted(set(design) - set(DESIGN_FIELDS)), sorted(
-        set(DESIGN_FIELDS) - set(design))  # fmt: skip
+    unknown, missing = (
+        sorted(set(design) - set(DESIGN_FIELDS)),
+        sorted(set(DESIGN_FIELDS) - set(design)),
+    )
     if unknown:
         raise ValueError(
             f"{where}: unknown field(s) {unknown} in [driver]; allowed {list(DESIGN_FIELDS)} "
@@ -162,14 +165,28 @@ def build(doc: dict, where: str, base: Path | None, payload: float) -> VehicleCo
     if missing:
         raise ValueError(f"{where}: [driver] lacks {missing}")
     caps = {k: _value(v, f"{where}: [driver.{k}]", units[k]) for k, v in design.items()}
-    driver = part("driver", DriverParams, mass=body.gross_mass,
-                  wheelbase=body.axle_x[0] - body.tandem_x, **caps)  # fmt: skip
+    driver = part(
+        "driver",
+        DriverParams,
+        mass=body.gross_mass,
+        wheelbase=body.axle_x[0] - body.tandem_x,
+        **caps,
+    )
     return VehicleConfig(
-        name=head["name"], description=str(head.get("description", "")), layout=head["layout"],
-        body=body, brakes=brakes, driveline=driveline, endurance=endurance, driver=driver,
-        wheel=wheel, road_loads=road_loads, axles=axles, rated_gross_mass=rated,
+        name=head["name"],
+        description=str(head.get("description", "")),
+        layout=head["layout"],
+        body=body,
+        brakes=brakes,
+        driveline=driveline,
+        endurance=endurance,
+        driver=driver,
+        wheel=wheel,
+        road_loads=road_loads,
+        axles=axles,
+        rated_gross_mass=rated,
         sources=tuple(sources),
-    )  # fmt: skip
+    )
 
 
 def _axles(table, where: str, body) -> tuple[AxleConfig, ...]:
@@ -187,8 +204,9 @@ def _axles(table, where: str, body) -> tuple[AxleConfig, ...]:
         if missing:
             raise ValueError(f"{w}: lacks {missing}")
         if ax["tires"] not in TIRES:
-            raise ValueError(f"{w}.tires must be one of {list(TIRES)} (an axle has tires), "
-                             f"got {ax['tires']!r}")  # fmt: skip
+            raise ValueError(
+                f"{w}.tires must be one of {list(TIRES)} (an axle has tires), got {ax['tires']!r}"
+            )
         if ax["suspension"] not in SUSPENSIONS:
             raise ValueError(
                 f"{w}.suspension must be one of {list(SUSPENSIONS)}, got {ax['suspension']!r}"
@@ -196,16 +214,23 @@ def _axles(table, where: str, body) -> tuple[AxleConfig, ...]:
         for flag in ("steered", "driven", "braked"):
             if not isinstance(ax[flag], bool):
                 raise ValueError(f"{w}.{flag} must be true or false, got {ax[flag]!r}")
-        out.append(AxleConfig(
-            name=str(ax["name"]), unit=str(ax["unit"]), x=float(xs[k]),
-            track=float(tracks[k]), tires=ax["tires"], steered=ax["steered"],
-            driven=ax["driven"], braked=ax["braked"], suspension=ax["suspension"],
-        ))  # fmt: skip
+        out.append(
+            AxleConfig(
+                name=str(ax["name"]),
+                unit=str(ax["unit"]),
+                x=float(xs[k]),
+                track=float(tracks[k]),
+                tires=ax["tires"],
+                steered=ax["steered"],
+                driven=ax["driven"],
+                braked=ax["braked"],
+                suspension=ax["suspension"],
+            )
+        )
     names = [a.name for a in out]
     if len(set(names)) != len(names):
         raise ValueError(f"{where}: axle names must be unique, got {names}")
     return tuple(out)
-
 
 
 __all__ = ["build", "payload_fraction", "preset"]

@@ -91,7 +91,7 @@ class TireRecord:
     @property
     def contact(self) -> np.ndarray:
         """(n, 3) [m] contact points, world."""
-        return self.record[_step.R_CX:_step.R_CZ + 1].T
+        return self.record[_step.R_CX : _step.R_CZ + 1].T
 
     @property
     def locked(self) -> np.ndarray:
@@ -155,13 +155,21 @@ class FusedContact:
         offset = t.wheel_offsets(links, carrier)
         n = len(carrier)
         work = _step.Workspace(
-            np.zeros(n * len(t.envelope_offsets)), np.zeros(n * len(t.envelope_offsets)),
-            np.zeros((17, n)), np.zeros((len(links), 9)), np.zeros(len(t.index.joint_idx)),
-        )  # fmt: skip
+            np.zeros(n * len(t.envelope_offsets)),
+            np.zeros(n * len(t.envelope_offsets)),
+            np.zeros((17, n)),
+            np.zeros((len(links), 9)),
+            np.zeros(len(t.index.joint_idx)),
+        )
         self.carriers = _step.CarrierTables(
-            carrier, offset, len(t.layout.suspension_joints), t.k_wheel, t.c_wheel,
-            t.fz_nominal_wheel, t.spin_inertia_wheel,
-        )  # fmt: skip
+            carrier,
+            offset,
+            len(t.layout.suspension_joints),
+            t.k_wheel,
+            t.c_wheel,
+            t.fz_nominal_wheel,
+            t.spin_inertia_wheel,
+        )
         self.ground = ground
         self.par = par
         self.links = links
@@ -177,9 +185,15 @@ class FusedContact:
         self.tire_tables = _step.TireTables(kind, tires["tire"], tires["lumped"], tires["mf"])
         self._z_none = np.zeros((2, n, 0))  # the Magic Formula has no bristles
         self._packed = packed = pack(
-            ground=ground, tire_kind=kind, **tires, par=par, offsets=t.envelope_offsets,
-            susp=t.suspension.tables, carriers=self.carriers, work=work,
-        )  # fmt: skip
+            ground=ground,
+            tire_kind=kind,
+            **tires,
+            par=par,
+            offsets=t.envelope_offsets,
+            susp=t.suspension.tables,
+            carriers=self.carriers,
+            work=work,
+        )
         self.work = views(packed, "work")
         self._n_iter = ws.n_iter
         self._tail = (ws.n_iter, *self._packed)  # the call's constant arguments
@@ -206,10 +220,18 @@ class FusedContact:
         elif isinstance(ground, PlaneGround):
             empty2, empty1 = np.zeros((0, 9)), np.zeros(0)
             g = _step.GroundTables(
-                _step.GROUND_PLANE, empty2, empty1, np.zeros(0, np.int64), empty1,
-                np.zeros((0, 5)), np.zeros((0, 4)), np.zeros((0, 5)), empty1, np.zeros((0, 5)),
+                _step.GROUND_PLANE,
+                empty2,
+                empty1,
+                np.zeros(0, np.int64),
+                empty1,
+                np.zeros((0, 5)),
+                np.zeros((0, 4)),
+                np.zeros((0, 5)),
+                empty1,
+                np.zeros((0, 5)),
                 np.array([ground.grade, ground.theta]),
-            )  # fmt: skip
+            )
         else:
             return None
         return cls(truck, g)
@@ -231,8 +253,15 @@ class FusedContact:
         buf = self._io
         ws = t.wheels
         rec = np.empty((_step.N_RECORD, self._n))
-        io = _step.WheelIO(_own(drive, buf[0]), _own(brake, buf[1]), _own(extra_inertia, buf[2]),
-                           ws.omega, self.bristles(), t.spin_angle, rec)  # fmt: skip
+        io = _step.WheelIO(
+            _own(drive, buf[0]),
+            _own(brake, buf[1]),
+            _own(extra_inertia, buf[2]),
+            ws.omega,
+            self.bristles(),
+            t.spin_angle,
+            rec,
+        )
         args = (flat, float(left), float(right), io, *self._tail)
         if self._entry is None:
             status = tire_step_packed(*args)
@@ -248,8 +277,9 @@ class FusedContact:
                 check_torques(drive, brake)
             return None
         wrench, gen = self.work.wrench, self.work.gen
-        pb.setJointMotorControlArray(body, self._joints, pb.TORQUE_CONTROL, forces=gen.tolist(),
-                                     physicsClientId=cid)  # fmt: skip
+        pb.setJointMotorControlArray(
+            body, self._joints, pb.TORQUE_CONTROL, forces=gen.tolist(), physicsClientId=cid
+        )
         world = pb.WORLD_FRAME
         rows = wrench.tolist()
         for link_index, w in zip(self.links, rows, strict=True):
@@ -277,14 +307,17 @@ class GeneralContact:
         t = self.truck
         check_torques(drive, brake)
         flat = t.state()
-        q, qd = flat[t.s_q:t.s_qd], flat[t.s_qd:]
+        q, qd = flat[t.s_q : t.s_qd], flat[t.s_qd :]
         out = self._apply_tires(drive, brake, extra_inertia)
         kingpin = self._kingpin_moments(flat)
         n_s = len(t.layout.suspension_joints)
         omega_s, zeta = 2.0 * math.pi * t.p.steer_servo[0], t.p.steer_servo[1]
         servo = servo_torques(q, qd, n_s, left, right, t.w_steer, omega_s, zeta, t.dt)
-        gen = [*t.suspension.forces(q[:n_s], qd[:n_s]).tolist(),
-               servo[0] - kingpin[0], servo[1] - kingpin[1]]  # fmt: skip
+        gen = [
+            *t.suspension.forces(q[:n_s], qd[:n_s]).tolist(),
+            servo[0] - kingpin[0],
+            servo[1] - kingpin[1],
+        ]
         pb.setJointMotorControlArray(
             t.body, t.index.joint_idx, pb.TORQUE_CONTROL, forces=gen, physicsClientId=t.cid
         )
@@ -296,7 +329,7 @@ class GeneralContact:
         out = []
         s0 = _step.S_CARRIERS
         for i in range(2):
-            c = flat[s0 + 13 * i:s0 + 13 * (i + 1)]
+            c = flat[s0 + 13 * i : s0 + 13 * (i + 1)]
             axis = rotation_matrix(c[3:7])[:, 2]
             arm = self.geom[0:3, i] - self._wheel_centre[i]
             moment = np.cross(arm, self._force[i]) + self._torque[i]
@@ -307,8 +340,13 @@ class GeneralContact:
         t = self.truck
         cid, body = t.cid, t.body
         n = t.layout.n_wheels
-        states = pb.getLinkStates(body, t.index.wheel_idx, computeLinkVelocity=1,
-                                  computeForwardKinematics=1, physicsClientId=cid)  # fmt: skip
+        states = pb.getLinkStates(
+            body,
+            t.index.wheel_idx,
+            computeLinkVelocity=1,
+            computeForwardKinematics=1,
+            physicsClientId=cid,
+        )
         flat = np.array([(*st[0], *st[1], *st[6]) for st in states])  # one conversion (n, 10)
         centre = np.ascontiguousarray(flat[:, 0:3])  # [m] wheel centres
         self._wheel_centre = centre
@@ -318,10 +356,19 @@ class GeneralContact:
         geom = self.geom
         qa1, qa2 = t.p.contact_length
         wheel_contact(
-            centre, quat, vel, np.ascontiguousarray(zg, dtype=float),
-            np.ascontiguousarray(normal, dtype=float), t.r0, t.k_wheel, t.c_wheel,
-            t.fz_nominal_wheel, qa1, qa2, geom,
-        )  # fmt: skip
+            centre,
+            quat,
+            vel,
+            np.ascontiguousarray(zg, dtype=float),
+            np.ascontiguousarray(normal, dtype=float),
+            t.r0,
+            t.k_wheel,
+            t.c_wheel,
+            t.fz_nominal_wheel,
+            qa1,
+            qa2,
+            geom,
+        )
         fz = geom[9].copy()
         if extra_inertia is None:
             inertia = self._inertia
@@ -339,9 +386,18 @@ class GeneralContact:
             slip_angle = np.arctan2(geom[13], np.abs(geom[12]))
         else:
             res = ws.step(
-                t.dt, geom[12], geom[13], fz, geom[10], drive, brake, theta,
-                radius=geom[11], check=False, inertia=inertia,
-            )  # fmt: skip
+                t.dt,
+                geom[12],
+                geom[13],
+                fz,
+                geom[10],
+                drive,
+                brake,
+                theta,
+                radius=geom[11],
+                check=False,
+                inertia=inertia,
+            )
             fx, fy, mz, friction = res.fx, res.fy, res.mz, res.friction_torque
             omega, slip, slip_angle = res.omega, res.slip_ratio, res.slip_angle
             held = res.locked
@@ -359,7 +415,7 @@ class GeneralContact:
         rec[_step.R_OMEGA], rec[_step.R_SLIP], rec[_step.R_ALPHA] = omega, slip, slip_angle
         rec[_step.R_FRICTION], rec[_step.R_THETA] = friction, theta
         rec[_step.R_VX], rec[_step.R_VY] = geom[12], geom[13]
-        rec[_step.R_CX:_step.R_CZ + 1] = geom[0:3]
+        rec[_step.R_CX : _step.R_CZ + 1] = geom[0:3]
         rec[_step.R_HELD] = held
         return TireRecord(t.time + t.dt, rec, drive)
 
@@ -378,9 +434,14 @@ class GeneralContact:
         z, nrm, th = t.ground.contact(self._env_x, self._env_y)
         zg, ng, tg = np.empty(n), np.empty((n, 3)), np.empty(n)
         envelope_average(
-            np.ascontiguousarray(z, dtype=float), np.ascontiguousarray(nrm, dtype=float),
-            np.ascontiguousarray(th, dtype=float), len(t.envelope_offsets), zg, ng, tg,
-        )  # fmt: skip
+            np.ascontiguousarray(z, dtype=float),
+            np.ascontiguousarray(nrm, dtype=float),
+            np.ascontiguousarray(th, dtype=float),
+            len(t.envelope_offsets),
+            zg,
+            ng,
+            tg,
+        )
         return zg, ng, tg
 
 
@@ -392,19 +453,21 @@ class BulletContact:
         self.truck = t = truck
         for k, link in enumerate(t.index.wheel_idx):
             pb.changeDynamics(
-                t.body, link,
+                t.body,
+                link,
                 lateralFriction=0.8,  # mu of dry asphalt for the truck tire (Pac2002 PDX1 0.78)
                 rollingFriction=t.wheel.rolling_resistance * t.r0,
                 spinningFriction=0.0,
-                contactStiffness=float(t.k_wheel[k]), contactDamping=float(t.c_wheel[k]),
+                contactStiffness=float(t.k_wheel[k]),
+                contactDamping=float(t.c_wheel[k]),
                 physicsClientId=t.cid,
-            )  # fmt: skip
+            )
 
     def step(self, drive, brake, extra_inertia, left, right) -> TireRecord:
         t = self.truck
         check_torques(drive, brake)
         flat = t.state()
-        q, qd = flat[t.s_q:t.s_qd], flat[t.s_qd:]
+        q, qd = flat[t.s_q : t.s_qd], flat[t.s_qd :]
         out = self._bullet_tires(drive, brake)
         n_s = len(t.layout.suspension_joints)
         omega_s, zeta = 2.0 * math.pi * t.p.steer_servo[0], t.p.steer_servo[1]
@@ -424,16 +487,26 @@ class BulletContact:
         # brake: a velocity motor towards zero spin with the brake's friction capacity
         cap = brake + t.wheel.rolling_resistance * t.design_wheel_load * t.r0
         pb.setJointMotorControlArray(
-            body, t.index.spin_idx, pb.VELOCITY_CONTROL, targetVelocities=[0.0] * n,
-            forces=cap.tolist(), physicsClientId=cid,
-        )  # fmt: skip
-        states = pb.getLinkStates(body, t.index.wheel_idx, computeForwardKinematics=1,
-                                  physicsClientId=cid)  # fmt: skip
+            body,
+            t.index.spin_idx,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * n,
+            forces=cap.tolist(),
+            physicsClientId=cid,
+        )
+        states = pb.getLinkStates(
+            body, t.index.wheel_idx, computeForwardKinematics=1, physicsClientId=cid
+        )
         for k in range(n):
             if drive[k] != 0.0:
                 rot = rotation_matrix(states[k][1])
-                pb.applyExternalTorque(body, t.index.wheel_idx[k], (drive[k] * rot[:, 1]).tolist(),
-                                       pb.WORLD_FRAME, physicsClientId=cid)  # fmt: skip
+                pb.applyExternalTorque(
+                    body,
+                    t.index.wheel_idx[k],
+                    (drive[k] * rot[:, 1]).tolist(),
+                    pb.WORLD_FRAME,
+                    physicsClientId=cid,
+                )
         rec = np.zeros((_step.N_RECORD, n))  # Bullet's contact: only loads and spin are known
         wheel_idx = t.index.wheel_idx
         for pt in pb.getContactPoints(bodyA=body, physicsClientId=cid):

@@ -45,21 +45,27 @@ def _split(text: str) -> tuple[str, str]:
         r = ET.Element("robot", name=name)
         for el in root:
             if (el.tag == "link" and keep_link(el.get("name"))) or (
-                    el.tag == "joint" and keep_joint(el)):  # fmt: skip
+                el.tag == "joint" and keep_joint(el)
+            ):
                 r.append(el)
         return ET.tostring(r, encoding="unicode")
 
-    tractor = robot("tractor", lambda n: n not in below,
-                    lambda j: j.find("child").get("link") not in below)  # fmt: skip
-    trailer = robot("trailer", lambda n: n in below and n != "fifth_link",
-                    lambda j: j.find("parent").get("link") in below - {"fifth_link"})  # fmt: skip
+    tractor = robot(
+        "tractor", lambda n: n not in below, lambda j: j.find("child").get("link") not in below
+    )
+    trailer = robot(
+        "trailer",
+        lambda n: n in below and n != "fifth_link",
+        lambda j: j.find("parent").get("link") in below - {"fifth_link"},
+    )
     return tractor, trailer
 
 
 def _free(body: int, cid: int) -> None:
     n = pb.getNumJoints(body, physicsClientId=cid)
-    pb.setJointMotorControlArray(body, list(range(n)), pb.VELOCITY_CONTROL, forces=[0.0] * n,
-                                 physicsClientId=cid)  # fmt: skip
+    pb.setJointMotorControlArray(
+        body, list(range(n)), pb.VELOCITY_CONTROL, forces=[0.0] * n, physicsClientId=cid
+    )
 
 
 def run(steps: int = 2400, hz: float = 240.0) -> dict:
@@ -91,26 +97,36 @@ def run(steps: int = 2400, hz: float = 240.0) -> dict:
                 def gap():
                     return 0.0  # reduced coordinates: the coupling is exact by construction
             else:
-                tractor = pb.loadURDF(str(folder / "tractor.urdf"), [0, 0, 0],
-                                      physicsClientId=cid)  # fmt: skip
-                trailer = pb.loadURDF(str(folder / "trailer.urdf"), kingpin.tolist(),
-                                      physicsClientId=cid)  # fmt: skip
+                tractor = pb.loadURDF(str(folder / "tractor.urdf"), [0, 0, 0], physicsClientId=cid)
+                trailer = pb.loadURDF(
+                    str(folder / "trailer.urdf"), kingpin.tolist(), physicsClientId=cid
+                )
                 for b in (tractor, trailer):
                     _free(b, cid)
                 com_t = np.array(pb.getBasePositionAndOrientation(tractor, physicsClientId=cid)[0])
                 com_s = np.array(pb.getBasePositionAndOrientation(trailer, physicsClientId=cid)[0])
-                c = pb.createConstraint(tractor, -1, trailer, -1, pb.JOINT_POINT2POINT, [0, 0, 0],
-                                        (kingpin - com_t).tolist(), (kingpin - com_s).tolist(),
-                                        physicsClientId=cid)  # fmt: skip
+                c = pb.createConstraint(
+                    tractor,
+                    -1,
+                    trailer,
+                    -1,
+                    pb.JOINT_POINT2POINT,
+                    [0, 0, 0],
+                    (kingpin - com_t).tolist(),
+                    (kingpin - com_s).tolist(),
+                    physicsClientId=cid,
+                )
                 pb.changeConstraint(c, maxForce=1e9, physicsClientId=cid)
 
-                def gap(tractor=tractor, trailer=trailer, a=kingpin - com_t, b=kingpin - com_s,
-                        cid=cid):
+                def gap(
+                    tractor=tractor, trailer=trailer, a=kingpin - com_t, b=kingpin - com_s, cid=cid
+                ):
                     pa, qa = pb.getBasePositionAndOrientation(tractor, physicsClientId=cid)
                     pc, qc = pb.getBasePositionAndOrientation(trailer, physicsClientId=cid)
                     ra = np.array(pb.getMatrixFromQuaternion(qa)).reshape(3, 3)
                     rc = np.array(pb.getMatrixFromQuaternion(qc)).reshape(3, 3)
                     return float(np.linalg.norm(np.array(pa) + ra @ a - np.array(pc) - rc @ b))
+
             worst, t0 = 0.0, time.perf_counter()
             for k in range(steps):
                 pb.stepSimulation(physicsClientId=cid)

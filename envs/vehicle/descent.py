@@ -182,8 +182,11 @@ def descent_temperatures(
             finite_array("retarding_force", retarding_force, nonnegative=True), v.shape
         )
     p_total = np.asarray(steady_descent_brake_power(v, d, m, f_ret, rolling_resistance, road))
-    torques = p.max_torque if brake_torques is None else finite_array(
-        "brake_torques", brake_torques, nonnegative=True)  # fmt: skip
+    torques = (
+        p.max_torque
+        if brake_torques is None
+        else finite_array("brake_torques", brake_torques, nonnegative=True)
+    )
     share = torques / torques.sum()  # (w,)
     power = p_total[:, None] * share[None, :]  # [W] (n, w)
     dt = (length_m / v / steps)[:, None]  # [s] (n, 1)
@@ -206,9 +209,16 @@ def vehicle_driveline(config):
     return Driveline(config.driveline, wheel_radius=radius, endurance=config.endurance)
 
 
-def vehicle_descent_temperatures(config, downgrade: float, length: float, speed, *,
-                                 retarder: float = 1.0, initial_temperature: float | None = None,
-                                 steps: int = 400) -> np.ndarray:  # fmt: skip
+def vehicle_descent_temperatures(
+    config,
+    downgrade: float,
+    length: float,
+    speed,
+    *,
+    retarder: float = 1.0,
+    initial_temperature: float | None = None,
+    steps: int = 400,
+) -> np.ndarray:
     """:func:`descent_temperatures` for a vehicle (a
     :class:`~truckgym.envs.vehicle.config.VehicleConfig`): its gross mass, drums and their
     torque split, driveline and endurance brake (lever ``retarder``; 1 = fully on, what the
@@ -217,10 +227,18 @@ def vehicle_descent_temperatures(config, downgrade: float, length: float, speed,
     driveline = vehicle_driveline(config)
     t0 = config.brakes.ambient_temperature if initial_temperature is None else initial_temperature
     return descent_temperatures(
-        downgrade, length, speed, config.gross_mass, retarder=retarder, initial_temperature=t0,
-        brakes=config.brakes, driveline=driveline, road=config.road_loads, steps=steps,
+        downgrade,
+        length,
+        speed,
+        config.gross_mass,
+        retarder=retarder,
+        initial_temperature=t0,
+        brakes=config.brakes,
+        driveline=driveline,
+        road=config.road_loads,
+        steps=steps,
         brake_torques=config.brake_torques,
-    )  # fmt: skip
+    )
 
 
 @lru_cache(maxsize=1)

@@ -56,6 +56,7 @@ __all__ = ["RPM", "Driveline", "DrivelineParams", "DrivelineState"]
 #: rad/s per rpm (unit conversion).
 RPM = math.pi / 30.0
 
+
 class DrivelineState(NamedTuple):
     """Output of one :meth:`Driveline.step` (a NamedTuple: cheap to build every step)."""
 
@@ -95,8 +96,12 @@ class Driveline:
     :class:`ExhaustBrakeParams`) or ``None`` for none; by default the hydrodynamic retarder of
     the default vehicle (``endurance/hydrodynamic_retarder.toml``)."""
 
-    def __init__(self, params: DrivelineParams | None = None, wheel_radius: float | None = None,
-                 endurance: EnduranceBrake | str | None = "default"):  # fmt: skip
+    def __init__(
+        self,
+        params: DrivelineParams | None = None,
+        wheel_radius: float | None = None,
+        endurance: EnduranceBrake | str | None = "default",
+    ):
         self.params = DrivelineParams.from_asset() if params is None else params
         if isinstance(endurance, str):
             if endurance != "default":
@@ -213,8 +218,8 @@ class Driveline:
     def reset(self, vehicle_speed: float = 0.0, gear: int | None = None) -> None:
         """Start at ``vehicle_speed`` [m/s] in ``gear`` (default: the schedule's gear)."""
         v = scalar_in_range("vehicle_speed", vehicle_speed, 0.0, 60.0)
-        self._gear = self._schedule_gear(v / self.wheel_radius) if gear is None else (
-            self._check_gear(gear)
+        self._gear = (
+            self._schedule_gear(v / self.wheel_radius) if gear is None else (self._check_gear(gear))
         )
         self._shift_left = 0.0  # [s] remaining clutch-open time of the current shift
         self._since_shift = math.inf  # [s] since the last shift started
@@ -265,8 +270,10 @@ class Driveline:
         if retarding:
             if w < self._w_eb_min:
                 t = g
-                while t > 1 and w_wheel * r[t - 1] < self._w_eb_min and (
-                    w_wheel * r[t - 2] <= self._w_eb_max
+                while (
+                    t > 1
+                    and w_wheel * r[t - 1] < self._w_eb_min
+                    and (w_wheel * r[t - 2] <= self._w_eb_max)
                 ):
                     t -= 1
                 return t, w < self._w_idle

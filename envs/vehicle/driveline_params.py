@@ -113,8 +113,13 @@ class DrivelineParams:
             raise ValueError(f"{name}.driven_wheels must be an integer")
         if not 1 <= self.driven_wheels <= 6:
             raise ValueError(f"{name}.driven_wheels must be in [1, 6], got {self.driven_wheels}")
-        for f in ("engine_inertia", "prop_shaft_inertia", "shift_time", "min_shift_interval",
-                  "reversal_delay"):
+        for f in (
+            "engine_inertia",
+            "prop_shaft_inertia",
+            "shift_time",
+            "min_shift_interval",
+            "reversal_delay",
+        ):
             if getattr(self, f) < 0.0:
                 raise ValueError(f"{name}.{f} must be >= 0, got {getattr(self, f)!r}")
         if self.min_shift_interval < self.shift_time:

@@ -113,9 +113,7 @@ class DriverParams:
             v = getattr(self, name)
             if (v <= lo if lo_open else v < lo) or v > hi:
                 left = "(" if lo_open else "["
-                raise ValueError(
-                    f"DriverParams.{name} must be in {left}{lo:g}, {hi:g}], got {v!r}"
-                )
+                raise ValueError(f"DriverParams.{name} must be in {left}{lo:g}, {hi:g}], got {v!r}")
         if self.lookahead_max < self.lookahead_min:
             raise ValueError(
                 "DriverParams.lookahead_max must be >= lookahead_min, got "
@@ -166,11 +164,16 @@ class RateLimiter:
     __slots__ = ("hi", "lo", "max_rate", "value")
 
     def __init__(
-        self, max_rate: float, *, lo: float = -math.inf, hi: float = math.inf,
+        self,
+        max_rate: float,
+        *,
+        lo: float = -math.inf,
+        hi: float = math.inf,
         initial: float = 0.0,
     ) -> None:
-        self.max_rate = scalar_in_range("max_rate", max_rate, 0.0, math.inf, lo_open=True,
-                                        hi_open=True)
+        self.max_rate = scalar_in_range(
+            "max_rate", max_rate, 0.0, math.inf, lo_open=True, hi_open=True
+        )
         self.lo = float(lo)
         self.hi = float(hi)
         if not self.lo < self.hi:
@@ -287,9 +290,13 @@ class PathFollower:
         h10 = (f3 - 2.0 * f2 + f) * ms[i]
         h11 = (f3 - f2) * ms[j]
         ci, si, cj, sj = cs[i], ss[i], cs[j], ss[j]
-        return (h00 * xs[i] + h01 * xs[j] + h10 * ci + h11 * cj,
-                h00 * ys[i] + h01 * ys[j] + h10 * si + h11 * sj,
-                ci + f * (cj - ci), si + f * (sj - si), ks[i] + f * (ks[j] - ks[i]))
+        return (
+            h00 * xs[i] + h01 * xs[j] + h10 * ci + h11 * cj,
+            h00 * ys[i] + h01 * ys[j] + h10 * si + h11 * sj,
+            ci + f * (cj - ci),
+            si + f * (sj - si),
+            ks[i] + f * (ks[j] - ks[i]),
+        )
 
     def _project(self, x: float, y: float, s: float):
         """Two Newton steps of the foot point on the lane centre from station ``s``; returns
@@ -442,12 +449,21 @@ class SpeedController:
         if abs(gr) > 1.0:
             scalar_in_range("grade", gr, -1.0, 1.0)
         p = self.params
-        f_hi = self.drive_capacity(v) if drive_capacity is None else self._cap(
-            "drive_capacity", drive_capacity, positive=True)
-        f_ret = p.retarder_force_max if retarder_capacity is None else self._cap(
-            "retarder_capacity", retarder_capacity)
-        f_brk = p.brake_force_max if brake_capacity is None else self._cap(
-            "brake_capacity", brake_capacity, positive=True)
+        f_hi = (
+            self.drive_capacity(v)
+            if drive_capacity is None
+            else self._cap("drive_capacity", drive_capacity, positive=True)
+        )
+        f_ret = (
+            p.retarder_force_max
+            if retarder_capacity is None
+            else self._cap("retarder_capacity", retarder_capacity)
+        )
+        f_brk = (
+            p.brake_force_max
+            if brake_capacity is None
+            else self._cap("brake_capacity", brake_capacity, positive=True)
+        )
         f_lo = -(f_ret + f_brk)
         m = self._m
         f_ff = self._gff * gr / math.sqrt(1.0 + gr * gr)

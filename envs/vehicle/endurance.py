@@ -49,8 +49,9 @@ class RetarderParams:
             )
 
     @classmethod
-    def from_asset(cls, name: str = "vehicle/endurance/hydrodynamic_retarder.toml",
-                   **overrides) -> RetarderParams:  # fmt: skip
+    def from_asset(
+        cls, name: str = "vehicle/endurance/hydrodynamic_retarder.toml", **overrides
+    ) -> RetarderParams:
         return from_asset(cls, name, **overrides)
 
     def shaft_torque(self, shaft_speed: float, level: float = 1.0) -> float:
@@ -105,8 +106,9 @@ class ExhaustBrakeParams:
             raise ValueError(f"{name}.on_threshold must be in [0, 1), got {self.on_threshold}")
 
     @classmethod
-    def from_asset(cls, name: str = "vehicle/endurance/exhaust_brake.toml",
-                   **overrides) -> ExhaustBrakeParams:  # fmt: skip
+    def from_asset(
+        cls, name: str = "vehicle/endurance/exhaust_brake.toml", **overrides
+    ) -> ExhaustBrakeParams:
         return from_asset(cls, name, **overrides)
 
     def engine_torque(self, engine_speed: float) -> float:

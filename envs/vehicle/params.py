@@ -110,12 +110,13 @@ class TruckParams:
             if not np.all(np.isfinite(getattr(self, name))):
                 raise ValueError(f"TruckParams.{name} must be finite")
         check_positive(
-            self, *(
+            self,
+            *(
                 "track frame_mass cab_mass cab_mount_stiffness front_axle_mass knuckle_mass "
                 "rear_axle_mass wheel_mass suspension_travel max_steer steer_rate payload_height "
                 "cab_travel bogie_pitch_travel"
             ).split(),
-        )  # fmt: skip
+        )
         if not self.axle_x[0] > self.axle_x[1] > self.axle_x[2]:
             raise ValueError(f"TruckParams.axle_x must decrease front to rear, got {self.axle_x}")
         if min(self.axle_loads) <= 0:

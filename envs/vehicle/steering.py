@@ -18,8 +18,9 @@ class Steering:
     """Rate-limited bicycle angle to knuckle targets for a ``track`` [m] and ``wheelbase`` [m]
     (front axle to the equivalent rear axle)."""
 
-    def __init__(self, max_steer: float, steer_rate: float, track: float, wheelbase: float,
-                 dt: float):  # fmt: skip
+    def __init__(
+        self, max_steer: float, steer_rate: float, track: float, wheelbase: float, dt: float
+    ):
         self.max_steer = max_steer  # [rad]
         self._step = steer_rate * dt  # [rad] per physics step
         self._half_track_over_wheelbase = track / (2.0 * wheelbase)
@@ -56,8 +57,9 @@ class Steering:
         return left, right
 
 
-def servo_torques(q, qd, n_susp: int, left: float, right: float, w_steer, omega_s: float,
-                  zeta: float, dt: float) -> tuple[float, float]:  # fmt: skip
+def servo_torques(
+    q, qd, n_susp: int, left: float, right: float, w_steer, omega_s: float, zeta: float, dt: float
+) -> tuple[float, float]:
     """The steering actuator's torques [N m] on the two knuckles, whose joints follow the
     ``n_susp`` suspension joints in ``q``, ``qd`` (``_step.steer_servo``)."""
     n = n_susp

@@ -66,8 +66,9 @@ def lever_loads(weight: float, x_cg: float, x_front: float, x_rear: float) -> tu
     return load_f, weight - load_f
 
 
-def assemble(p, layout: Layout, support_loads, cab_load: float,
-             m_inv: np.ndarray) -> SuspensionTables:  # fmt: skip
+def assemble(
+    p, layout: Layout, support_loads, cab_load: float, m_inv: np.ndarray
+) -> SuspensionTables:
     """The tables for body ``p`` on ``layout``: ``support_loads`` [N] per support (order of
     ``layout.supports``), ``cab_load`` [N] on the four cab mounts, ``m_inv`` the multibody's
     inverse mass matrix over the suspension joints (for the dampers' implicit step)."""
@@ -110,13 +111,22 @@ def assemble(p, layout: Layout, support_loads, cab_load: float,
     bump = np.array(p.bump_stop).reshape(2, 10)
     (pitch_joint,) = layout.bogie_pitch
     return SuspensionTables(
-        js=np.array(rows_s), ks=np.array(k_s), pre=np.array(pre_s), travel=np.array(travel_s),
-        jd=jd, cd=np.array(c_d), deg_c=np.array(deg_c), deg_e=np.array(deg_e),
-        w_damp=jd @ m_inv @ jd.T, x_tab=np.ascontiguousarray(bump[0]),
-        f_tab=np.ascontiguousarray(bump[1]), pitch_index=col[pitch_joint],
-        pitch_damping=p.bogie_pitch_damping, pitch_travel=p.bogie_pitch_travel,
+        js=np.array(rows_s),
+        ks=np.array(k_s),
+        pre=np.array(pre_s),
+        travel=np.array(travel_s),
+        jd=jd,
+        cd=np.array(c_d),
+        deg_c=np.array(deg_c),
+        deg_e=np.array(deg_e),
+        w_damp=jd @ m_inv @ jd.T,
+        x_tab=np.ascontiguousarray(bump[0]),
+        f_tab=np.ascontiguousarray(bump[1]),
+        pitch_index=col[pitch_joint],
+        pitch_damping=p.bogie_pitch_damping,
+        pitch_travel=p.bogie_pitch_travel,
         half_spread=p.tandem_half_spread,
-    )  # fmt: skip
+    )
 
 
 def bump(x_tab: np.ndarray, f_tab: np.ndarray, excess: np.ndarray) -> np.ndarray:
@@ -139,9 +149,25 @@ class Suspension:
         """Joint forces [N or N m] at joint positions ``q`` and rates ``qd`` (compiled)."""
         t = self.tables
         return suspension_forces(
-            q, qd, t.js, t.ks, t.pre, t.travel, t.jd, t.cd, t.deg_c, t.deg_e, t.w_damp, self.dt,
-            t.x_tab, t.f_tab, t.pitch_index, t.pitch_damping, t.pitch_travel, t.half_spread,
-        )  # fmt: skip
+            q,
+            qd,
+            t.js,
+            t.ks,
+            t.pre,
+            t.travel,
+            t.jd,
+            t.cd,
+            t.deg_c,
+            t.deg_e,
+            t.w_damp,
+            self.dt,
+            t.x_tab,
+            t.f_tab,
+            t.pitch_index,
+            t.pitch_damping,
+            t.pitch_travel,
+            t.half_spread,
+        )
 
     def reference(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """The same law in numpy (the test oracle of the compiled kernel)."""

@@ -107,13 +107,14 @@ class BodyIndex:
             pb.removeBody(body, physicsClientId=cid)
             raise ValueError(f"URDF {path} lacks required links/joints: {missing}")
         return cls(
-            links=links, joints=joints,
+            links=links,
+            joints=joints,
             wheel_idx=[links[n] for n in lay.wheel_links],
             carrier_idx=[links[n] for n in lay.carriers],
             susp_idx=[joints[n] for n in lay.suspension_joints],
             steer_idx=[joints[n] for n in lay.steer_joints],
             spin_idx=[joints[n] for n in lay.spin_joints],
-        )  # fmt: skip
+        )
 
 
 class Truck:
@@ -139,8 +140,9 @@ class Truck:
         layout_name: str | None = None,
     ):
         if tire_model != "bullet" and tire_model not in tire_model_names():
-            raise ValueError(f"tire_model must be one of {(*tire_model_names(), 'bullet')}, "
-                             f"got {tire_model!r}")
+            raise ValueError(
+                f"tire_model must be one of {(*tire_model_names(), 'bullet')}, got {tire_model!r}"
+            )
         self.dt = scalar_in_range("dt", dt, 1e-4, 0.02)
         self.cid = int(client_id)
         self.ground = ground
@@ -169,8 +171,9 @@ class Truck:
         # oversteered and diverged in yaw on a downgrade (docs/vehicle.md). A contact of
         # several tires is fitted at its static load instead: its patch is the identification's
         # at that load, and the stiffnesses per unit load are the identified ones there.
-        self.fz_nominal_wheel = np.where(tires > 1.0, self.p.static_wheel_loads,
-                                         self.fz_nominal * tires)  # [N]
+        self.fz_nominal_wheel = np.where(
+            tires > 1.0, self.p.static_wheel_loads, self.fz_nominal * tires
+        )  # [N]
         self.spin_inertia_wheel = self.wheel.spin_inertia * tires  # [kg m^2]
 
         cid = self.cid
@@ -181,16 +184,26 @@ class Truck:
         self._com_offset = np.array(pb.getDynamicsInfo(self.body, -1, physicsClientId=cid)[3])
         n_joints = pb.getNumJoints(self.body, physicsClientId=cid)
         pb.setJointMotorControlArray(  # no default velocity motors: we apply every joint force
-            self.body, list(range(n_joints)), pb.VELOCITY_CONTROL,
-            forces=[0.0] * n_joints, physicsClientId=cid,
-        )  # fmt: skip
+            self.body,
+            list(range(n_joints)),
+            pb.VELOCITY_CONTROL,
+            forces=[0.0] * n_joints,
+            physicsClientId=cid,
+        )
         for link in range(-1, n_joints):  # Bullet's default 0.04 1/s velocity damping: none here
-            pb.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0,
-                              jointDamping=0.0, physicsClientId=cid)  # fmt: skip
+            pb.changeDynamics(
+                self.body,
+                link,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                jointDamping=0.0,
+                physicsClientId=cid,
+            )
         self._build_suspension()
         p = self.p
-        self.steering = Steering(p.max_steer, p.steer_rate, p.track, p.axle_x[0] - p.tandem_x,
-                                 self.dt)  # fmt: skip
+        self.steering = Steering(
+            p.max_steer, p.steer_rate, p.track, p.axle_x[0] - p.tandem_x, self.dt
+        )
         self.spin_angle = np.zeros(n)  # [rad] for display
         # layout of state(): chassis, carriers, cab (13 each), q and qd of the forced joints
         self._state_links = [*self.index.carrier_links, self.index.links["cab"]]
@@ -226,8 +239,9 @@ class Truck:
             return np.array(
                 pb.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)[0]
             )
-        state = pb.getLinkState(self.body, link, computeForwardKinematics=1,
-                                physicsClientId=self.cid)  # fmt: skip
+        state = pb.getLinkState(
+            self.body, link, computeForwardKinematics=1, physicsClientId=self.cid
+        )
         return np.array(state[0])
 
     def _subtree(self, root: int) -> list[int]:
@@ -253,8 +267,9 @@ class Truck:
         for heave, _roll in lay.supports:
             lower.update(self._subtree(j[heave]))
         cab = set(self._subtree(j[lay.cab_joints[0]]))
-        upper = [-1] + [k for k in range(pb.getNumJoints(self.body, physicsClientId=cid))
-                        if k not in lower]  # fmt: skip
+        upper = [-1] + [
+            k for k in range(pb.getNumJoints(self.body, physicsClientId=cid)) if k not in lower
+        ]
         trailer = set(self._subtree(j[lay.articulation[0]])) if lay.articulation else set()
         upper = [k for k in upper if k not in trailer]
         m_up = sum(self._mass(k) for k in upper)
@@ -272,8 +287,7 @@ class Truck:
             for heave, _roll in lay.supports
         }
         n_joints = pb.getNumJoints(self.body, physicsClientId=cid)
-        mass = np.array(pb.calculateMassMatrix(self.body, [0.0] * n_joints,
-                                               physicsClientId=cid))  # fmt: skip
+        mass = np.array(pb.calculateMassMatrix(self.body, [0.0] * n_joints, physicsClientId=cid))
         dof = [6 + k for k in self.index.susp_idx]  # floating base first, then one per joint
         m_inv_all = np.linalg.inv(mass)
         m_inv = m_inv_all[np.ix_(dof, dof)]
@@ -323,10 +337,12 @@ class Truck:
         PyBullet gives the same hub positions, velocities and spin axes for less data.
         """
         cid = self.cid
-        wheels = pb.getLinkStates(self.body, self.index.wheel_idx, computeForwardKinematics=1,
-                                  physicsClientId=cid)  # fmt: skip
-        carriers = pb.getLinkStates(self.body, links, computeForwardKinematics=1,
-                                    physicsClientId=cid)  # fmt: skip
+        wheels = pb.getLinkStates(
+            self.body, self.index.wheel_idx, computeForwardKinematics=1, physicsClientId=cid
+        )
+        carriers = pb.getLinkStates(
+            self.body, links, computeForwardKinematics=1, physicsClientId=cid
+        )
         offset = np.zeros((len(carrier), 3))
         for i, c in enumerate(carrier):
             rot = rotation_matrix(carriers[c][1])
@@ -374,7 +390,11 @@ class Truck:
 
     # ------------------------------------------------------------------ per step
     def step(
-        self, drive_torque, brake_torque, steer: float = 0.0, extra_inertia=None,
+        self,
+        drive_torque,
+        brake_torque,
+        steer: float = 0.0,
+        extra_inertia=None,
         chassis_force=None,
     ) -> TireRecord:
         """Advance one physics step with wheel torques [N m] (one per wheel: signed drive,
@@ -391,8 +411,9 @@ class Truck:
         if out is None:  # the general path: step by step, any ground and tire model
             out = self._general.step(drive, brake, extra_inertia, left, right)
         if chassis_force is not None:  # the base's link frame is its inertial frame (at the CG)
-            pb.applyExternalForce(body, -1, chassis_force, _ORIGIN, pb.LINK_FRAME,
-                                  physicsClientId=cid)  # fmt: skip
+            pb.applyExternalForce(
+                body, -1, chassis_force, _ORIGIN, pb.LINK_FRAME, physicsClientId=cid
+            )
         pb.stepSimulation(physicsClientId=cid)
         self._state = self._read_state()
         self.time += self.dt
@@ -414,8 +435,13 @@ class Truck:
         vel, ang = pb.getBaseVelocity(body, physicsClientId=cid)
         # computeForwardKinematics: without it PyBullet returns the link poses cached *before*
         # the last step's position update (one step old, v dt = 5.6 cm at 60 km/h and 300 Hz)
-        links = pb.getLinkStates(body, self._state_links, computeLinkVelocity=1,
-                                 computeForwardKinematics=1, physicsClientId=cid)  # fmt: skip
+        links = pb.getLinkStates(
+            body,
+            self._state_links,
+            computeLinkVelocity=1,
+            computeForwardKinematics=1,
+            physicsClientId=cid,
+        )
         js = pb.getJointStates(body, self._joint_idx, physicsClientId=cid)
         # one list of floats, one conversion (the fastest of the ways measured: in-place
         # list extension beats itertools.chain into fromiter by 2 us per step)

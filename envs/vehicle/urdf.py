@@ -353,16 +353,28 @@ def urdf_file(p: TruckParams) -> str:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from truckgym.envs.vehicle.config import DEFAULT_VEHICLE
 
-    parser.add_argument("--vehicle", default=DEFAULT_VEHICLE,
-                        help="preset name or vehicle TOML (default %(default)s)")  # fmt: skip
-    parser.add_argument("--payload", type=float, default=1.0,
-                        help="fraction of the rated payload, 0-1.5 (default 1)")  # fmt: skip
-    parser.add_argument("--out", type=Path, default=Path("out/truck.urdf"),
-                        help="where to write (default %(default)s)")  # fmt: skip
+    parser.add_argument(
+        "--vehicle",
+        default=DEFAULT_VEHICLE,
+        help="preset name or vehicle TOML (default %(default)s)",
+    )
+    parser.add_argument(
+        "--payload",
+        type=float,
+        default=1.0,
+        help="fraction of the rated payload, 0-1.5 (default 1)",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/truck.urdf"),
+        help="where to write (default %(default)s)",
+    )
 
 
-def run(vehicle: str = "rigid_6x4_retarder", payload: float = 1.0,
-        out: Path | str = "out/truck.urdf") -> Path:  # fmt: skip
+def run(
+    vehicle: str = "rigid_6x4_retarder", payload: float = 1.0, out: Path | str = "out/truck.urdf"
+) -> Path:
     """Write the URDF of ``vehicle`` at ``payload``; returns the path written."""
     from truckgym.envs.vehicle.config import VehicleConfig
 

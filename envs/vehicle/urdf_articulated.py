@@ -61,8 +61,17 @@ def build_articulated_urdf(p: ArticulatedParams) -> str:
     out += tandem_links(p, z_w[1], r0, p.rear_track, 2)
     # the coupling
     out.append(_tiny("fifth_link"))
-    out.append(_joint("fifth_yaw", "revolute", "chassis", "fifth_link", (x_k, 0.0, h),
-                      (0, 0, 1), ARTICULATION_LIMIT))  # fmt: skip
+    out.append(
+        _joint(
+            "fifth_yaw",
+            "revolute",
+            "chassis",
+            "fifth_link",
+            (x_k, 0.0, h),
+            (0, 0, 1),
+            ARTICULATION_LIMIT,
+        )
+    )
     m_t, (x_t, z_t), i_t = trailer_mass_properties(p)
     deck_l, deck_w, floor = p.payload_box
     x_deck = 1.0 - 0.5 * deck_l  # [m] the deck starts 1.0 m ahead of the kingpin
@@ -78,15 +87,31 @@ def build_articulated_urdf(p: ArticulatedParams) -> str:
         f'iyz="0" izz="{izz:.6g}"/></inertial>\n'
     )
     z_deck = floor - 0.5 * DECK_THICKNESS - h  # [m] from the coupling
-    trailer += _box((deck_l, deck_w, DECK_THICKNESS), (x_deck, 0.0, z_deck), "frame",
-                    collision=True, name="deck")  # fmt: skip
+    trailer += _box(
+        (deck_l, deck_w, DECK_THICKNESS),
+        (x_deck, 0.0, z_deck),
+        "frame",
+        collision=True,
+        name="deck",
+    )
     if p.payload_mass > 0.0:
-        trailer += _box((deck_l - 0.5, deck_w - 0.1, p.payload_height),
-                        (x_deck, 0.0, floor + 0.5 * p.payload_height - h), "cargo",
-                        name="cargo")  # fmt: skip
+        trailer += _box(
+            (deck_l - 0.5, deck_w - 0.1, p.payload_height),
+            (x_deck, 0.0, floor + 0.5 * p.payload_height - h),
+            "cargo",
+            name="cargo",
+        )
     out.append(_link("trailer", trailer))
-    out.append(_joint("fifth_pitch", "revolute", "fifth_link", "trailer", axis=(0, 1, 0),
-                      limit=COUPLING_PITCH_LIMIT))  # fmt: skip
+    out.append(
+        _joint(
+            "fifth_pitch",
+            "revolute",
+            "fifth_link",
+            "trailer",
+            axis=(0, 1, 0),
+            limit=COUPLING_PITCH_LIMIT,
+        )
+    )
     half_t = 0.5 * p.trailer_track
     for k, a in enumerate(p.trailer_axle_x, start=1):
         out.append(_tiny(f"trailer_heave_link_{k}"))
@@ -94,15 +119,40 @@ def build_articulated_urdf(p: ArticulatedParams) -> str:
         axle += _cylinder_y(0.08, p.trailer_track - TIRE_WIDTH, (0, 0, 0), "axle")
         out.append(_link(f"trailer_axle_{k}", axle))
         travel = 4 * p.suspension_travel
-        out.append(_joint(f"trailer_heave_{k}", "prismatic", "trailer", f"trailer_heave_link_{k}",
-                          (a, 0.0, z_w[2 + k] - h), (0, 0, 1), travel))  # fmt: skip
-        out.append(_joint(f"trailer_roll_{k}", "revolute", f"trailer_heave_link_{k}",
-                          f"trailer_axle_{k}", axis=(1, 0, 0), limit=0.4))  # fmt: skip
+        out.append(
+            _joint(
+                f"trailer_heave_{k}",
+                "prismatic",
+                "trailer",
+                f"trailer_heave_link_{k}",
+                (a, 0.0, z_w[2 + k] - h),
+                (0, 0, 1),
+                travel,
+            )
+        )
+        out.append(
+            _joint(
+                f"trailer_roll_{k}",
+                "revolute",
+                f"trailer_heave_link_{k}",
+                f"trailer_axle_{k}",
+                axis=(1, 0, 0),
+                limit=0.4,
+            )
+        )
         for side, sign in (("l", 1), ("r", -1)):
             name = f"t{k}{side}"
             out.append(_wheel(f"wheel_{name}", p, r0, 2))
-            out.append(_joint(f"spin_{name}", "continuous", f"trailer_axle_{k}", f"wheel_{name}",
-                              (0, sign * half_t, 0), (0, 1, 0)))  # fmt: skip
+            out.append(
+                _joint(
+                    f"spin_{name}",
+                    "continuous",
+                    f"trailer_axle_{k}",
+                    f"wheel_{name}",
+                    (0, sign * half_t, 0),
+                    (0, 1, 0),
+                )
+            )
     out.append("</robot>\n")
     return "".join(out)
 

@@ -131,41 +131,51 @@ class Vehicle:
         radius = float(
             np.mean(self.truck.r0 - self.truck.design_wheel_load / self.truck.k_wheel / 3)
         )
-        self.driveline = driveline or Driveline(c.driveline, wheel_radius=radius,
-                                                endurance=c.endurance)  # fmt: skip
+        self.driveline = driveline or Driveline(
+            c.driveline, wheel_radius=radius, endurance=c.endurance
+        )
         self.brakes = brakes or BrakeSystem(c.brakes, c.brake_torques, c.parking_wheels)
         self.road_loads = road_loads or c.road_loads
         n = len(c.wheels)
         # the record kernel's memory (_step.vehicle_record): CG offset, seat, last velocities,
         # dt, f_r r0, and the brake heat; the named views below share it
         self._mem = mem = np.zeros(_step.M_HEAT + n)
-        self._com_offset = mem[_step.M_COM:_step.M_COM + 3]
+        self._com_offset = mem[_step.M_COM : _step.M_COM + 3]
         self._com_offset[:] = self.truck.base_com_offset
-        self._seat_local = mem[_step.M_SEAT:_step.M_SEAT + 3]  # [m] set at reset
+        self._seat_local = mem[_step.M_SEAT : _step.M_SEAT + 3]  # [m] set at reset
         mem[_step.M_DT] = self.dt
         mem[_step.M_RR] = self.truck.wheel.rolling_resistance * self.truck.r0  # [m] f_r r0
         rl = self.road_loads
         self._drag_coefficient = 0.5 * rl.air_density * rl.drag_area  # [kg/m], resistance.py
-        self._prev = mem[_step.M_PREV:_step.M_PREV + 7]  # the last step (flag, velocities)
+        self._prev = mem[_step.M_PREV : _step.M_PREV + 7]  # the last step (flag, velocities)
         self._speed = None  # [m/s] forward speed of the CG after the last step
         n = len(c.wheels)
         driven = [ax.driven for ax in c.axles for _ in range(2)]
         self._driven = tuple(i for i, d in enumerate(driven) if d)  # the driven wheels
         d0, d1 = self._driven[0], self._driven[-1] + 1
         # a slice when the driven wheels are neighbours (every preset), else their indices
-        self._driven_sel = (slice(d0, d1) if self._driven == tuple(range(d0, d1))
-                            else np.array(self._driven))  # fmt: skip
+        self._driven_sel = (
+            slice(d0, d1) if self._driven == tuple(range(d0, d1)) else np.array(self._driven)
+        )
         self._inv_driven = 1.0 / len(self._driven)
         self._zero = np.zeros(n)
         self._zero.flags.writeable = False
         self._n_chassis = n_chassis(n // 2)
-        self._heat = mem[_step.M_HEAT:]  # [J] brake heat not yet given to the thermal model
+        self._heat = mem[_step.M_HEAT :]  # [J] brake heat not yet given to the thermal model
         self._heat_speed = 0.0  # [m] distance over the same interval
         self._heat_time = 0.0  # [s]
         self.set_anti_lock(anti_lock)
 
-    def reset(self, position, yaw: float, speed: float = 0.0, pitch: float = 0.0, *,
-              gear: int | None = None, brake_temperature=None) -> None:  # fmt: skip
+    def reset(
+        self,
+        position,
+        yaw: float,
+        speed: float = 0.0,
+        pitch: float = 0.0,
+        *,
+        gear: int | None = None,
+        brake_temperature=None,
+    ) -> None:
         self.truck.reset(position, yaw, speed, pitch)
         self.driveline.reset(vehicle_speed=speed, gear=gear)
         self.brakes.reset(brake_temperature)
@@ -240,9 +250,13 @@ class Vehicle:
                 w_sum += omega[i]
             w_drive = self._inv_driven * w_sum  # [rad/s] mean spin of the driven wheels
             dl = self.driveline.step(
-                self.dt, controls.throttle, controls.retarder, float(w_drive), speed,
+                self.dt,
+                controls.throttle,
+                controls.retarder,
+                float(w_drive),
+                speed,
                 hold_gear=controls.hold_gear,
-            )  # fmt: skip
+            )
             sel, n = self._driven_sel, self._zero.shape[0]
             drive = np.zeros(n)  # [N m] on the driven wheels
             drive[sel] = dl.wheel_torque
@@ -253,8 +267,9 @@ class Vehicle:
         if self.abs is not None:  # ABS: the modulator valves on the last step's wheel slips
             brake_cap = self.abs.modulate(brake_cap, self.dt, speed)
         drag = self._drag_coefficient * speed * abs(speed)  # [N] (no wind), resistance.py
-        step = truck.step(drive, brake_cap, controls.steer, extra_inertia=extra,
-                          chassis_force=(-drag, 0.0, 0.0))  # fmt: skip
+        step = truck.step(
+            drive, brake_cap, controls.steer, extra_inertia=extra, chassis_force=(-drag, 0.0, 0.0)
+        )
         if self.abs is not None:
             self.abs.observe(step)
         self._heat_speed += speed * self.dt
@@ -275,7 +290,7 @@ class Vehicle:
         self._speed = c[C_SPEED]
         return VehicleState(
             time=truck.time,
-            position=out[C_X:C_Z + 1],
+            position=out[C_X : C_Z + 1],
             yaw=c[C_YAW],
             pitch=c[C_PITCH],
             roll=c[C_ROLL],
@@ -284,7 +299,7 @@ class Vehicle:
             accel_lat=c[C_AY],
             yaw_rate=c[C_YAW_RATE],
             sideslip=c[C_SIDESLIP],
-            seat_accel=out[C_SEAT_X:C_SEAT_Z + 1],
+            seat_accel=out[C_SEAT_X : C_SEAT_Z + 1],
             ltr_axle=out[C_LTR_AXLE:],
             ltr=c[C_LTR],
             tires=step,

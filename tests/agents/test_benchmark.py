@@ -33,7 +33,8 @@ def test_every_controller_drives_every_scenario(quick_run):
     specs = QUICK.split(",")
     assert len(rows) == 2 * len(specs)
     assert {(r["controller"], r["scenario"]) for r in rows} == {
-        (c, str(i)) for c in specs for i in (0, 1)}  # fmt: skip
+        (c, str(i)) for c in specs for i in (0, 1)
+    }
     # the same seeded episodes for everyone: same scenario -> same seed and env arguments
     for i in ("0", "1"):
         mine = [r for r in rows if r["scenario"] == i]
@@ -80,8 +81,7 @@ def test_bad_input_is_named(tmp_path):
     with pytest.raises(ValueError, match=r"suite file 'nope\.yaml' does not exist"):
         benchmark.run(controllers="cruise:60", suite="nope.yaml", out=str(tmp_path))
     with pytest.raises(ValueError, match=r"model file .*missing\.zip' does not exist"):
-        benchmark.run(controllers=f"sb3:{tmp_path / 'missing.zip'}", quick=True,
-                      out=str(tmp_path))  # fmt: skip
+        benchmark.run(controllers=f"sb3:{tmp_path / 'missing.zip'}", quick=True, out=str(tmp_path))
     with pytest.raises(ValueError, match="jobs must be an integer >= 1"):
         benchmark.run(controllers="cruise:60", quick=True, jobs=0, out=str(tmp_path))
     with pytest.raises(ValueError, match="controllers must not repeat"):
@@ -92,15 +92,35 @@ def test_a_model_for_another_observation_space_fails_the_benchmark(tmp_path):
     from stable_baselines3 import PPO
 
     PPO("MlpPolicy", "Pendulum-v1", n_steps=16, batch_size=16, device="cpu").save(
-        tmp_path / "pendulum.zip")  # fmt: skip
+        tmp_path / "pendulum.zip"
+    )
     with pytest.raises(ValueError, match=r"pendulum.zip' was trained on observation space"):
-        benchmark.run(controllers=f"sb3:{tmp_path / 'pendulum.zip'}", quick=True, jobs=1,
-                      max_steps=5, out=str(tmp_path))  # fmt: skip
+        benchmark.run(
+            controllers=f"sb3:{tmp_path / 'pendulum.zip'}",
+            quick=True,
+            jobs=1,
+            max_steps=5,
+            out=str(tmp_path),
+        )
 
 
 def test_the_cli_runs(tmp_path):
-    cli.main(["benchmark", "--controllers", "cruise:70", "--quick", "--max-steps", "10",
-              "--jobs", "1", "--out", str(tmp_path), "--no-progress", "-q"])  # fmt: skip
+    cli.main(
+        [
+            "benchmark",
+            "--controllers",
+            "cruise:70",
+            "--quick",
+            "--max-steps",
+            "10",
+            "--jobs",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+            "-q",
+        ]
+    )
     with (tmp_path / "episodes.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert [int(r["steps"]) for r in rows] == [10, 10]
@@ -125,30 +145,49 @@ def test_the_episodes_report_their_vehicle(quick_run):
 def test_vehicle_and_payload_override_every_scenario(tmp_path):
     from truckgym.agents.benchmark import Scenario, with_vehicle
 
-    sc = Scenario(3, "truckgym/LongDownhill-v0",
-                  {"slope": 0.06, "vehicle_choices": ["rigid_6x4_retarder"],
-                   "payload_range": [0.2, 1.0]}, 7)  # fmt: skip
+    sc = Scenario(
+        3,
+        "truckgym/LongDownhill-v0",
+        {"slope": 0.06, "vehicle_choices": ["rigid_6x4_retarder"], "payload_range": [0.2, 1.0]},
+        7,
+    )
     assert with_vehicle(sc) == sc
     got = with_vehicle(sc, "rigid_6x4_exhaust", 0.5)
     assert got.kwargs == {"slope": 0.06, "vehicle": "rigid_6x4_exhaust", "payload": 0.5}
     assert (got.index, got.env, got.seed) == (3, sc.env, 7)
-    res = benchmark.run(controllers="cruise:60", quick=True, max_steps=5, jobs=1,
-                        out=str(tmp_path), progress=False, vehicle="rigid_6x4_exhaust",
-                        payload=0.5)  # fmt: skip
+    res = benchmark.run(
+        controllers="cruise:60",
+        quick=True,
+        max_steps=5,
+        jobs=1,
+        out=str(tmp_path),
+        progress=False,
+        vehicle="rigid_6x4_exhaust",
+        payload=0.5,
+    )
     assert {(r["vehicle"], r["payload"]) for r in res["rows"]} == {("rigid_6x4_exhaust", 0.5)}
     with (tmp_path / "episodes.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert all(r["vehicle"] == "rigid_6x4_exhaust" and float(r["payload"]) == 0.5 for r in rows)
 
 
-@pytest.mark.parametrize(("kwargs", "name"), [
-    ({"vehicle": "no_such_truck"}, "vehicle"), ({"vehicle": "missing.toml"}, "vehicle"),
-    ({"payload": 1.6}, "payload"), ({"payload": "heavy"}, "payload"),
-    ({"vehicle": "rigid_6x4_retarder", "payload": -1.0}, "payload"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"vehicle": "no_such_truck"}, "vehicle"),
+        ({"vehicle": "missing.toml"}, "vehicle"),
+        ({"payload": 1.6}, "payload"),
+        ({"payload": "heavy"}, "payload"),
+        ({"vehicle": "rigid_6x4_retarder", "payload": -1.0}, "payload"),
+    ],
+)
 def test_a_bad_vehicle_fails_the_benchmark_before_any_episode(tmp_path, kwargs, name):
     # the suite file is missing too: the vehicle is checked first, before anything is loaded
     with pytest.raises(ValueError, match=name):
-        benchmark.run(controllers="cruise:60", suite=str(tmp_path / "nope.yaml"),
-                      out=str(tmp_path / "out"), **kwargs)  # fmt: skip
+        benchmark.run(
+            controllers="cruise:60",
+            suite=str(tmp_path / "nope.yaml"),
+            out=str(tmp_path / "out"),
+            **kwargs,
+        )
     assert not (tmp_path / "out").exists()

@@ -29,9 +29,15 @@ def test_a_packaged_file_per_algo_and_env_in_the_zoo_format(algo, env):
 
 
 def test_command_line_overrides_win():
-    cfg = resolve_config("ppo", "truckgym/LongDownhill-v0", timesteps=1000, seed=3, n_envs=1,
-                         hyperparams=["learning_rate=1e-4", "policy_kwargs.net_arch=[8, 8]"],
-                         env_kwargs=["slope=0.08", "roughness_class=C"])  # fmt: skip
+    cfg = resolve_config(
+        "ppo",
+        "truckgym/LongDownhill-v0",
+        timesteps=1000,
+        seed=3,
+        n_envs=1,
+        hyperparams=["learning_rate=1e-4", "policy_kwargs.net_arch=[8, 8]"],
+        env_kwargs=["slope=0.08", "roughness_class=C"],
+    )
     assert (cfg.timesteps, cfg.seed, cfg.n_envs) == (1000, 3, 1)
     assert cfg.hyperparams["learning_rate"] == 1e-4
     assert cfg.hyperparams["policy_kwargs"]["net_arch"] == [8, 8]
@@ -51,7 +57,11 @@ def test_only_the_action_repeat_wrapper_is_understood(tmp_path):
 
 def test_overrides_parse_key_value_yaml_and_json():
     assert parse_overrides(["a=1", "b=[1, 2]", "c=text", "d.e=true"]) == {
-        "a": 1, "b": [1, 2], "c": "text", "d": {"e": True}}  # fmt: skip
+        "a": 1,
+        "b": [1, 2],
+        "c": "text",
+        "d": {"e": True},
+    }
     assert parse_overrides('{"slope_range": [0.02, 0.1]}') == {"slope_range": [0.02, 0.1]}
     assert parse_overrides("{roughness_classes: [A, B]}") == {"roughness_classes": ["A", "B"]}
     assert parse_overrides({"x": 1}) == {"x": 1}
@@ -82,15 +92,18 @@ def test_a_user_config_file(tmp_path):
         resolve_config("ppo", "truckgym/LongDownhill-v0", config=path)
 
 
-@pytest.mark.parametrize(("field", "value", "match"), [
-    ("timesteps", 0, "TrainConfig.timesteps must be an integer in"),
-    ("seed", -1, "TrainConfig.seed must be an integer in"),
-    ("n_envs", 1.5, "TrainConfig.n_envs must be an integer in"),
-    ("vec_env", "ray", "TrainConfig.vec_env must be one of"),
-    ("env_kwargs", [1], "TrainConfig.env_kwargs must be a mapping"),
-    ("normalize", "yes please", "normalize must be a bool or a mapping"),
-    ("hyperparams", {"seed": 1}, "must not set 'seed'"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("field", "value", "match"),
+    [
+        ("timesteps", 0, "TrainConfig.timesteps must be an integer in"),
+        ("seed", -1, "TrainConfig.seed must be an integer in"),
+        ("n_envs", 1.5, "TrainConfig.n_envs must be an integer in"),
+        ("vec_env", "ray", "TrainConfig.vec_env must be one of"),
+        ("env_kwargs", [1], "TrainConfig.env_kwargs must be a mapping"),
+        ("normalize", "yes please", "normalize must be a bool or a mapping"),
+        ("hyperparams", {"seed": 1}, "must not set 'seed'"),
+    ],
+)
 def test_bad_config_fields_are_named(field, value, match):
     kw = {"algo": "ppo", "env": "truckgym/LongDownhill-v0", "timesteps": 10, field: value}
     with pytest.raises(ValueError, match=match):

@@ -24,8 +24,12 @@ SPECS = ("cruise:60", "cruise_pedal:50", "jtg", "gsrs", "truckgym.agents.control
 
 @pytest.fixture(scope="module")
 def envs():
-    made = {m: gym.make("truckgym/RandomHighway-v0", action_mode=m, max_episode_steps=30,
-                        roughness_class="C") for m in ("pedal", "target_speed")}  # fmt: skip
+    made = {
+        m: gym.make(
+            "truckgym/RandomHighway-v0", action_mode=m, max_episode_steps=30, roughness_class="C"
+        )
+        for m in ("pedal", "target_speed")
+    }
     yield made
     for e in made.values():
         e.close()
@@ -56,7 +60,7 @@ def test_cruise_is_a_constant_target_and_the_pedal_pi_tracks_it(envs):
     obs, info = env.reset(seed=3)
     p.reset()
     for _ in range(30):
-        obs, *_ , info = env.step(p.act(obs, info))
+        obs, *_, info = env.step(p.act(obs, info))
     assert abs(obs[0] * 3.6 - 50.0) < abs(info["metrics"]["max_speed"] * 3.6 - 50.0) + 6.0
 
 
@@ -105,8 +109,17 @@ def test_gsrs_plans_slower_with_hot_brakes():
     assert after == pytest.approx(100.0)
 
 
-@pytest.mark.parametrize("spec", ["warp_drive", "cruise:fast", "", "no.such.module:Thing",
-                                  "truckgym.agents.controllers:Nothing", "sb3"])  # fmt: skip
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "warp_drive",
+        "cruise:fast",
+        "",
+        "no.such.module:Thing",
+        "truckgym.agents.controllers:Nothing",
+        "sb3",
+    ],
+)
 def test_unknown_or_bad_controllers_are_named(spec):
     with pytest.raises(ValueError, match=r"controller|CruiseParams|model"):
         make_controller(spec)

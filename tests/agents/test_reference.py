@@ -24,7 +24,8 @@ def test_the_reference_files_are_shipped():
     assert reference_model_path().stat().st_size < 1_000_000  # a small zip
     # and pyproject ships them (package data is only what the patterns name)
     patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
-        "package-data"]["truckgym.assets"]  # fmt: skip
+        "package-data"
+    ]["truckgym.assets"]
     shipped = {p for pat in patterns for p in (ROOT / "assets").glob(pat)}
     for name in FILES:
         assert ROOT / "assets" / REFERENCE_DIR / name in shipped, name
@@ -42,8 +43,9 @@ def test_the_training_config_is_recorded():
 
 
 def test_the_reference_loads_and_acts_deterministically():
-    env = gym.make("truckgym/LongDownhill-v0", action_mode="target_speed", slope=0.08,
-                   roughness_class="C")  # fmt: skip
+    env = gym.make(
+        "truckgym/LongDownhill-v0", action_mode="target_speed", slope=0.08, roughness_class="C"
+    )
     try:
         a, b = make_controller("ppo"), make_controller("ppo")
         assert a.action_mode == "target_speed" and a.vecnormalize is not None
@@ -66,8 +68,11 @@ def test_the_reference_reads_the_road_and_beats_every_constant_cruise():
     the reward's time term (docs/envs.md "Rewards"), so this cannot pass by driving one."""
     from truckgym.agents.benchmark import load_suite, run_episode
 
-    picked = [s for s in load_suite("standard") if s.kwargs.get("slope") == 0.06
-              and s.kwargs["adhesion"] == "dry_asphalt"]  # fmt: skip
+    picked = [
+        s
+        for s in load_suite("standard")
+        if s.kwargs.get("slope") == 0.06 and s.kwargs["adhesion"] == "dry_asphalt"
+    ]
     assert [s.kwargs["roughness_class"] for s in picked] == ["A", "B", "C"]
     ppo = [run_episode("ppo", sc) for sc in picked]
     assert [r["end"] for r in ppo] == ["end"] * 3

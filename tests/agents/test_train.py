@@ -20,9 +20,17 @@ from .conftest import TINY
 
 def test_a_tiny_run_writes_everything(tiny_run):
     summary, out = tiny_run
-    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "progress.csv",
-                 "learning_curve.png", "eval/evaluations.npz", "monitor/0.monitor.csv",
-                 "checkpoints/model_128_steps.zip", "checkpoints/vecnormalize_64_steps.pkl"):
+    for name in (
+        "model.zip",
+        "vecnormalize.pkl",
+        "config.yaml",
+        "progress.csv",
+        "learning_curve.png",
+        "eval/evaluations.npz",
+        "monitor/0.monitor.csv",
+        "checkpoints/model_128_steps.zip",
+        "checkpoints/vecnormalize_64_steps.pkl",
+    ):
         assert (out / name).is_file(), name
     assert list(out.glob("events.out.tfevents.*")), "no TensorBoard events"
     assert summary["timesteps"] == 128 and summary["steps_per_s"] > 0
@@ -33,8 +41,15 @@ def test_a_tiny_run_writes_everything(tiny_run):
     with (out / "progress.csv").open() as fh:
         cols = next(csv.reader(fh))
     # the comfort and safety metrics of info["metrics"] are logged (TensorBoard and CSV)
-    for col in ("episode/a_v", "episode/max_ltr", "episode/max_brake_temperature",
-                "episode/completed", "reward_terms/comfort", "eval/a_v", "eval/mean_reward"):
+    for col in (
+        "episode/a_v",
+        "episode/max_ltr",
+        "episode/max_brake_temperature",
+        "episode/completed",
+        "reward_terms/comfort",
+        "eval/a_v",
+        "eval/mean_reward",
+    ):
         assert col in cols, col
 
 
@@ -88,8 +103,11 @@ def test_resume_continues_from_the_newest_checkpoint(tiny_run, tmp_path):
     steps, _ = read_monitor(run / "monitor")
     assert len(steps) == 4 and steps[-1] == 160  # one 40-step episode per env and part
     with pytest.raises(ValueError, match="resume: env_kwargs"):
-        train.run(out=str(run), resume=True, **{**TINY, "timesteps": 300,
-                                                "env_kwargs": ["max_episode_steps=41"]})
+        train.run(
+            out=str(run),
+            resume=True,
+            **{**TINY, "timesteps": 300, "env_kwargs": ["max_episode_steps=41"]},
+        )
     with pytest.raises(ValueError, match="resume: no checkpoint in"):
         train.run(out=str(tmp_path / "empty"), resume=True, **TINY)
 
@@ -110,9 +128,12 @@ def test_a_model_for_another_observation_space_is_refused(tmp_path):
     ctrl = PolicyController.load(path)
     env = gym.make("truckgym/LongDownhill-v0", action_mode="target_speed")
     try:
-        with pytest.raises(ValueError, match=r"pendulum\.zip.*observation space "
-                                             r"Box\(shape=\(3,\)\).*observation space "
-                                             r"Box\(shape=\(36,\)\)"):
+        with pytest.raises(
+            ValueError,
+            match=r"pendulum\.zip.*observation space "
+            r"Box\(shape=\(3,\)\).*observation space "
+            r"Box\(shape=\(36,\)\)",
+        ):
             ctrl.check_spaces(env.observation_space, env.action_space)
         obs, info = env.reset(seed=0)
         with pytest.raises(ValueError, match=r"expects observation space shape \(3,\)"):
@@ -129,9 +150,25 @@ def test_a_model_for_another_observation_space_is_refused(tmp_path):
 def test_the_cli_parses_into_run(tmp_path, monkeypatch):
     seen = {}
     monkeypatch.setattr(train, "run", lambda **kw: seen.update(kw))
-    cli.main(["train", "--algo", "sac", "--timesteps", "10", "--n-envs", "1", "--out",
-              str(tmp_path), "--env-kwargs", "slope=0.08", "--hyperparams", "gamma=0.9",
-              "--resume", "--no-progress"])  # fmt: skip
+    cli.main(
+        [
+            "train",
+            "--algo",
+            "sac",
+            "--timesteps",
+            "10",
+            "--n-envs",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--env-kwargs",
+            "slope=0.08",
+            "--hyperparams",
+            "gamma=0.9",
+            "--resume",
+            "--no-progress",
+        ]
+    )
     assert seen["algo"] == "sac" and seen["timesteps"] == 10 and seen["n_envs"] == 1
     assert seen["env_kwargs"] == ["slope=0.08"] and seen["hyperparams"] == ["gamma=0.9"]
     assert seen["resume"] is True and seen["progress"] is False
@@ -140,10 +177,17 @@ def test_the_cli_parses_into_run(tmp_path, monkeypatch):
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["sac", "td3"])
 def test_off_policy_algorithms_run(algo, tmp_path):
-    summary = train.run(algo=algo, out=str(tmp_path), timesteps=64, n_envs=1,
-                        hyperparams=["learning_starts=32", "buffer_size=1000", "batch_size=16"],
-                        env_kwargs=["max_episode_steps=30"], eval_freq=0, checkpoint_freq=32,
-                        progress=False)  # fmt: skip
+    summary = train.run(
+        algo=algo,
+        out=str(tmp_path),
+        timesteps=64,
+        n_envs=1,
+        hyperparams=["learning_starts=32", "buffer_size=1000", "batch_size=16"],
+        env_kwargs=["max_episode_steps=30"],
+        eval_freq=0,
+        checkpoint_freq=32,
+        progress=False,
+    )
     assert summary["timesteps"] == 64
     assert (tmp_path / "checkpoints" / "replay_buffer.pkl").is_file()
     ctrl = PolicyController.load(tmp_path / "model.zip")
@@ -156,11 +200,16 @@ def test_subprocess_workers_train(tmp_path):
     assert summary["timesteps"] == 128 and summary["episodes"] >= 2
 
 
-@pytest.mark.parametrize(("kwargs", "name"), [
-    ({"vehicle": "no_such_truck"}, "vehicle"), ({"vehicle": "missing.toml"}, "vehicle"),
-    ({"payload": 1.6}, "payload"), ({"payload": "heavy"}, "payload"),
-    ({"vehicle": "rigid_6x4_retarder", "payload": -1.0}, "payload"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"vehicle": "no_such_truck"}, "vehicle"),
+        ({"vehicle": "missing.toml"}, "vehicle"),
+        ({"payload": 1.6}, "payload"),
+        ({"payload": "heavy"}, "payload"),
+        ({"vehicle": "rigid_6x4_retarder", "payload": -1.0}, "payload"),
+    ],
+)
 def test_a_bad_vehicle_fails_before_training(tmp_path, kwargs, name):
     # an unknown algo would fail next: the vehicle is checked first
     with pytest.raises(ValueError, match=name):
@@ -169,10 +218,19 @@ def test_a_bad_vehicle_fails_before_training(tmp_path, kwargs, name):
 
 
 def test_vehicle_and_payload_land_in_the_config(tmp_path):
-    train.run(out=str(tmp_path), **{**TINY, "timesteps": 64, "n_envs": 1, "eval_freq": 0,
-                                    "checkpoint_freq": 0, "env_kwargs": [
-                                        "max_episode_steps=20", "payload_range=[0.2, 1.0]"]},
-              vehicle="rigid_6x4_exhaust", payload=0.5)  # fmt: skip
+    train.run(
+        out=str(tmp_path),
+        **{
+            **TINY,
+            "timesteps": 64,
+            "n_envs": 1,
+            "eval_freq": 0,
+            "checkpoint_freq": 0,
+            "env_kwargs": ["max_episode_steps=20", "payload_range=[0.2, 1.0]"],
+        },
+        vehicle="rigid_6x4_exhaust",
+        payload=0.5,
+    )
     cfg = yaml.safe_load((tmp_path / "config.yaml").read_text())
     ekw = cfg["env_kwargs"]
     assert ekw["vehicle"] == "rigid_6x4_exhaust" and ekw["payload"] == 0.5

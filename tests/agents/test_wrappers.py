@@ -16,8 +16,10 @@ from truckgym.envs.observation import N_FEATURES
 def test_action_repeat_sums_rewards_and_terms():
     a = np.array([0.0], dtype=np.float32)
     plain = gym.make("truckgym/LongDownhill-v0", action_mode="target_speed", max_episode_steps=25)
-    held = ActionRepeat(gym.make("truckgym/LongDownhill-v0", action_mode="target_speed",
-                                 max_episode_steps=25), repeat=10)  # fmt: skip
+    held = ActionRepeat(
+        gym.make("truckgym/LongDownhill-v0", action_mode="target_speed", max_episode_steps=25),
+        repeat=10,
+    )
     try:
         plain.reset(seed=4)
         held.reset(seed=4)

@@ -43,11 +43,17 @@ def _straight(length=250.0, road_class="C", adhesion="dry_asphalt", slope=0.0, l
 
 def _circle(radius, spiral, *, adhesion="dry_asphalt", lane_width=3.75, superelevation=0.08):
     """A 60 m tangent, a clothoid of ``spiral`` m into a left arc of ``radius`` m (300 deg)."""
-    horizontal = (tangent(60.0), clothoid(spiral, 0.0, 1.0 / radius),
-                  arc(radius, deflection_deg=300.0))  # fmt: skip
+    horizontal = (
+        tangent(60.0),
+        clothoid(spiral, 0.0, 1.0 / radius),
+        arc(radius, deflection_deg=300.0),
+    )
     total = sum(e.length for e in horizontal)
-    xs = CrossSection.default(lane_width=lane_width, crossfall=min(0.02, superelevation),
-                              max_superelevation=superelevation)  # fmt: skip
+    xs = CrossSection.default(
+        lane_width=lane_width,
+        crossfall=min(0.02, superelevation),
+        max_superelevation=superelevation,
+    )
     return RoadSpec(
         horizontal=horizontal,
         vertical=(GradeSection(total, 0.0),),
@@ -70,12 +76,24 @@ def vehicle_state(**overrides):
     6-wheel truck rolling at 15 m/s, cold brakes, nothing lifted."""
     tires = {"slip_ratio": np.zeros(6), "theta": np.ones(6)}
     tires.update(overrides.pop("tires", {}))
-    fields = {"speed": 15.0, "position": np.array([0.0, 0.0, 0.0]), "yaw": 0.0, "pitch": 0.0,
-              "roll": 0.0, "sideslip": 0.0, "accel_lat": 0.0, "ltr": 0.0,
-              "ltr_axle": np.zeros(3), "seat_accel": np.zeros(3),
-              "brake_temperature": np.full(6, 20.0), "brake_failed": False, "gear": 10,
-              "engine_speed": 150.0, "retarder_power": 0.0,
-              "tires": SimpleNamespace(**tires)}  # fmt: skip
+    fields = {
+        "speed": 15.0,
+        "position": np.array([0.0, 0.0, 0.0]),
+        "yaw": 0.0,
+        "pitch": 0.0,
+        "roll": 0.0,
+        "sideslip": 0.0,
+        "accel_lat": 0.0,
+        "ltr": 0.0,
+        "ltr_axle": np.zeros(3),
+        "seat_accel": np.zeros(3),
+        "brake_temperature": np.full(6, 20.0),
+        "brake_failed": False,
+        "gear": 10,
+        "engine_speed": 150.0,
+        "retarder_power": 0.0,
+        "tires": SimpleNamespace(**tires),
+    }
     fields.update(overrides)
     return SimpleNamespace(**fields)
 
@@ -83,12 +101,27 @@ def vehicle_state(**overrides):
 def step_summary(state=None, **overrides) -> StepSummary:
     """A control step built by hand: 0.1 s (24 sub-steps at 240 Hz) of 1.5 m at the stand-in
     state, small maxima; ``overrides`` replace fields."""
-    fields = {"n": 24, "dt": 0.1, "numerical": False,
-              "state": vehicle_state() if state is None else state,
-              "seat": np.zeros((24, 3)), "ltr_axle": np.array([0.1, 0.05, 0.05]), "lift": 0,
-              "sideslip": 0.005, "roll": 0.01, "accel_long": 0.0, "accel_lat": 0.0,
-              "distance": 1.5, "station": 100.0, "offset": 0.1, "offset_max": 0.1, "pedal": 0.0,
-              "retarder": 0.0, "pedal_rate": 0.0, "retarder_rate": 0.0}  # fmt: skip
+    fields = {
+        "n": 24,
+        "dt": 0.1,
+        "numerical": False,
+        "state": vehicle_state() if state is None else state,
+        "seat": np.zeros((24, 3)),
+        "ltr_axle": np.array([0.1, 0.05, 0.05]),
+        "lift": 0,
+        "sideslip": 0.005,
+        "roll": 0.01,
+        "accel_long": 0.0,
+        "accel_lat": 0.0,
+        "distance": 1.5,
+        "station": 100.0,
+        "offset": 0.1,
+        "offset_max": 0.1,
+        "pedal": 0.0,
+        "retarder": 0.0,
+        "pedal_rate": 0.0,
+        "retarder_rate": 0.0,
+    }
     fields.update(overrides)
     return StepSummary(**fields)
 

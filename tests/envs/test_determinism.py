@@ -75,8 +75,13 @@ def test_no_global_numpy_random_state_is_used(make):
 
 
 def test_pickle_round_trip_gives_an_equivalent_env(make):
-    env = make(LongDownhillEnv, slope=0.08, roughness_class="C", action_mode="target_speed",
-               reward_weights={"comfort": 0.5})  # fmt: skip
+    env = make(
+        LongDownhillEnv,
+        slope=0.08,
+        roughness_class="C",
+        action_mode="target_speed",
+        reward_weights={"comfort": 0.5},
+    )
     clone = pickle.loads(pickle.dumps(env))
     make(lambda: clone)  # closed after the test
     assert type(clone) is LongDownhillEnv and clone.client_id != env.client_id

@@ -49,8 +49,9 @@ def vehicle_on():
         clients.append(cid)
         pb.setGravity(0, 0, -9.81, physicsClientId=cid)
         veh = Vehicle(cid, PlaneGround(grade, theta), anti_lock=anti_lock)
-        veh.reset([0.0, 0.0, 0.0], 0.0, 60 / 3.6, pitch=math.atan(grade),
-                  brake_temperature=temperature)  # fmt: skip
+        veh.reset(
+            [0.0, 0.0, 0.0], 0.0, 60 / 3.6, pitch=math.atan(grade), brake_temperature=temperature
+        )
         return veh
 
     yield _make
@@ -75,8 +76,10 @@ def test_cold_level_stop_from_60_kmh(vehicle_on):
 def test_the_stopping_distance_rises_with_drum_temperature_once_fade_starts(vehicle_on):
     """Fade starts at 260 C (assets/vehicle/brakes.toml): below it the distance barely moves,
     above it it grows with every step of temperature."""
-    d = {t: emergency_stop(vehicle_on(temperature=t))["stopping_distance"]
-         for t in (20.0, 200.0, 300.0, 350.0, 400.0)}  # fmt: skip
+    d = {
+        t: emergency_stop(vehicle_on(temperature=t))["stopping_distance"]
+        for t in (20.0, 200.0, 300.0, 350.0, 400.0)
+    }
     assert d[200.0] == pytest.approx(d[20.0], rel=0.02)
     assert d[20.0] < d[300.0] < d[350.0] < d[400.0]
     assert d[400.0] > 1.15 * d[20.0]
@@ -95,11 +98,17 @@ def _curve(theta, radius=250.0):
     """A 60 m tangent, a 50 m clothoid into a left arc of ``radius``, level, smooth."""
     hor = (tangent(60.0), clothoid(50.0, 0.0, 1.0 / radius), arc(radius, deflection_deg=90.0))
     total = sum(e.length for e in hor)
-    return RoadSpec(horizontal=hor, vertical=(GradeSection(total, 0.0),), design_speed=60.0,
-                    cross_section=CrossSection.default(lane_width=3.75, crossfall=0.02,
-                                                       max_superelevation=0.04),
-                    roughness=RoughnessSpec.default(road_class=None), surface=theta,
-                    name="curve")  # fmt: skip
+    return RoadSpec(
+        horizontal=hor,
+        vertical=(GradeSection(total, 0.0),),
+        design_speed=60.0,
+        cross_section=CrossSection.default(
+            lane_width=3.75, crossfall=0.02, max_superelevation=0.04
+        ),
+        roughness=RoughnessSpec.default(road_class=None),
+        surface=theta,
+        name="curve",
+    )
 
 
 def _episode(env):
@@ -117,8 +126,13 @@ def test_abs_keeps_the_truck_in_lane_at_mu_03_and_without_it_the_wheels_lock(mak
     """Full brake from 53 km/h in a R 250 m curve at peak mu 0.3: with ABS the driver can steer
     and the truck stops in its lane; without, every wheel locks, the truck slides on the tangent
     and leaves the lane (the episode's lane-departure limit ends the stop)."""
-    env = make(CustomRoadEnv, _curve(THETA_MU_03), initial_speed_range=(60, 60),
-               anti_lock=anti_lock, emergency_stop_at=130.0)  # fmt: skip
+    env = make(
+        CustomRoadEnv,
+        _curve(THETA_MU_03),
+        initial_speed_range=(60, 60),
+        anti_lock=anti_lock,
+        emergency_stop_at=130.0,
+    )
     _, term, info = _episode(env)
     r = info["emergency_stop"]
     assert term and r["station"] >= 130.0
@@ -135,8 +149,13 @@ def test_abs_keeps_the_truck_in_lane_at_mu_03_and_without_it_the_wheels_lock(mak
 
 def test_the_env_option_stops_at_the_bottom_and_ends_the_episode(make, roads):
     spec = roads.straight(400.0, road_class=None, slope=0.06)
-    env = make(CustomRoadEnv, spec, initial_speed_range=(50, 50), anti_lock=True,
-               emergency_stop_at="bottom")  # fmt: skip
+    env = make(
+        CustomRoadEnv,
+        spec,
+        initial_speed_range=(50, 50),
+        anti_lock=True,
+        emergency_stop_at="bottom",
+    )
     _, info0 = env.reset(seed=0)
     assert info0["emergency_stop"] is None
     reward, term, info = _episode(env)
@@ -155,8 +174,14 @@ def test_the_stop_can_be_judged_by_another_design_speed(make, roads):
     """``emergency_stop_design_speed``: the evaluator judges a cell's stop by the cell's speed
     as the design speed (the road's own is 80 km/h here)."""
     spec = roads.straight(400.0, road_class=None, slope=0.06)
-    env = make(CustomRoadEnv, spec, initial_speed_range=(50, 50), anti_lock=True,
-               emergency_stop_at="bottom", emergency_stop_design_speed=55.0)  # fmt: skip
+    env = make(
+        CustomRoadEnv,
+        spec,
+        initial_speed_range=(50, 50),
+        anti_lock=True,
+        emergency_stop_at="bottom",
+        emergency_stop_design_speed=55.0,
+    )
     env.reset(seed=0)
     _, _, info = _episode(env)
     r = info["emergency_stop"]
@@ -202,8 +227,7 @@ def test_the_option_is_off_by_default_and_checked(make, roads):
 
 
 def test_emergency_stop_on_an_env_drives_to_the_station_first(make, roads):
-    env = make(CustomRoadEnv, roads.straight(300.0, road_class=None),
-               initial_speed_range=(50, 50))  # fmt: skip
+    env = make(CustomRoadEnv, roads.straight(300.0, road_class=None), initial_speed_range=(50, 50))
     env.reset(seed=0)
     r = emergency_stop(env, at_station=100.0, anti_lock=True)
     assert r["outcome"] == "stopped" and r["anti_lock"] and 100.0 <= r["station"] < 102.0

@@ -14,10 +14,16 @@ HZ = 240.0  # [Hz]
 
 
 def _episode(**kw) -> Episode:
-    args = {"road_length": 1000.0, "lane_width": 3.75, "downhill": (200.0, 800.0),
-            "brake_limit": 260.0, "brake_failure": 455.0,
-            "comfort": ComfortMeter(HZ, running_chunks=10), "n_wheels": 6,
-            "physics_hz": HZ}  # fmt: skip
+    args = {
+        "road_length": 1000.0,
+        "lane_width": 3.75,
+        "downhill": (200.0, 800.0),
+        "brake_limit": 260.0,
+        "brake_failure": 455.0,
+        "comfort": ComfortMeter(HZ, running_chunks=10),
+        "n_wheels": 6,
+        "physics_hz": HZ,
+    }
     args.update(kw)
     return Episode(episode_params(), **args)
 
@@ -53,10 +59,14 @@ def test_the_episode_keeps_comfort_safety_and_trip_metrics(by_hand):
     for k in range(30):
         station = 150.0 + 10.0 * k
         t = np.full(6, 100.0 + k)
-        s = by_hand.summary(by_hand.state(brake_temperature=t, speed=10.0 + k % 3),
-                            seat=rng.normal(0.0, 0.5, (24, 3)), station=station,
-                            distance=10.0, ltr_axle=np.array([0.1, 0.01 * k, 0.05]),
-                            sideslip=0.001 * (k % 7))  # fmt: skip
+        s = by_hand.summary(
+            by_hand.state(brake_temperature=t, speed=10.0 + k % 3),
+            seat=rng.normal(0.0, 0.5, (24, 3)),
+            station=station,
+            distance=10.0,
+            ltr_axle=np.array([0.1, 0.01 * k, 0.05]),
+            sideslip=0.001 * (k % 7),
+        )
         ep.add(s)
     m = ep.metrics()
     assert m["time"] == pytest.approx(3.0) and m["distance"] == pytest.approx(300.0)

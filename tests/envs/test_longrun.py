@@ -14,8 +14,12 @@ from truckgym.envs.registration import ENVIRONMENTS
 @pytest.mark.slow
 @pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
 def test_a_1000_step_random_rollout_is_finite(make, env_id):
-    env = make(gym.make, env_id, roughness_classes=("A", "C", "E"),
-               adhesion_choices=("dry_asphalt", "wet_asphalt", "snow"))  # fmt: skip
+    env = make(
+        gym.make,
+        env_id,
+        roughness_classes=("A", "C", "E"),
+        adhesion_choices=("dry_asphalt", "wet_asphalt", "snow"),
+    )
     env.action_space.seed(0)
     obs, _ = env.reset(seed=0)
     ends = []
@@ -37,8 +41,9 @@ def test_sb3_subproc_vec_env_of_two_steps():
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
     # "module:id": the workers import truckgym (and register the ids) before making the env
-    vec = make_vec_env("truckgym:truckgym/LongDownhill-v0", n_envs=2, seed=0,
-                       vec_env_cls=SubprocVecEnv)  # fmt: skip
+    vec = make_vec_env(
+        "truckgym:truckgym/LongDownhill-v0", n_envs=2, seed=0, vec_env_cls=SubprocVecEnv
+    )
     try:
         obs = vec.reset()
         assert obs.shape == (2, N_FEATURES)

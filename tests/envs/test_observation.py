@@ -74,8 +74,10 @@ def test_non_finite_or_impossible_values_are_not_observations(bad):
 
 
 def test_road_tables_match_the_road_queries():
-    for road in (Road.build(paper_road(0.06, "B"), np.random.default_rng(0)),
-                 Road.build(random_highway(np.random.default_rng(3)), np.random.default_rng(4))):
+    for road in (
+        Road.build(paper_road(0.06, "B"), np.random.default_rng(0)),
+        Road.build(random_highway(np.random.default_rng(3)), np.random.default_rng(4)),
+    ):
         tables = RoadTables(road, road.spec.cross_section.lane_centre)
         s = np.random.default_rng(1).uniform(0.0, road.length, 200)
         out = np.zeros(21)
@@ -151,22 +153,50 @@ def test_the_builder_writes_every_feature_by_name(by_hand):
     obs = Observation(12)
     builder = ObservationBuilder(obs)
     builder.start(tables, road.length, ((0, 1), (2, 3), (4, 5)))
-    state = by_hand.state(speed=14.0, brake_temperature=np.array([50, 60, 70, 90, 80, 75.0]),
-                          retarder_power=123e3, gear=9, engine_speed=150.0, ltr=-0.2,
-                          tires={"theta": np.full(6, 0.8)})  # fmt: skip
-    s = by_hand.summary(state, station=1500.0, accel_long=-0.3, accel_lat=0.4, offset=0.25,
-                        ltr_axle=np.array([0.1, 0.3, 0.2]), pedal=-0.5, retarder=0.75)
+    state = by_hand.state(
+        speed=14.0,
+        brake_temperature=np.array([50, 60, 70, 90, 80, 75.0]),
+        retarder_power=123e3,
+        gear=9,
+        engine_speed=150.0,
+        ltr=-0.2,
+        tires={"theta": np.full(6, 0.8)},
+    )
+    s = by_hand.summary(
+        state,
+        station=1500.0,
+        accel_long=-0.3,
+        accel_lat=0.4,
+        offset=0.25,
+        ltr_axle=np.array([0.1, 0.3, 0.2]),
+        pedal=-0.5,
+        retarder=0.75,
+    )
     y = builder.build(s, 0.4, 0.6)
     assert y is not None
     got = {name: float(y[i]) for i, name in enumerate(obs.names)}
-    expect = {"speed": 14.0, "accel_long": -0.3, "accel_lat": 0.4, "adhesion": 0.8,
-              "brake_temperature_front": 60.0, "brake_temperature_middle": 90.0,
-              "brake_temperature_rear": 80.0, "retarder_power": 123.0, "gear": 9.0,
-              "engine_speed": 150.0 * 30.0 / np.pi, "ltr": -0.2, "ltr_axle_max": 0.3,
-              "lateral_offset": 0.25, "comfort_a_v": 0.4, "comfort_a_w_1s": 0.6,
-              "distance_to_go": road.length - 1500.0, "pedal": -0.5, "retarder": 0.75,
-              "roughness_100m": tables.roughness_ahead(1500.0),
-              "grade": tables.grade_at(1500.0)}  # fmt: skip
+    expect = {
+        "speed": 14.0,
+        "accel_long": -0.3,
+        "accel_lat": 0.4,
+        "adhesion": 0.8,
+        "brake_temperature_front": 60.0,
+        "brake_temperature_middle": 90.0,
+        "brake_temperature_rear": 80.0,
+        "retarder_power": 123.0,
+        "gear": 9.0,
+        "engine_speed": 150.0 * 30.0 / np.pi,
+        "ltr": -0.2,
+        "ltr_axle_max": 0.3,
+        "lateral_offset": 0.25,
+        "comfort_a_v": 0.4,
+        "comfort_a_w_1s": 0.6,
+        "distance_to_go": road.length - 1500.0,
+        "pedal": -0.5,
+        "retarder": 0.75,
+        "roughness_100m": tables.roughness_ahead(1500.0),
+        "grade": tables.grade_at(1500.0),
+    }
     for name, v in expect.items():
         assert got[name] == pytest.approx(v, rel=1e-6), name
     with pytest.raises(ValueError, match="wheel_groups must hold 3 axle groups"):

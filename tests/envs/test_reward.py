@@ -14,8 +14,13 @@ from truckgym.envs.reward import TERM_FUNCTIONS, TERMS, RewardWeights, reward_te
 
 #: the episode values the reward reads: running seat a_w [m/s^2], lane-departure offset [m],
 #: the brakes' fade limit and failure temperature [C], whether it ended in a failure
-EPISODE = {"a_w_1s": 0.2, "departure_offset": 1.875, "brake_limit": 260.0,
-           "brake_failure": 455.0, "failed": False}  # fmt: skip
+EPISODE = {
+    "a_w_1s": 0.2,
+    "departure_offset": 1.875,
+    "brake_limit": 260.0,
+    "brake_failure": 455.0,
+    "failed": False,
+}
 
 
 def _terms(by_hand, w, **change):
@@ -99,8 +104,13 @@ def test_time_costs_the_same_every_second_whatever_else_happens(by_hand):
     assert w.time > 0.0
     base = _terms(by_hand, w)["time"]
     assert base == pytest.approx(-w.time * 0.1)
-    for field, worse in [("distance", 0.0), ("a_w_1s", 0.9), ("ltr", 0.6), ("failed", True),
-                         ("brake_temperature", 350.0)]:  # fmt: skip
+    for field, worse in [
+        ("distance", 0.0),
+        ("a_w_1s", 0.9),
+        ("ltr", 0.6),
+        ("failed", True),
+        ("brake_temperature", 350.0),
+    ]:
         assert _terms(by_hand, w, **{field: worse})["time"] == base
     assert _terms(by_hand, w, dt=0.2)["time"] == pytest.approx(2.0 * base)
 
@@ -130,8 +140,16 @@ def test_with_the_time_term_a_fixed_road_pays_more_the_faster_it_is_driven(by_ha
 
     def road_return(v: float, weights: RewardWeights) -> float:
         n = round(length / (v * dt))
-        step = _terms(by_hand, weights, dt=dt, distance=length / n, a_w_1s=0.0, ltr=0.0,
-                      sideslip=0.0, offset=0.0)
+        step = _terms(
+            by_hand,
+            weights,
+            dt=dt,
+            distance=length / n,
+            a_w_1s=0.0,
+            ltr=0.0,
+            sideslip=0.0,
+            offset=0.0,
+        )
         return n * (step["progress"] + step["time"])
 
     speeds = [5.0, 10.0, 20.0, 25.0]  # [m/s]: a whole number of 0.1 s steps over either road
@@ -187,8 +205,9 @@ def test_a_hot_brake_costs_safety(make):
 
 
 def test_weights_are_arguments(make):
-    env = make(LongDownhillEnv, roughness_class="D", reward_weights={"comfort": 0.0,
-                                                                        "progress": 2.0})
+    env = make(
+        LongDownhillEnv, roughness_class="D", reward_weights={"comfort": 0.0, "progress": 2.0}
+    )
     base = make(LongDownhillEnv, roughness_class="D")
     a = [0.3, -1.0]
     t, b = _mean_terms(env, a, 30, 10), _mean_terms(base, a, 30, 10)

@@ -36,8 +36,11 @@ class _Env(gym.Env):
                 self.on_substep(SimpleNamespace(k=self.k, i=i))
         self.k += 1
         done = self.k >= self.end
-        info = {"station": float(self.k), "termination": self.reason if done else None,
-                "metrics": {"distance": float(self.k)}}  # fmt: skip
+        info = {
+            "station": float(self.k),
+            "termination": self.reason if done else None,
+            "metrics": {"distance": float(self.k)},
+        }
         return np.full(1, self.k, np.float32), 1.0, done, False, info
 
 
@@ -57,8 +60,15 @@ class _Hold:
 def test_a_rollout_runs_to_the_envs_end_and_records_it():
     env, ctrl = _Env(end=5, reason="rollover"), _Hold()
     seen, subs, resets = [], [], []
-    rec = rollout(env, ctrl, lambda *a: seen.append(a[4]["station"]), subs.append, seed=3,
-                  options={"road_seed": 1}, on_reset=lambda o, i: resets.append(i))  # fmt: skip
+    rec = rollout(
+        env,
+        ctrl,
+        lambda *a: seen.append(a[4]["station"]),
+        subs.append,
+        seed=3,
+        options={"road_seed": 1},
+        on_reset=lambda o, i: resets.append(i),
+    )
     assert rec.reason == "rollover" and not rec.completed and rec.steps == 5
     assert rec.episode_return == 5.0 and rec.seed == 3 and ctrl.seeds == [3]
     assert rec.metrics == {"distance": 5.0} and rec.wall_time > 0.0

@@ -44,8 +44,11 @@ def test_the_descent_length_is_an_argument(make):
 
 
 def test_ranges_and_choices_are_drawn_uniformly_from_the_generator():
-    p = ScenarioParams(slope_range=(0.02, 0.10), roughness_classes=("A", "C"),
-                       adhesion_choices=("dry_asphalt", 0.5))  # fmt: skip
+    p = ScenarioParams(
+        slope_range=(0.02, 0.10),
+        roughness_classes=("A", "C"),
+        adhesion_choices=("dry_asphalt", 0.5),
+    )
     src = LongDownhill(p)
     rng = np.random.default_rng(0)
     specs = [src.draw(rng) for _ in range(40)]

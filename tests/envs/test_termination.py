@@ -34,8 +34,11 @@ def test_full_brake_from_60_kmh_on_dry_asphalt_stops_the_truck(make):
 
 
 def test_full_throttle_down_a_6_percent_grade_runs_away(make, roads):
-    env = make(CustomRoadEnv, roads.straight(2500.0, road_class="B", slope=0.06),
-               initial_speed_range=(80.0, 80.0))  # fmt: skip
+    env = make(
+        CustomRoadEnv,
+        roads.straight(2500.0, road_class="B", slope=0.06),
+        initial_speed_range=(80.0, 80.0),
+    )
     obs, _, info, _ = _drive(env, [1.0, -1.0], 800)
     assert info["termination"] == "runaway"
     assert obs[0] * 3.6 > episode_params().runaway_speed
@@ -54,8 +57,9 @@ def test_too_fast_into_a_tight_curve_rolls_the_truck_over(make, roads):
 
 
 def test_a_curve_on_ice_ends_in_lane_departure(make, roads):
-    env = make(CustomRoadEnv, roads.circle(100.0, 40.0, adhesion="ice"),
-               initial_speed_range=(60.0, 60.0))  # fmt: skip
+    env = make(
+        CustomRoadEnv, roads.circle(100.0, 40.0, adhesion="ice"), initial_speed_range=(60.0, 60.0)
+    )
     obs, _, info, _ = _drive(env, [0.3, -1.0], 200)
     assert info["termination"] == "lane_departure"
     assert abs(obs[29]) > 0.5 * 3.75  # [m] tandem past the lane line
@@ -63,8 +67,12 @@ def test_a_curve_on_ice_ends_in_lane_departure(make, roads):
 
 
 def test_braking_down_8_percent_on_hot_brakes_ends_in_brake_failure(make, roads):
-    env = make(CustomRoadEnv, roads.straight(1500.0, road_class=None, slope=0.08),
-               initial_speed_range=(50.0, 50.0), brake_temperature_range=(440.0, 440.0))
+    env = make(
+        CustomRoadEnv,
+        roads.straight(1500.0, road_class=None, slope=0.08),
+        initial_speed_range=(50.0, 50.0),
+        brake_temperature_range=(440.0, 440.0),
+    )
     _, _, info, n = _drive(env, [-0.3, -1.0], 300)
     assert info["termination"] == "brake_failure"
     assert info["metrics"]["max_brake_temperature"] > 455.0  # [C] assets/vehicle/brakes.toml
@@ -80,8 +88,12 @@ def test_reaching_the_end_is_a_success(make, roads):
     assert info["reward_terms"]["safety_failure"] == 0.0 and reward > 0.0
     m = info["metrics"]
     assert m["mean_downhill_speed"] is None  # a level road has no descent
-    assert m["comfort_label"] in ("not uncomfortable", "a little uncomfortable",
-                                  "fairly uncomfortable", "uncomfortable")  # fmt: skip
+    assert m["comfort_label"] in (
+        "not uncomfortable",
+        "a little uncomfortable",
+        "fairly uncomfortable",
+        "uncomfortable",
+    )
     for key in ("a_w", "a_v", "max_ltr", "max_sideslip", "max_brake_temperature"):
         assert key in m
 

@@ -54,8 +54,10 @@ def test_a_fixed_vehicle_does_not_touch_the_rng(make):
 
 
 def test_vehicle_and_payload_drawn_per_episode_deterministically(make):
-    kw = {"vehicle_choices": ("rigid_6x4_exhaust", "rigid_6x4_retarder"),
-          "payload_range": (0.5, 1.3)}  # fmt: skip
+    kw = {
+        "vehicle_choices": ("rigid_6x4_exhaust", "rigid_6x4_retarder"),
+        "payload_range": (0.5, 1.3),
+    }
     env = make(LongDownhillEnv, **kw)
     seen = []
     for seed in range(6):
@@ -66,14 +68,20 @@ def test_vehicle_and_payload_drawn_per_episode_deterministically(make):
         seen.append((v["name"], v["payload"]))
     assert len({n for n, _ in seen}) == 2 and len({p for _, p in seen}) == 6
     again = make(LongDownhillEnv, **kw)
-    assert [(i["vehicle"]["name"], i["vehicle"]["payload"])
-            for i in (again.reset(seed=s)[1] for s in range(6))] == seen  # fmt: skip
+    assert [
+        (i["vehicle"]["name"], i["vehicle"]["payload"])
+        for i in (again.reset(seed=s)[1] for s in range(6))
+    ] == seen
 
 
 def test_the_lever_drives_an_on_off_exhaust_brake(make, roads):
     """pedal mode, a[1] the lever: level (a + 1) / 2, the exhaust brake on above 0.5."""
-    env = make(CustomRoadEnv, roads.straight(800.0, road_class=None, slope=0.06),
-               vehicle="rigid_6x4_exhaust", initial_speed_range=(60.0, 60.0))  # fmt: skip
+    env = make(
+        CustomRoadEnv,
+        roads.straight(800.0, road_class=None, slope=0.06),
+        vehicle="rigid_6x4_exhaust",
+        initial_speed_range=(60.0, 60.0),
+    )
     powers = {}
     for lever in (-0.2, 0.2, 1.0):  # levels 0.4 (off), 0.6 and 1.0 (on)
         env.reset(seed=0)
@@ -124,8 +132,9 @@ def test_the_tractor_semitrailer_overloaded_passes_the_checkers(make):
     obs, info = env.reset(seed=0)
     assert obs.shape == make(LongDownhillEnv).observation_space.shape
     v = info["vehicle"]
-    assert v["gross_mass"] == pytest.approx(VehicleConfig.from_preset(
-        "tractor_semitrailer_6axle", 1.2).gross_mass)  # fmt: skip
+    assert v["gross_mass"] == pytest.approx(
+        VehicleConfig.from_preset("tractor_semitrailer_6axle", 1.2).gross_mass
+    )
     assert len(v["axle_loads"]) == 6 and v["endurance_brake"] == "exhaust"
     for _ in range(20):
         obs, reward, terminated, _, info = env.step(np.array([0.0, 1.0], np.float32))

@@ -22,8 +22,13 @@ def test_local_backends_return_results_in_task_order():
 
 @pytest.mark.parametrize(
     ("args", "name"),
-    [(("dask", 1, None), "backend"), (("local", 0, None), "jobs"), (("local", 1.5, None), "jobs"),
-     (("local", 2, "auto"), "address"), (("ray", 2, " "), "address")],
+    [
+        (("dask", 1, None), "backend"),
+        (("local", 0, None), "jobs"),
+        (("local", 1.5, None), "jobs"),
+        (("local", 2, "auto"), "address"),
+        (("ray", 2, " "), "address"),
+    ],
 )
 def test_bad_backend_settings_name_the_argument(args, name):
     with pytest.raises(ValueError, match=name):
@@ -41,10 +46,26 @@ def test_ray_backend_on_a_local_instance(tmp_path):
         # a separate driver reaches the instance through --address (the cluster path)
         out = tmp_path / "ray"
         proc = subprocess.run(
-            [sys.executable, "-m", "truckgym.eval.slope_table", "--backend", "ray", "--address",
-             address, "--slopes", "6", "--speeds", "100", "--out", str(out), "-q"],
-            capture_output=True, text=True, timeout=600,
-        )  # fmt: skip
+            [
+                sys.executable,
+                "-m",
+                "truckgym.eval.slope_table",
+                "--backend",
+                "ray",
+                "--address",
+                address,
+                "--slopes",
+                "6",
+                "--speeds",
+                "100",
+                "--out",
+                str(out),
+                "-q",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         assert proc.returncode == 0, proc.stderr[-3000:]
     finally:
         ray.shutdown()

@@ -17,9 +17,16 @@ from truckgym.eval.tables import MaxSlope
 
 
 def _run(**kw):
-    base = {"reason": "emergency_stop", "speed_kmh": 60.0, "a_v": 0.5,
-            "max_brake_temperature_c": 200.0, "max_speed_kmh": 62.0, "max_ltr": 0.3,
-            "stop_overrun_m": -20.0, "sight_distance_m": 100.0}  # fmt: skip
+    base = {
+        "reason": "emergency_stop",
+        "speed_kmh": 60.0,
+        "a_v": 0.5,
+        "max_brake_temperature_c": 200.0,
+        "max_speed_kmh": 62.0,
+        "max_ltr": 0.3,
+        "stop_overrun_m": -20.0,
+        "sight_distance_m": 100.0,
+    }
     return base | kw
 
 
@@ -55,10 +62,15 @@ def test_the_speed_hold_and_the_stop_limits():
     assert not over.ok and over.margin == pytest.approx(-3.0)
 
 
-@pytest.mark.parametrize(("reason", "owner"), [("brake_failure", "brake"),
-                                               ("runaway", "runaway"),
-                                               ("rollover", "stability"),
-                                               ("lane_departure", "stability")])  # fmt: skip
+@pytest.mark.parametrize(
+    ("reason", "owner"),
+    [
+        ("brake_failure", "brake"),
+        ("runaway", "runaway"),
+        ("rollover", "stability"),
+        ("lane_departure", "stability"),
+    ],
+)
 def test_an_env_failure_fails_the_criterion_that_owns_it(reason, owner):
     v = judge(_run(reason=reason, stop_overrun_m=math.nan, sight_distance_m=math.nan))
     assert not v[owner].ok and v[owner].why == reason

@@ -59,8 +59,11 @@ def test_negative_brake_power_is_not_clamped_as_in_the_program():
 
 def test_two_halves_chain_to_the_whole_segment():
     # T relaxes exponentially to the same asymptote, so exp(-a) exp(-a) = exp(-2a): L/2 + L/2 = L
-    for grade, length, v, w in ((0.06, 5.0, 30.0, 80000.0), (0.04, 8.0, 45.0, 60000.0),
-                                (0.01, 3.0, 20.0, 30000.0)):  # fmt: skip
+    for grade, length, v, w in (
+        (0.06, 5.0, 30.0, 80000.0),
+        (0.04, 8.0, 45.0, 60000.0),
+        (0.01, 3.0, 20.0, 30000.0),
+    ):
         whole = gsrs.gsrs_segment_temperature(grade, length, v, w)
         half = gsrs.gsrs_segment_temperature(grade, length / 2, v, w)
         # an end temperature below ambient is passed on unchecked by the profile function
@@ -99,8 +102,10 @@ def test_max_speed_falls_with_weight_and_grade():
     speeds = [r.max_speed_mph for r in table.rows]
     assert all(b >= a for a, b in itertools.pairwise(speeds))  # lighter: faster
     assert speeds[0] < speeds[-1] == 65
-    by_grade = [gsrs.weight_specific_speeds([(g, 5.0)], 80000.0).rows[0].max_speed_mph
-                for g in (0.05, 0.06, 0.07, 0.08, 0.09)]  # fmt: skip
+    by_grade = [
+        gsrs.weight_specific_speeds([(g, 5.0)], 80000.0).rows[0].max_speed_mph
+        for g in (0.05, 0.06, 0.07, 0.08, 0.09)
+    ]
     assert all(b <= a for a, b in itertools.pairwise(by_grade))
     assert by_grade[0] > by_grade[-1]
 
@@ -118,7 +123,10 @@ def test_the_6_percent_5_mile_table():
     assert top.t_final_f == pytest.approx(top.t_descent_f + top.t_emergency_f)
     assert top.time_min == pytest.approx(5.0 * 60.0 / 55.0)
     assert (round(top.t_descent_f), round(top.t_emergency_f), round(top.t_final_f)) == (
-        424, 75, 499)  # fmt: skip
+        424,
+        75,
+        499,
+    )
     # the program's filter stops at the first class that reaches the maximum speed
     assert [(r.weight_lb, r.max_speed_mph) for r in table.rows] == [(80000.0, 55), (75000.0, 65)]
     assert table.rows[1].max_speed_mph == table.max_speed_mph == 65
@@ -145,8 +153,9 @@ def test_a_class_without_a_safe_speed():
     # drums already at 700 F at the top: no speed keeps T_f + T_e <= 500 F
     table = gsrs.weight_specific_speeds([(0.06, 0.01)], 10000.0, t0_f=700.0)
     assert [r.weight_lb for r in table.rows] == [10000.0, 5000.0]
-    assert all(r.max_speed_mph == 0 and r.t_final_f is None and r.time_min is None
-               for r in table.rows)  # fmt: skip
+    assert all(
+        r.max_speed_mph == 0 and r.t_final_f is None and r.time_min is None for r in table.rows
+    )
     assert "| 10000 | 0 | - | - | - | - |" in table.to_markdown()
 
 
@@ -214,10 +223,14 @@ def _table(**kw):
         (lambda: _seg(ambient_f=float("nan")), "ambient_f must be in"),
         (lambda: gsrs.gsrs_emergency_temperature(30.0, -5.0), "weight_lb must be in"),
         (lambda: gsrs.gsrs_profile_temperature([], 30.0, 8e4), "at least one"),
-        (lambda: gsrs.gsrs_profile_temperature([(0.06,)], 30.0, 8e4),
-         r"segments\[0\] must be a \(grade, length_mi\) pair"),
-        (lambda: gsrs.gsrs_profile_temperature([(0.06, 5), (0.05, -1)], 30.0, 8e4),
-         r"segments\[1\] length_mi must be in \[0, 1000\]"),
+        (
+            lambda: gsrs.gsrs_profile_temperature([(0.06,)], 30.0, 8e4),
+            r"segments\[0\] must be a \(grade, length_mi\) pair",
+        ),
+        (
+            lambda: gsrs.gsrs_profile_temperature([(0.06, 5), (0.05, -1)], 30.0, 8e4),
+            r"segments\[1\] length_mi must be in \[0, 1000\]",
+        ),
         (lambda: gsrs.gsrs_profile_temperature(5.0, 30.0, 8e4), "sequence of"),
         (lambda: _table(segments="0.06-5"), "grade:length_mi"),
         (lambda: _table(limit_f=float("inf")), r"limit_f must be in \(90, 2000\]"),
@@ -229,7 +242,7 @@ def _table(**kw):
         (lambda: gsrs.run(grade=0.06), "grade and length_mi are both needed"),
         (lambda: gsrs.run(grade=0.06, length_mi=5, segments="0.06:5"), "either segments"),
     ],
-)  # fmt: skip
+)
 def test_bad_input_names_the_argument(call, message):
     with pytest.raises(ValueError, match=message):
         call()
@@ -250,12 +263,45 @@ def test_run_writes_the_files_and_prints_the_table(tmp_path, capsys):
 def test_the_cli_subcommand(tmp_path, capsys):
     assert cli.COMMANDS["gsrs"][0] == "truckgym.eval.gsrs"
     args = cli.build_parser().parse_args(
-        ["gsrs", "--segments", "0.06:5,0.04:2", "--limit-f", "530", "--t0-f", "160",
-         "--ambient-f", "90", "--max-weight-lb", "70000", "--out", str(tmp_path)])  # fmt: skip
+        [
+            "gsrs",
+            "--segments",
+            "0.06:5,0.04:2",
+            "--limit-f",
+            "530",
+            "--t0-f",
+            "160",
+            "--ambient-f",
+            "90",
+            "--max-weight-lb",
+            "70000",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert (args.segments, args.limit_f, args.t0_f, args.max_weight_lb) == (
-        "0.06:5,0.04:2", 530.0, 160.0, 70000.0)  # fmt: skip
-    assert cli.main(["gsrs", "--grade", "0.06", "--length-mi", "5", "--min-weight-lb", "60000",
-                     "--out", str(tmp_path), "-q"]) == 0  # fmt: skip
+        "0.06:5,0.04:2",
+        530.0,
+        160.0,
+        70000.0,
+    )
+    assert (
+        cli.main(
+            [
+                "gsrs",
+                "--grade",
+                "0.06",
+                "--length-mi",
+                "5",
+                "--min-weight-lb",
+                "60000",
+                "--out",
+                str(tmp_path),
+                "-q",
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert printed.count("\n| ") == 6  # header + 5 classes, 80000 .. 60000 lb
     assert (tmp_path / "gsrs_table.csv").is_file() and (tmp_path / "gsrs_table.md").is_file()

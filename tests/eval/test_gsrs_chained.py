@@ -24,14 +24,17 @@ def test_the_run_reaches_the_bottom_and_heats_the_drums(row):
 
 
 def test_the_gsrs_side_is_the_chain_over_the_same_sections(row):
-    pairs = [(float(g.split(" % x ")[0]) / 100.0, float(g.split(" % x ")[1][:-2]))
-             for g in row["sections"].split("; ")]  # fmt: skip
+    pairs = [
+        (float(g.split(" % x ")[0]) / 100.0, float(g.split(" % x ")[1][:-2]))
+        for g in row["sections"].split("; ")
+    ]
     assert sum(m for _, m in pairs) == pytest.approx(row["descent_length_m"], abs=2.0)
     segs = gsrs_segments([(g, m) for g, m in pairs])
     mph = 60.0 / 3.6 / gc.MPH
     # the printed sections are rounded (0.01 %, 1 m): the chain over them is within 0.5 F
     assert gsrs_profile_temperature(segs, mph, 80000.0, t0_f=150.0, ambient_f=90.0) == (
-        pytest.approx(row["gsrs_f"], abs=0.5))
+        pytest.approx(row["gsrs_f"], abs=0.5)
+    )
     assert math.isclose(row["hottest_minus_gsrs_f"], row["ours_hottest_f"] - row["gsrs_f"])
 
 

@@ -18,8 +18,14 @@ from truckgym.eval import gsrs
 from truckgym.eval import gsrs_compare as gc
 
 HP = 745.69987158227022  # [W/hp]
-WORKED = {"grade": 0.06, "length_m": 5 * 1609.344, "speed_kmh": 30 * 1.609344,
-          "weight_lb": 80000.0, "t0_f": 150.0, "ambient_f": 90.0}  # fmt: skip
+WORKED = {
+    "grade": 0.06,
+    "length_m": 5 * 1609.344,
+    "speed_kmh": 30 * 1.609344,
+    "weight_lb": 80000.0,
+    "t0_f": 150.0,
+    "ambient_f": 90.0,
+}
 
 
 def _gsrs_own_balance() -> gc.OurBalance:
@@ -29,10 +35,18 @@ def _gsrs_own_balance() -> gc.OurBalance:
     # G = 1/K2 = 0.1602 + 0.0078 x 30 = 0.3942 hp/F; C = 1/(K1 K2) = 0.3942 / 3.2673 hp h/F
     g_w_k = 0.3942 * HP * 1.8
     c_j_k = 0.3942 / 3.2673 * HP * 3600.0 * 1.8
-    return gc.OurBalance(p_grade=384.0 * HP, p_aero=0.0, p_rolling=46.252 * HP,
-                         p_tire_slip=0.0, p_engine=63.3 * HP, p_exhaust=0.0,
-                         p_brake=274.448 * HP, heat_capacity=c_j_k, g_convection=g_w_k,
-                         g_radiation=0.0)  # fmt: skip
+    return gc.OurBalance(
+        p_grade=384.0 * HP,
+        p_aero=0.0,
+        p_rolling=46.252 * HP,
+        p_tire_slip=0.0,
+        p_engine=63.3 * HP,
+        p_exhaust=0.0,
+        p_brake=274.448 * HP,
+        heat_capacity=c_j_k,
+        g_convection=g_w_k,
+        g_radiation=0.0,
+    )
 
 
 def test_gsrs_own_terms_give_gsrs_and_no_difference():
@@ -56,10 +70,18 @@ def test_gsrs_own_terms_give_gsrs_and_no_difference():
 def test_the_decomposition_against_a_hand_computation():
     # our side in hp: grade 383, aero 20, rolling 60, tire slip 3, engine 50, exhaust 70,
     # drums 180 (so nothing unbooked); 12 drums of 45 kg x 460 J/(kg K) = 248.4 kJ/K; 200 W/K
-    ours = gc.OurBalance(p_grade=383.0 * HP, p_aero=20.0 * HP, p_rolling=60.0 * HP,
-                         p_tire_slip=3.0 * HP, p_engine=50.0 * HP, p_exhaust=70.0 * HP,
-                         p_brake=180.0 * HP, heat_capacity=248.4e3, g_convection=150.0,
-                         g_radiation=50.0)  # fmt: skip
+    ours = gc.OurBalance(
+        p_grade=383.0 * HP,
+        p_aero=20.0 * HP,
+        p_rolling=60.0 * HP,
+        p_tire_slip=3.0 * HP,
+        p_engine=50.0 * HP,
+        p_exhaust=70.0 * HP,
+        p_brake=180.0 * HP,
+        heat_capacity=248.4e3,
+        g_convection=150.0,
+        g_radiation=50.0,
+    )
     assert ours.p_other == pytest.approx(0.0, abs=1e-6)
     t_mean = 300.0
     m = gc.mechanisms(**WORKED, ours=ours, t_mean_f=t_mean)
@@ -74,7 +96,8 @@ def test_the_decomposition_against_a_hand_computation():
     t_b = 150.0 + (90.0 - 150.0 + 180.0 / 0.3942) * x  # 316.26 F
     assert m["t_gsrs_f"] + m["dt_power_f"] == pytest.approx(t_b, abs=1e-6)
     assert m["dt_power_f"] == pytest.approx(
-        sum(m[t] for t in ("dt_grade_f", "dt_drag_f", "dt_engine_f", "dt_other_f")), abs=1e-9)
+        sum(m[t] for t in ("dt_grade_f", "dt_drag_f", "dt_engine_f", "dt_other_f")), abs=1e-9
+    )
     # our heat capacity in hp h/F and conductance in hp/F
     c_o = 248.4e3 / (HP * 3600.0 * 1.8)  # 0.051407
     g_o = 200.0 / (HP * 1.8)  # 0.149002
@@ -105,8 +128,9 @@ def test_the_vehicle_weighs_80000_lb_with_gsrs_temperatures():
     assert np.array_equal(cfg.brake_torques, base.brake_torques)
 
 
-@pytest.mark.parametrize("weight, match", [(10000.0, "weight_lb"), (200000.0, "weight_lb"),
-                                           (-1.0, "weight_lb")])  # fmt: skip
+@pytest.mark.parametrize(
+    "weight, match", [(10000.0, "weight_lb"), (200000.0, "weight_lb"), (-1.0, "weight_lb")]
+)
 def test_a_weight_outside_the_payload_range_is_named(weight, match):
     with pytest.raises(ValueError, match=match):
         gc.payload_for_weight(gc.VEHICLE, weight)
@@ -116,8 +140,15 @@ def test_a_weight_outside_the_payload_range_is_named(weight, match):
 def tiny(tmp_path_factory):
     out = tmp_path_factory.mktemp("gsrs_compare")
     img = out / "img"
-    res = gc.run(grades=[0.06], speeds=[50.0], lengths_km=[0.2, 0.4], trace_m=100.0,
-                 out=str(out), docs_img=str(img), jobs=1)  # fmt: skip
+    res = gc.run(
+        grades=[0.06],
+        speeds=[50.0],
+        lengths_km=[0.2, 0.4],
+        trace_m=100.0,
+        out=str(out),
+        docs_img=str(img),
+        jobs=1,
+    )
     return out, img, res
 
 
@@ -140,8 +171,9 @@ def test_a_tiny_cell_end_to_end(tiny):
     for r in res["rows"]:
         assert r["outcome"] == "end" and r["brake_failed"] == "no"
         assert abs(r["mean_speed_kmh"] - 50.0) < 1.0
-        t_g = gsrs.gsrs_segment_temperature(0.06, r["length_km"] * 1e3 / 1609.344,
-                                            50.0 / 1.609344, 80000.0)  # fmt: skip
+        t_g = gsrs.gsrs_segment_temperature(
+            0.06, r["length_km"] * 1e3 / 1609.344, 50.0 / 1.609344, 80000.0
+        )
         assert r["t_gsrs_f"] == pytest.approx(t_g, abs=1e-9)
         assert 150.0 < r["t_mean_f"] <= r["t_max_f"]  # 6 % needs the drums
         assert r["hottest_drum"].startswith("drive")  # the largest brake torque
@@ -156,22 +188,25 @@ def test_a_tiny_cell_end_to_end(tiny):
     assert res["rows"][1]["t_mean_f"] > res["rows"][0]["t_mean_f"]
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"grades": [0.2]}, r"grades\[0\]"),
-    ({"grades": [0.0]}, r"grades\[0\]"),
-    ({"grades": []}, "grades"),
-    ({"grades": [0.05, 0.05]}, "grades"),
-    ({"speeds": [5.0]}, r"speeds\[0\]"),
-    ({"speeds": ["fast"]}, r"speeds\[0\]"),
-    ({"lengths_km": [0.0]}, r"lengths_km\[0\]"),
-    ({"lengths_km": [50.0]}, r"lengths_km\[0\]"),
-    ({"weight_lb": 5000.0}, "weight_lb"),
-    ({"t0_f": 5000.0}, "t0_f"),
-    ({"ambient_f": 200.0}, "ambient_f"),
-    ({"trace_m": 1.0}, "trace_m"),
-    ({"vehicle": "no_such_truck"}, "no_such_truck"),
-    ({"jobs": 0}, "jobs"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"grades": [0.2]}, r"grades\[0\]"),
+        ({"grades": [0.0]}, r"grades\[0\]"),
+        ({"grades": []}, "grades"),
+        ({"grades": [0.05, 0.05]}, "grades"),
+        ({"speeds": [5.0]}, r"speeds\[0\]"),
+        ({"speeds": ["fast"]}, r"speeds\[0\]"),
+        ({"lengths_km": [0.0]}, r"lengths_km\[0\]"),
+        ({"lengths_km": [50.0]}, r"lengths_km\[0\]"),
+        ({"weight_lb": 5000.0}, "weight_lb"),
+        ({"t0_f": 5000.0}, "t0_f"),
+        ({"ambient_f": 200.0}, "ambient_f"),
+        ({"trace_m": 1.0}, "trace_m"),
+        ({"vehicle": "no_such_truck"}, "no_such_truck"),
+        ({"jobs": 0}, "jobs"),
+    ],
+)
 def test_bad_input_is_named_before_any_run(tmp_path, kwargs, match):
     with pytest.raises(ValueError, match=match):
         gc.run(out=str(tmp_path / "out"), **kwargs)
@@ -187,9 +222,29 @@ def test_out_must_be_a_directory(tmp_path):
 def test_the_command_is_registered_and_parses_its_options():
     assert cli.COMMANDS["gsrs-compare"][0] == "truckgym.eval.gsrs_compare"
     args = cli.build_parser().parse_args(
-        ["gsrs-compare", "--grades", "0.05", "0.07", "--speeds", "40", "--lengths-km", "3",
-         "--weight-lb", "70000", "--t0-f", "120", "--ambient-f", "80", "--docs-img", "d",
-         "--jobs", "1", "--out", "o"])  # fmt: skip
+        [
+            "gsrs-compare",
+            "--grades",
+            "0.05",
+            "0.07",
+            "--speeds",
+            "40",
+            "--lengths-km",
+            "3",
+            "--weight-lb",
+            "70000",
+            "--t0-f",
+            "120",
+            "--ambient-f",
+            "80",
+            "--docs-img",
+            "d",
+            "--jobs",
+            "1",
+            "--out",
+            "o",
+        ]
+    )
     assert args.grades == [0.05, 0.07] and args.speeds == [40.0] and args.lengths_km == [3.0]
     assert (args.weight_lb, args.t0_f, args.ambient_f) == (70000.0, 120.0, 80.0)
     assert (args.docs_img, args.jobs, args.out) == ("d", 1, "o")
@@ -200,8 +255,14 @@ def test_the_command_is_registered_and_parses_its_options():
 @pytest.mark.slow
 def test_grade_and_length_heat_the_drums_and_the_lumped_model_follows(tmp_path):
     # 2 runs of 2 km at 50 km/h (about a minute on the shared 2-core machine)
-    res = gc.run(grades=[0.04, 0.08], speeds=[50.0], lengths_km=[1.0, 2.0], trace_m=500.0,
-                 out=str(tmp_path), jobs=2)  # fmt: skip
+    res = gc.run(
+        grades=[0.04, 0.08],
+        speeds=[50.0],
+        lengths_km=[1.0, 2.0],
+        trace_m=500.0,
+        out=str(tmp_path),
+        jobs=2,
+    )
     by = {(r["grade"], r["length_km"]): r for r in res["rows"]}
     for g in (0.04, 0.08):
         assert by[(g, 2.0)]["t_mean_f"] > by[(g, 1.0)]["t_mean_f"]

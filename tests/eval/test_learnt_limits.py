@@ -19,14 +19,29 @@ from truckgym.eval.slope_table import CELL_COLUMNS
 
 
 def _runs(speeds_by_slope, failed=()):
-    return [{"slope_pct": s, "seed": k, "outcome": "failed" if (s, k) in failed else "completed",
-             "settled_speed_kmh": v} for s, vs in speeds_by_slope.items()
-            for k, v in enumerate(vs)]  # fmt: skip
+    return [
+        {
+            "slope_pct": s,
+            "seed": k,
+            "outcome": "failed" if (s, k) in failed else "completed",
+            "settled_speed_kmh": v,
+        }
+        for s, vs in speeds_by_slope.items()
+        for k, v in enumerate(vs)
+    ]
 
 
 def test_settled_speeds_summarise_per_slope_and_set_the_limits():
-    runs = _runs({2.0: [95, 100, 105], 4.0: [78, 82, 80], 6.0: [58, 60, 62], 8.0: [40, 39, 41],
-                  10.0: [math.nan, 30, 31]}, failed={(10.0, 0)})  # fmt: skip
+    runs = _runs(
+        {
+            2.0: [95, 100, 105],
+            4.0: [78, 82, 80],
+            6.0: [58, 60, 62],
+            8.0: [40, 39, 41],
+            10.0: [math.nan, 30, 31],
+        },
+        failed={(10.0, 0)},
+    )
     rows = ll.per_slope(runs, (2.0, 4.0, 6.0, 8.0, 10.0))
     assert rows[0]["settled_median_kmh"] == 100 and rows[0]["settled_min_kmh"] == 95
     assert rows[4]["failure_rate"] == pytest.approx(1 / 3)
@@ -46,7 +61,8 @@ def test_policy_arguments_are_checked(tmp_path):
     with pytest.raises(ValueError, match="algo"):
         ll.resolve_policy(str(tmp_path), "dqn-ish")
     (tmp_path / "config.yaml").write_text(
-        "algo: sac\nenv_kwargs:\n  action_mode: target_speed\n  slope_range: [0.02, 0.1]\n")
+        "algo: sac\nenv_kwargs:\n  action_mode: target_speed\n  slope_range: [0.02, 0.1]\n"
+    )
     p = ll.resolve_policy(str(tmp_path), None)
     assert p.algo == "sac" and dict(p.env_kwargs) == {"action_mode": "target_speed"}
     assert p.vecnormalize is None and p.path.endswith("model.zip")
@@ -61,7 +77,8 @@ def test_policy_arguments_are_checked(tmp_path):
 def test_the_policy_holds_its_action_as_in_training(tmp_path, monkeypatch):
     (tmp_path / "model.zip").write_bytes(b"stand-in")
     (tmp_path / "config.yaml").write_text(
-        "algo: ppo\naction_repeat: 10\nenv_kwargs:\n  action_mode: target_speed\n")
+        "algo: ppo\naction_repeat: 10\nenv_kwargs:\n  action_mode: target_speed\n"
+    )
     p = ll.resolve_policy(str(tmp_path), None)
     assert p.action_repeat == 10
 
@@ -85,8 +102,16 @@ def test_the_policy_holds_its_action_as_in_training(tmp_path, monkeypatch):
 
 
 def _sweep_csv(path):
-    rows = [{"slope_pct": s, "speed_kmh": v, "outcome": "completed" if s <= 12 - v / 10 else
-             "failed", "a_v": 0.3} for s in (2, 4, 6, 8) for v in (40, 60, 80)]  # fmt: skip
+    rows = [
+        {
+            "slope_pct": s,
+            "speed_kmh": v,
+            "outcome": "completed" if s <= 12 - v / 10 else "failed",
+            "a_v": 0.3,
+        }
+        for s in (2, 4, 6, 8)
+        for v in (40, 60, 80)
+    ]
     return rp.write_csv(path, rows, CELL_COLUMNS)
 
 
@@ -104,8 +129,14 @@ def test_a_tiny_ppo_model_end_to_end(tmp_path):
     venv.save(str(tmp_path / "vecnormalize.pkl"))
     venv.close()
     sweep = _sweep_csv(tmp_path / "sweep.csv")
-    res = ll.run(model=str(tmp_path / "model.zip"), slopes=[4.0, 8.0], seeds=1, jobs=1,
-                 out=str(tmp_path / "out"), sweep=str(sweep))
+    res = ll.run(
+        model=str(tmp_path / "model.zip"),
+        slopes=[4.0, 8.0],
+        seeds=1,
+        jobs=1,
+        out=str(tmp_path / "out"),
+        sweep=str(sweep),
+    )
     assert [r["slope_pct"] for r in res["slopes"]] == [4.0, 8.0]
     for r in res["runs"]:
         assert r["outcome"] in ("completed", "failed") and r["reason"]

@@ -42,8 +42,9 @@ def test_model_check_short_mode(tmp_path):
     res = model_check.run(out=str(tmp_path), seeds=1, duration=20.0, jobs=1)
     assert len(res["rows"]) == 6 and len(res["summary"]) == 6
     t1 = tables.paper_tables()["table1"]
-    for s, sim, exp in zip(res["summary"], t1["max_velocity_sim_mm_s"],
-                           t1["max_velocity_exp_mm_s"], strict=True):  # fmt: skip
+    for s, sim, exp in zip(
+        res["summary"], t1["max_velocity_sim_mm_s"], t1["max_velocity_exp_mm_s"], strict=True
+    ):
         assert s["paper_sim_mm_s"] == sim and s["paper_exp_mm_s"] == exp
         assert 1.0 < s["max_velocity_mm_s"] < 1000.0
         assert model_check.BAND[0] <= s["frequency_hz"] <= model_check.BAND[1]
@@ -75,8 +76,9 @@ def test_paper_command_parses_its_experiments():
 
 @pytest.mark.slow
 def test_safety_short_mode(tmp_path):
-    res = safety.run(out=str(tmp_path), speeds=[60.0, 100.0], slopes=[6.0], slope_speed=100.0,
-                     jobs=2)  # fmt: skip
+    res = safety.run(
+        out=str(tmp_path), speeds=[60.0, 100.0], slopes=[6.0], slope_speed=100.0, jobs=2
+    )
     rows = res["rows"]
     # 2 speed runs x 1 window + 1 slope run x 2 windows, 6 wheels each
     assert len(rows) == 4 * 6
@@ -84,8 +86,10 @@ def test_safety_short_mode(tmp_path):
         assert tuple(csv.DictReader(fh).fieldnames) == safety.COLUMNS
     fz = {r["wheel"]: r["fz_rms"] for r in rows if r["sweep"] == "speed" and r["speed_kmh"] == 60}
     assert 25.0 < fz["L1"] < 45.0 and 35.0 < fz["L3"] < 55.0  # [kN] static loads 34 / 44 kN
-    fy = {v: np.mean([r["fy_rms"] for r in rows if r["sweep"] == "speed" and r["speed_kmh"] == v])
-          for v in (60.0, 100.0)}  # fmt: skip
+    fy = {
+        v: np.mean([r["fy_rms"] for r in rows if r["sweep"] == "speed" and r["speed_kmh"] == v])
+        for v in (60.0, 100.0)
+    }
     assert fy[100.0] > fy[60.0]  # the paper's 6.1: speed drives the lateral force
     text = res["report"].read_text()
     assert safety.PAPER_STATEMENTS["speed"] in text and "| L1 | R1 | L2 | R2 | L3 | R3 |" in text

@@ -30,7 +30,8 @@ def test_the_short_table_has_its_columns_rows_and_report(short):
     assert [r["vehicle"] for r in rows] == list(PRESETS)
     drums = rp.read_csv(out / "r13_drums.csv")
     assert [(d["vehicle"], d["axle"]) for d in drums] == [
-        (v, a) for v in PRESETS for a in ("front", "middle", "rear")]  # fmt: skip
+        (v, a) for v in PRESETS for a in ("front", "middle", "rear")
+    ]
     text = (out / "r13.md").read_text()
     assert "| " + " | ".join(r13.HEADERS) + " |" in text and "not R13's 6 km" in text
     for r in res["rows"]:
@@ -55,8 +56,11 @@ def _hand_available_force(cfg) -> tuple[float, int]:
     radius = float(np.mean([r0 - fz / k / 3.0 for fz in cfg.static_wheel_loads()]))
     w_wheel = 30.0 / 3.6 / radius  # [rad/s]
     i0 = d.final_drive_ratio
-    gear = next(g for g, r in enumerate(d.gear_ratios, 1)
-                if w_wheel * r * i0 <= d.engine_brake_max_speed * RPM)  # fmt: skip
+    gear = next(
+        g
+        for g, r in enumerate(d.gear_ratios, 1)
+        if w_wheel * r * i0 <= d.engine_brake_max_speed * RPM
+    )
     ratio = d.gear_ratios[gear - 1] * i0
     n_e = w_wheel * ratio / RPM  # [rpm]
     t_engine = -np.interp(n_e, d.engine_speed_points, d.motoring_torque)  # [N m] braking
@@ -80,8 +84,11 @@ def test_the_closed_form_type_iia_decision_matches_a_hand_computation(name):
     assert got["available"] == pytest.approx(force, rel=1e-9) and got["gear"] == gear
     m, g, v = cfg.gross_mass, cfg.road_loads.gravity, 30.0 / 3.6
     th = math.atan(0.07)
-    need = (m * g * math.sin(th) - cfg.wheel.rolling_resistance * m * g * math.cos(th)
-            - 0.5 * cfg.road_loads.air_density * cfg.road_loads.drag_area * v * v)  # fmt: skip
+    need = (
+        m * g * math.sin(th)
+        - cfg.wheel.rolling_resistance * m * g * math.cos(th)
+        - 0.5 * cfg.road_loads.air_density * cfg.road_loads.drag_area * v * v
+    )
     assert got["required"] == pytest.approx(need, rel=1e-12)
     assert got["passes"] is bool(force >= need)
 
@@ -130,8 +137,19 @@ def test_a_bad_test_name_is_refused():
 def test_the_command_is_registered_and_parses_its_options():
     assert cli.COMMANDS["r13"][0] == "truckgym.eval.r13"
     args = cli.build_parser().parse_args(
-        ["r13", "--vehicles", "rigid_6x4_exhaust", "docs/examples/my_rigid_6x4.toml",
-         "--payload", "1.2", "--length-m", "300", "--out", "x"])  # fmt: skip
+        [
+            "r13",
+            "--vehicles",
+            "rigid_6x4_exhaust",
+            "docs/examples/my_rigid_6x4.toml",
+            "--payload",
+            "1.2",
+            "--length-m",
+            "300",
+            "--out",
+            "x",
+        ]
+    )
     assert args.vehicles == ["rigid_6x4_exhaust", "docs/examples/my_rigid_6x4.toml"]
     assert args.payload == 1.2 and args.length_m == 300.0 and args.out == "x"
     assert cli.build_parser().parse_args(["r13"]).vehicles is None  # every preset

@@ -14,8 +14,9 @@ from truckgym.eval.runs import DriveCase, RoadCase, record_run, seat_values
 
 
 def test_a_run_records_every_physics_step_at_the_cruise_speed():
-    case = DriveCase(RoadCase("straight", 0.0, "B", length=400.0), 60.0, stop_station=200.0,
-                     hubs=True)  # fmt: skip
+    case = DriveCase(
+        RoadCase("straight", 0.0, "B", length=400.0), 60.0, stop_station=200.0, hubs=True
+    )
     rec = record_run(case)
     assert rec.completed and rec.reason == "end"
     n = len(rec.speed)
@@ -29,12 +30,14 @@ def test_a_run_records_every_physics_step_at_the_cruise_speed():
     assert rec.fz.sum(axis=1).mean() == pytest.approx(25000 * 9.80665, rel=0.02)
     # hubs move with the truck
     assert np.linalg.norm(rec.hub_velocity[:, 0, :2], axis=1).mean() == pytest.approx(
-        rec.speed.mean(), rel=0.01)
+        rec.speed.mean(), rel=0.01
+    )
     v = seat_values(rec, rec.window(50.0, 200.0))
     assert 0.05 < v["a_v"] < 2.0 and v["comfort_label"]
     s = rec.safety(rec.window(50.0, 200.0))  # the metrics library over the window
-    assert s.tires.rms_fz == pytest.approx(np.sqrt(np.mean(rec.fz[rec.window(50.0, 200.0)] ** 2,
-                                                           axis=0)), rel=1e-9)  # fmt: skip
+    assert s.tires.rms_fz == pytest.approx(
+        np.sqrt(np.mean(rec.fz[rec.window(50.0, 200.0)] ** 2, axis=0)), rel=1e-9
+    )
     assert len(s.rms_wheel_roll) == 6 and s.rms_roll > 0.0
 
 
@@ -50,10 +53,14 @@ def test_a_run_is_the_env_on_the_road_of_its_seed():
     assert a.station[0] == pytest.approx(20.0 + 0.2 * 50.0 / 3.6, abs=0.2)
     assert a.station[-1] >= 80.0
 
+
 @pytest.mark.parametrize(
     ("kwargs", "name"),
-    [({"speed_kmh": 200.0}, "speed_kmh"), ({"tire_model": "slick"}, "tire_model"),
-     ({"stop_station": 10.0}, "stop_station")],
+    [
+        ({"speed_kmh": 200.0}, "speed_kmh"),
+        ({"tire_model": "slick"}, "tire_model"),
+        ({"stop_station": 10.0}, "stop_station"),
+    ],
 )
 def test_bad_drive_cases_name_the_field(kwargs, name):
     base = {"road": RoadCase(), "speed_kmh": 40.0}
@@ -63,14 +70,28 @@ def test_bad_drive_cases_name_the_field(kwargs, name):
         RoadCase(roughness_class="Q")
 
 
-
 def _state(k):
     """A stand-in VehicleState of sub-step ``k`` (the fields the recorder reads)."""
-    t = SimpleNamespace(fx=np.full(6, k), fy=np.ones(6), fz=np.full(6, 4e4), mz=np.zeros(6),
-                        slip_ratio=np.zeros(6), slip_angle=np.full(6, 0.01))  # fmt: skip
-    return SimpleNamespace(speed=10.0, sideslip=0.001, roll=0.002, accel_lat=0.5, yaw_rate=0.01,
-                           brake_temperature=np.arange(6.0) + k, seat_accel=np.array([0, 0, k]),
-                           ltr_axle=np.zeros(3), yaw=0.0, tires=t)  # fmt: skip
+    t = SimpleNamespace(
+        fx=np.full(6, k),
+        fy=np.ones(6),
+        fz=np.full(6, 4e4),
+        mz=np.zeros(6),
+        slip_ratio=np.zeros(6),
+        slip_angle=np.full(6, 0.01),
+    )
+    return SimpleNamespace(
+        speed=10.0,
+        sideslip=0.001,
+        roll=0.002,
+        accel_lat=0.5,
+        yaw_rate=0.01,
+        brake_temperature=np.arange(6.0) + k,
+        seat_accel=np.array([0, 0, k]),
+        ltr_axle=np.zeros(3),
+        yaw=0.0,
+        tires=t,
+    )
 
 
 def test_the_recorder_dead_reckons_the_station_between_the_drivers_ticks():
@@ -96,8 +117,9 @@ def test_a_windows_safety_comes_from_the_metrics_library_without_non_finite_samp
     r = rec.record("case", 100.0, "numerical", {})
     r.roll[-1] = math.nan  # a numerical end's last sample
     s = r.safety(np.ones(6, dtype=bool))
-    assert s.n_samples == 5 and s.tires.rms_fx[0] == pytest.approx(math.sqrt(np.mean(
-        np.arange(5.0) ** 2)))  # fmt: skip
+    assert s.n_samples == 5 and s.tires.rms_fx[0] == pytest.approx(
+        math.sqrt(np.mean(np.arange(5.0) ** 2))
+    )
     assert s.rms_roll == pytest.approx(0.002) and s.rms_slip_angle == (pytest.approx(0.01),) * 6
     assert s.rms_wheel_roll is None  # no hubs recorded
 
@@ -113,15 +135,19 @@ def test_seat_values_weight_the_whole_record_and_take_the_window():
     mask = np.zeros(2400, dtype=bool)
     mask[1200:] = True
     v = seat_values(r, mask)
-    assert v["a_v"] == pytest.approx(math.sqrt(v["a_w_x"] ** 2 + v["a_w_y"] ** 2
-                                               + v["a_w_z"] ** 2))  # fmt: skip
+    assert v["a_v"] == pytest.approx(math.sqrt(v["a_w_x"] ** 2 + v["a_w_y"] ** 2 + v["a_w_z"] ** 2))
     assert 0.05 < v["a_v"] < 1.0 and v["comfort_label"]
     assert math.isnan(seat_values(r, np.zeros(2400, dtype=bool))["a_v"])
 
 
-@pytest.mark.parametrize(("kwargs", "name"), [
-    ({"road_seed": -1}, "road_seed"), ({"road_seed": 1.5}, "road_seed"),
-    ({"stop_station": 20.0}, "stop_station")])  # fmt: skip
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"road_seed": -1}, "road_seed"),
+        ({"road_seed": 1.5}, "road_seed"),
+        ({"stop_station": 20.0}, "stop_station"),
+    ],
+)
 def test_bad_cases_name_the_field(kwargs, name):
     with pytest.raises(ValueError, match=name):
         DriveCase(RoadCase(), 40.0, **kwargs)

@@ -76,13 +76,21 @@ def _fake_rows(cfg):
     for s in cfg.slopes:
         for v in cfg.speeds:
             fail = s >= 8 and v >= 80
-            rows.append({
-                "slope_pct": s, "speed_kmh": v, "outcome": "failed" if fail else "completed",
-                "reason": "brake_failure" if fail else "end", "n_seeds": 1,
-                "n_failed": int(fail), "a_v": 0.005 * v, "max_ltr": 0.1,
-                "max_sideslip_deg": 0.5, "max_brake_temperature_c": 20 + 40 * s,
-                "mean_downhill_speed_kmh": v,
-            })  # fmt: skip
+            rows.append(
+                {
+                    "slope_pct": s,
+                    "speed_kmh": v,
+                    "outcome": "failed" if fail else "completed",
+                    "reason": "brake_failure" if fail else "end",
+                    "n_seeds": 1,
+                    "n_failed": int(fail),
+                    "a_v": 0.005 * v,
+                    "max_ltr": 0.1,
+                    "max_sideslip_deg": 0.5,
+                    "max_brake_temperature_c": 20 + 40 * s,
+                    "mean_downhill_speed_kmh": v,
+                }
+            )
     return rows
 
 
@@ -93,10 +101,13 @@ def test_report_and_figures_from_synthetic_cells(tmp_path):
     ms = st.derive_max_slopes(rows, rule)
     assert ms[100.0].text() == "< 2"  # a_v 0.5 is above the limit everywhere
     assert ms[80.0].text() == "6" and ms[60.0].text() == "≥ 10"
-    figs = {"a_v": st.heatmap(tmp_path / "h.png", rows, cfg, "a_v", "t", "a_v", comfort=True),
-            "max": st.plot_max_slope(tmp_path / "m.png", rows, cfg, rule)}  # fmt: skip
-    text = st.write_report(tmp_path / "r.md", rows, cfg, rule, 12.0, "1 local process(es)",
-                           figs).read_text()  # fmt: skip
+    figs = {
+        "a_v": st.heatmap(tmp_path / "h.png", rows, cfg, "a_v", "t", "a_v", comfort=True),
+        "max": st.plot_max_slope(tmp_path / "m.png", rows, cfg, rule),
+    }
+    text = st.write_report(
+        tmp_path / "r.md", rows, cfg, rule, 12.0, "1 local process(es)", figs
+    ).read_text()
     assert "✗ brake_failure" in text and "brake_failure 4" in text
     # 80 km/h: ours 6 against JTG's 5 and the paper's 4; the paper's 0.62 at 2 % is above 0.45
     assert "| 80 | 5 | 5 | 4 | < 2 | 6 | < 2 | +1 | +2 |" in text
@@ -152,11 +163,22 @@ def test_the_cli_wires_the_commands():
     assert cli.COMMANDS["slope-table"][0] == "truckgym.eval.slope_table"
     assert cli.COMMANDS["paper"][0] == "truckgym.eval.paper"
     assert cli.COMMANDS["learnt-limits"][0] == "truckgym.eval.learnt_limits"
-    args = cli.build_parser().parse_args(["slope-table", "--quick", "--jobs", "2",
-                                          "--roughness-class", "smooth", "--adhesion", "0.8"])
+    args = cli.build_parser().parse_args(
+        [
+            "slope-table",
+            "--quick",
+            "--jobs",
+            "2",
+            "--roughness-class",
+            "smooth",
+            "--adhesion",
+            "0.8",
+        ]
+    )
     assert args.quick and args.jobs == 2 and args.backend == "local"
-    cfg = st.make_config(args.quick, args.slopes, args.speeds, roughness_class="smooth",
-                         adhesion="0.8")  # fmt: skip
+    cfg = st.make_config(
+        args.quick, args.slopes, args.speeds, roughness_class="smooth", adhesion="0.8"
+    )
     assert cfg.slopes == st.QUICK_SLOPES and cfg.speeds == st.QUICK_SPEEDS
     assert cfg.roughness_class is None and cfg.adhesion == 0.8
 
@@ -182,24 +204,43 @@ def test_quick_end_to_end_through_the_cli(tmp_path):
     rises with grade at the fixed height difference."""
     out = tmp_path / "quick"
     assert cli.main(["slope-table", "--quick", "--out", str(out), "--jobs", "2", "-q"]) == 0
-    for sub, slopes, speeds in ((out, st.QUICK_SLOPES, st.QUICK_SPEEDS),
-                                (out / "long-downgrade", st.QUICK_LONG_SLOPES,
-                                 st.QUICK_LONG_SPEEDS)):  # fmt: skip
-        res = {"csv": sub / "slope_table.csv", "runs_csv": sub / "slope_table_runs.csv",
-               "figures": {k: sub / k for k in ("a_v_heatmap.png", "max_slope.png",
-                                                 "brake_temperature_heatmap.png",
-                                                 "criteria_map.png")}}  # fmt: skip
+    for sub, slopes, speeds in (
+        (out, st.QUICK_SLOPES, st.QUICK_SPEEDS),
+        (out / "long-downgrade", st.QUICK_LONG_SLOPES, st.QUICK_LONG_SPEEDS),
+    ):
+        res = {
+            "csv": sub / "slope_table.csv",
+            "runs_csv": sub / "slope_table_runs.csv",
+            "figures": {
+                k: sub / k
+                for k in (
+                    "a_v_heatmap.png",
+                    "max_slope.png",
+                    "brake_temperature_heatmap.png",
+                    "criteria_map.png",
+                )
+            },
+        }
         rows = _check_outputs(res, len(slopes) * len(speeds))
         cells = {(float(r["slope_pct"]), float(r["speed_kmh"])) for r in rows}
         assert cells == {(s, v) for s in slopes for v in speeds}
         text = (sub / "report.md").read_text()
         assert "## Maximum slope per speed" in text and "## Criteria: which one binds" in text
-    long_rows = _check_outputs({"csv": out / "long-downgrade" / "slope_table.csv",
-                                "runs_csv": out / "long-downgrade" / "slope_table_runs.csv",
-                                "figures": {}}, 12)  # fmt: skip
+    long_rows = _check_outputs(
+        {
+            "csv": out / "long-downgrade" / "slope_table.csv",
+            "runs_csv": out / "long-downgrade" / "slope_table_runs.csv",
+            "figures": {},
+        },
+        12,
+    )
     assert any(r["failed_criteria"] for r in long_rows)  # the grade matters
     for v in st.QUICK_LONG_SPEEDS:
-        temps = [float(r["max_brake_temperature_c"]) for r in sorted(
-            (r for r in long_rows if float(r["speed_kmh"]) == v),
-            key=lambda r: float(r["slope_pct"]))]  # fmt: skip
+        temps = [
+            float(r["max_brake_temperature_c"])
+            for r in sorted(
+                (r for r in long_rows if float(r["speed_kmh"]) == v),
+                key=lambda r: float(r["slope_pct"]),
+            )
+        ]
         assert all(b > a for a, b in itertools.pairwise(temps)), (v, temps)

@@ -41,7 +41,9 @@ def test_merge_breaks_where_the_value_changes():
     b = np.where(s < 500, "cap", "brake")
     segs = sp.merge_segments(s, v, b, 300.0)
     assert [(g.start, g.end, g.sign, g.binding) for g in segs] == [
-        (0.0, 500.0, 80.0, "cap"), (500.0, 1000.0, 60.0, "brake")]
+        (0.0, 500.0, 80.0, "cap"),
+        (500.0, 1000.0, 60.0, "brake"),
+    ]
 
 
 def test_merge_short_fast_segment_takes_slower_neighbour():
@@ -107,10 +109,13 @@ def test_allowed_speed_after_a_lower_sign():
 
 
 def test_binding_criterion_names():
-    lim = {"brake": np.array([50.0, 90.0, 90.0, 70.0]),
-           "stop": np.array([60.0, 80.0, 90.0, 70.0]),
-           "stability": np.array([np.inf] * 4), "curve": np.array([70.0, 85.0, 40.0, np.inf]),
-           "comfort": np.array([np.inf] * 4)}  # fmt: skip
+    lim = {
+        "brake": np.array([50.0, 90.0, 90.0, 70.0]),
+        "stop": np.array([60.0, 80.0, 90.0, 70.0]),
+        "stability": np.array([np.inf] * 4),
+        "curve": np.array([70.0, 85.0, 40.0, np.inf]),
+        "comfort": np.array([np.inf] * 4),
+    }
     assert sp.binding_criterion(lim, 100.0).tolist() == ["brake", "stop", "curve", "brake"]
     assert sp.binding_criterion(lim, 60.0).tolist() == ["brake", "cap", "curve", "cap"]
     assert set(sp.BINDING) == {"brake", "stop", "comfort", "stability", "curve", "cap"}
@@ -137,10 +142,21 @@ def _forward_tmerc(lon, lat, lon0, k0=0.9996, x0=500000.0):
     n = a / np.sqrt(1 - e2 * np.sin(phi) ** 2)
     t, c, aa = np.tan(phi) ** 2, ep2 * np.cos(phi) ** 2, dl * np.cos(phi)
     m = sp._meridian(phi, a, e2)
-    x = k0 * n * (aa + (1 - t + c) * aa**3 / 6
-                  + (5 - 18 * t + t * t + 72 * c - 58 * ep2) * aa**5 / 120)
-    y = k0 * (m + n * np.tan(phi) * (aa**2 / 2 + (5 - t + 9 * c + 4 * c * c) * aa**4 / 24
-                                     + (61 - 58 * t + t * t + 600 * c - 330 * ep2) * aa**6 / 720))
+    x = (
+        k0
+        * n
+        * (aa + (1 - t + c) * aa**3 / 6 + (5 - 18 * t + t * t + 72 * c - 58 * ep2) * aa**5 / 120)
+    )
+    y = k0 * (
+        m
+        + n
+        * np.tan(phi)
+        * (
+            aa**2 / 2
+            + (5 - t + 9 * c + 4 * c * c) * aa**4 / 24
+            + (61 - 58 * t + t * t + 600 * c - 330 * ep2) * aa**6 / 720
+        )
+    )
     return x0 + x, y
 
 
@@ -178,8 +194,13 @@ def test_bad_input_names_the_argument(tmp_path):
     with pytest.raises(ValueError, match="controller"):
         sp.run(csv_road, controller="no_such_controller", out=str(tmp_path / "o"))
     with pytest.raises(ValueError, match="max_iterations"):
-        sp.run(csv_road, controller="cruise:40", cross_check="none", max_iterations=-1,
-               out=str(tmp_path / "o"))
+        sp.run(
+            csv_road,
+            controller="cruise:40",
+            cross_check="none",
+            max_iterations=-1,
+            out=str(tmp_path / "o"),
+        )
 
 
 def test_cli_registers_the_command():
@@ -196,12 +217,14 @@ def _short_road(path):
 
     bend = curve(150.0, 40.0, 60.0, "left")
     rest = 1300.0 - 200.0 - sum(e.length for e in bend)
-    spec = RoadSpec(horizontal=(tangent(200.0), *bend, tangent(rest)),
-                    vertical=(GradeSection(200.0, 0.0), GradeSection(900.0, -0.06),
-                              GradeSection(200.0, 0.0)),
-                    design_speed=60.0,
-                    placement=Placement(x=500000.0, y=3000000.0, heading=0.3,
-                                        geo_reference="+proj=utm +zone=48 +datum=WGS84"))
+    spec = RoadSpec(
+        horizontal=(tangent(200.0), *bend, tangent(rest)),
+        vertical=(GradeSection(200.0, 0.0), GradeSection(900.0, -0.06), GradeSection(200.0, 0.0)),
+        design_speed=60.0,
+        placement=Placement(
+            x=500000.0, y=3000000.0, heading=0.3, geo_reference="+proj=utm +zone=48 +datum=WGS84"
+        ),
+    )
     Road(spec, np.zeros((2, 2))).to_opendrive(path)
     return path
 
@@ -209,9 +232,16 @@ def _short_road(path):
 @pytest.mark.slow
 def test_end_to_end_short_road(tmp_path):
     road = _short_road(tmp_path / "short.xodr")
-    res = sp.run(road, vehicle="tractor_semitrailer_6axle", controller="gsrs",
-                 cross_check="cruise:50", out=str(tmp_path / "out"), max_iterations=2,
-                 stop_checks=1, jobs=2)  # fmt: skip
+    res = sp.run(
+        road,
+        vehicle="tractor_semitrailer_6axle",
+        controller="gsrs",
+        cross_check="cruise:50",
+        out=str(tmp_path / "out"),
+        max_iterations=2,
+        stop_checks=1,
+        jobs=2,
+    )
     # the CSVs: the columns as documented, numbers everywhere, no NaN
     with open(res["csv"]) as fh:
         rows = list(csv.DictReader(fh))

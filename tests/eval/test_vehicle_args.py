@@ -13,9 +13,13 @@ from truckgym.eval import learnt_limits as ll
 from truckgym.eval.runs import DriveCase, RoadCase, record_run
 
 #: (argument, bad value, what the error names)
-BAD = [("vehicle", "no_such_truck", "vehicle"), ("vehicle", "missing.toml", "vehicle"),
-       ("payload", 1.6, "payload"), ("payload", -0.1, "payload"),
-       ("payload", "heavy", "payload")]  # fmt: skip
+BAD = [
+    ("vehicle", "no_such_truck", "vehicle"),
+    ("vehicle", "missing.toml", "vehicle"),
+    ("payload", 1.6, "payload"),
+    ("payload", -0.1, "payload"),
+    ("payload", "heavy", "payload"),
+]
 
 
 @pytest.mark.parametrize(("arg", "value", "name"), BAD)
@@ -31,8 +35,13 @@ def test_drive_case_defaults_to_the_paper_vehicle():
 
 
 def test_a_run_builds_the_case_vehicle_at_its_payload():
-    case = DriveCase(RoadCase("straight", 0.0, "B", length=200.0), 40.0, stop_station=60.0,
-                     vehicle="rigid_6x4_retarder", payload=0.5)  # fmt: skip
+    case = DriveCase(
+        RoadCase("straight", 0.0, "B", length=200.0),
+        40.0,
+        stop_station=60.0,
+        vehicle="rigid_6x4_retarder",
+        payload=0.5,
+    )
     rec = record_run(case)
     cfg = VehicleConfig.from_preset("rigid_6x4_retarder", 0.5)
     assert rec.completed
@@ -48,8 +57,7 @@ def test_the_exhaust_truck_brakes_on_its_drums_where_the_retarder_holds():
     road = RoadCase("straight", 8.0, None, length=300.0)  # 200 m level, then the descent
     t = {}
     for v in ("rigid_6x4_retarder", "rigid_6x4_exhaust"):
-        rec = record_run(DriveCase(road, 60.0, stop_station=400.0, vehicle=v,
-                                   physics_hz=120.0))  # fmt: skip
+        rec = record_run(DriveCase(road, 60.0, stop_station=400.0, vehicle=v, physics_hz=120.0))
         assert rec.completed and rec.vehicle["name"] == v
         t[v] = rec.brake_temperature[-1] - rec.brake_temperature[0]
     assert t["rigid_6x4_retarder"] < 1.0 and t["rigid_6x4_exhaust"] > 5.0
@@ -62,7 +70,7 @@ _RUNS = {
     "paper all": lambda out, **kw: paper.run("all", out=out, jobs=1, **kw),
     # a model that is not there: the vehicle is checked first
     "learnt-limits": lambda out, **kw: ll.run(model=out + "/nothing.zip", out=out, **kw),
-}  # fmt: skip
+}
 
 
 @pytest.mark.parametrize("command", list(_RUNS))
@@ -74,9 +82,18 @@ def test_bad_vehicles_fail_before_any_run(tmp_path, command, arg, value, name):
     assert not out.exists()  # nothing written, nothing run
 
 
-@pytest.mark.parametrize("argv", [["paper", "comfort"], ["paper", "safety"],
-                                  ["paper", "model-check"], ["paper", "all"],
-                                  ["learnt-limits"], ["benchmark"], ["train"]])  # fmt: skip
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["paper", "comfort"],
+        ["paper", "safety"],
+        ["paper", "model-check"],
+        ["paper", "all"],
+        ["learnt-limits"],
+        ["benchmark"],
+        ["train"],
+    ],
+)
 def test_every_command_parses_vehicle_and_payload(argv):
     parser = cli.build_parser()
     args = parser.parse_args([*argv, "--vehicle", "rigid_6x4_retarder", "--payload", "0.5"])
@@ -107,10 +124,10 @@ def test_learnt_limits_takes_the_policy_vehicle_unless_told(tmp_path):
     (tmp_path / "config.yaml").write_text(
         "algo: ppo\nenv_kwargs:\n  action_mode: target_speed\n  vehicle: rigid_6x4_exhaust\n"
         "  vehicle_choices: [rigid_6x4_exhaust, rigid_6x4_retarder]\n"
-        "  payload_range: [0.2, 1.2]\n  slope_range: [0.02, 0.1]\n")  # fmt: skip
+        "  payload_range: [0.2, 1.2]\n  slope_range: [0.02, 0.1]\n"
+    )
     p = ll.resolve_policy(str(tmp_path), None)
-    assert set(dict(p.env_kwargs)) == {"action_mode", "vehicle", "vehicle_choices",
-                                       "payload_range"}  # fmt: skip
+    assert set(dict(p.env_kwargs)) == {"action_mode", "vehicle", "vehicle_choices", "payload_range"}
     assert ll.with_vehicle(p) == p  # nothing given: the policy's own
     assert "drawn per episode" in ll.vehicle_note(p.env_kwargs)
     q = dict(ll.with_vehicle(p, "rigid_6x4_retarder", 0.5).env_kwargs)

@@ -234,8 +234,9 @@ def test_body_and_slip_angle_rms_and_the_wheel_roll_channel():
     s = safety.summarize(dt, **run, wheel_roll=wroll)
     assert s.rms_roll == pytest.approx(np.sqrt(np.mean(run["roll"] ** 2)), rel=1e-12)
     assert s.rms_sideslip == pytest.approx(np.sqrt(np.mean(run["sideslip"] ** 2)), rel=1e-12)
-    np.testing.assert_allclose(s.rms_slip_angle, np.sqrt(np.mean(run["slip_angle"] ** 2, 0)),
-                               rtol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(
+        s.rms_slip_angle, np.sqrt(np.mean(run["slip_angle"] ** 2, 0)), rtol=1e-12
+    )
     np.testing.assert_allclose(s.rms_wheel_roll, np.sqrt(np.mean(wroll**2, 0)), rtol=1e-12)
     np.testing.assert_allclose(s.max_abs_wheel_roll, np.abs(wroll).max(0))
     assert safety.summarize(dt, **run).rms_wheel_roll is None  # not tracked without it
@@ -253,10 +254,20 @@ def test_reduced_chunks_keep_the_maxima_and_the_brakes_of_their_samples():
     """The env's fast path: maxima reduced per control step, brake temperatures at its end."""
     acc = safety.SafetyAccumulator(0.01, track_lateral_offset=False)
     assert acc.max_brake_temperature == -math.inf and acc.max_abs_ltr_axle == (0.0,) * 3
-    acc.update_reduced(10, ltr_axle=np.array([0.2, 0.1, 0.3]), sideslip=0.01, roll=0.02,
-                       brake_temperature=np.full(6, 250.0))  # fmt: skip
-    acc.update_reduced(10, ltr_axle=np.array([0.1, 0.4, 0.1]), sideslip=0.005, roll=0.03,
-                       brake_temperature=np.array([270.0, *[250.0] * 5]))  # fmt: skip
+    acc.update_reduced(
+        10,
+        ltr_axle=np.array([0.2, 0.1, 0.3]),
+        sideslip=0.01,
+        roll=0.02,
+        brake_temperature=np.full(6, 250.0),
+    )
+    acc.update_reduced(
+        10,
+        ltr_axle=np.array([0.1, 0.4, 0.1]),
+        sideslip=0.005,
+        roll=0.03,
+        brake_temperature=np.array([270.0, *[250.0] * 5]),
+    )
     assert acc.max_abs_ltr_axle == (0.2, 0.4, 0.3)
     assert acc.max_abs_sideslip == 0.01 and acc.max_abs_roll == 0.03
     assert acc.max_brake_temperature == 270.0

@@ -153,8 +153,9 @@ def test_the_running_total_value_spans_the_last_chunks():
     x = rng.normal(0.0, 1.0, (3, 24 * 25))
     meter = iso2631.ComfortMeter(fs, running_chunks=10)
     assert meter.a_v_running == 0.0
-    w = np.concatenate([meter.update_chunk(*x[:, k:k + 24]) for k in range(0, x.shape[1], 24)],
-                       axis=1)  # fmt: skip
+    w = np.concatenate(
+        [meter.update_chunk(*x[:, k : k + 24]) for k in range(0, x.shape[1], 24)], axis=1
+    )
     last = w[:, -240:]  # the last 10 chunks of 24 samples
     assert meter.a_v_running == pytest.approx(np.sqrt((last**2).sum() / 240), rel=1e-12)
     one = iso2631.ComfortMeter(fs, running_chunks=10)

@@ -49,9 +49,7 @@ def test_clothoid_endpoint_matches_series():
     for r, length in [(500.0, 100.0), (250.0, 70.0), (60.0, 35.0), (2000.0, 150.0)]:
         tau = length / (2 * r)
         x_ser = length * (1 - tau**2 / 10 + tau**4 / 216 - tau**6 / 9360 + tau**8 / 685440)
-        y_ser = length * (
-            tau / 3 - tau**3 / 42 + tau**5 / 1320 - tau**7 / 75600 + tau**9 / 6894720
-        )
+        y_ser = length * (tau / 3 - tau**3 / 42 + tau**5 / 1320 - tau**7 / 75600 + tau**9 / 6894720)
         x, y, h, k = HorizontalAlignment((clothoid(length, 0.0, 1 / r),)).evaluate(length)
         assert abs(x - x_ser) < 1e-9 and abs(y - y_ser) < 1e-9
         assert h == pytest.approx(tau, abs=1e-15)

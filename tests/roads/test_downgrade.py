@@ -25,10 +25,18 @@ from truckgym.eval.gsrs import gsrs_profile_temperature, gsrs_segment_temperatur
 # (design speed km/h, average grade, height difference m): every speed class, gentle to close
 # to the steepest sustainable average (80 km/h: 4.56 %), short to 40 km long
 CASES = [
-    (120, 0.02, 300.0), (100, 0.03, 300.0), (80, 0.01, 300.0), (80, 0.04, 300.0),
-    (80, 0.045, 1000.0), (60, 0.05, 600.0), (40, 0.06, 300.0), (30, 0.06, 1000.0),
-    (20, 0.07, 300.0), (80, 0.03, 40.0), (80, 0.04, 1600.0),
-]  # fmt: skip
+    (120, 0.02, 300.0),
+    (100, 0.03, 300.0),
+    (80, 0.01, 300.0),
+    (80, 0.04, 300.0),
+    (80, 0.045, 1000.0),
+    (60, 0.05, 600.0),
+    (40, 0.06, 300.0),
+    (30, 0.06, 1000.0),
+    (20, 0.07, 300.0),
+    (80, 0.03, 40.0),
+    (80, 0.04, 1600.0),
+]
 
 
 def _check_jtg(sections, lim: DesignLimits) -> None:
@@ -79,8 +87,9 @@ def test_the_road_drops_the_height_difference_and_round_trips_its_sections():
     assert [e.kind for e in spec.horizontal] == ["tangent"]
     # on the middle of each section the grade is the section's (the vertical curves are short)
     pvi = s0 + np.concatenate(([0.0], np.cumsum([s for _, s in segs])))
-    np.testing.assert_allclose(road.grade(0.5 * (pvi[:-1] + pvi[1:])), [-g for g, _ in segs],
-                               atol=1e-15)  # fmt: skip
+    np.testing.assert_allclose(
+        road.grade(0.5 * (pvi[:-1] + pvi[1:])), [-g for g, _ in segs], atol=1e-15
+    )
 
 
 def test_the_layout_is_a_function_of_the_seed():
@@ -109,15 +118,22 @@ def test_an_average_that_jtg_cannot_sustain_is_refused_with_the_reason():
         ({"height_difference": 5000.0}, r"height_difference must be in \(0, 4800\]"),
         ({"height_difference": float("nan")}, "height_difference must be in"),
         ({"height_difference": 5.0}, r"height_difference / average_grade = 125 m must be in"),
-        ({"average_grade": 0.005, "height_difference": 300.0},
-         r"height_difference / average_grade = 60000 m must be in \[200, "),
+        (
+            {"average_grade": 0.005, "height_difference": 300.0},
+            r"height_difference / average_grade = 60000 m must be in \[200, ",
+        ),
         ({"design_speed": 150.0}, r"design_speed must be in \[20, 120\]"),
         ({"rng": 0}, "rng must be a numpy.random.Generator"),
     ],
-)  # fmt: skip
+)
 def test_bad_arguments_raise_naming_the_field(kwargs, message):
-    args = {"average_grade": 0.04, "height_difference": 300.0, "design_speed": 80.0,
-            "rng": np.random.default_rng(0), **kwargs}  # fmt: skip
+    args = {
+        "average_grade": 0.04,
+        "height_difference": 300.0,
+        "design_speed": 80.0,
+        "rng": np.random.default_rng(0),
+        **kwargs,
+    }
     with pytest.raises(ValueError, match=message):
         jtg_downgrade(**args)
     with pytest.raises(ValueError, match=r"rng must be a numpy\.random\.Generator, got None"):
@@ -127,8 +143,12 @@ def test_bad_arguments_raise_naming_the_field(kwargs, message):
 def test_gsrs_segments_chain_as_computed_by_hand():
     # a hand-made road: level, 6 % for 1 mi, 3 % for 0.5 mi, level
     mi = METRES_PER_MILE
-    vertical = (GradeSection(200.0, 0.0), GradeSection(mi, -0.06), GradeSection(0.5 * mi, -0.03),
-                GradeSection(300.0, 0.0))  # fmt: skip
+    vertical = (
+        GradeSection(200.0, 0.0),
+        GradeSection(mi, -0.06),
+        GradeSection(0.5 * mi, -0.03),
+        GradeSection(300.0, 0.0),
+    )
     spec = RoadSpec(horizontal=(tangent(sum(s.length for s in vertical)),), vertical=vertical)
     segs = gsrs_segments(spec)
     assert [g for g, _ in segs] == [0.06, 0.03]

@@ -43,9 +43,14 @@ def _jump_road() -> Road:
     """Curvature jumps next to every element kind: tangent -> clothoid | arc (Fresnel branch),
     arc -> compound spiral 1/250 -> 1/251 (Gauss-Legendre branch) | arc | tangent."""
     spec = RoadSpec(
-        (tangent(200.0), clothoid(60.0, 0.0, 1 / 300), arc(250.0, length=100.0),
-         clothoid(100.0, 1 / 250, 1 / 251), arc(400.0, length=100.0, turn="right"),
-         tangent(200.0)),
+        (
+            tangent(200.0),
+            clothoid(60.0, 0.0, 1 / 300),
+            arc(250.0, length=100.0),
+            clothoid(100.0, 1 / 250, 1 / 251),
+            arc(400.0, length=100.0, turn="right"),
+            tangent(200.0),
+        ),
         (GradeSection(300.0, 0.0), GradeSection(460.0, -0.05)),
         design_speed=60.0,
         roughness=RoughnessSpec.default(road_class="D"),
@@ -57,25 +62,34 @@ def _jump_road() -> Road:
 @pytest.fixture(scope="module")
 def roads() -> dict[str, Road]:
     rng = np.random.default_rng(7)
-    zones = (AdhesionZone(500.0, 700.0, "wet_asphalt"),
-             AdhesionZone(600.0, 650.0, "ice", offset_min=-3.75, offset_max=0.0))
+    zones = (
+        AdhesionZone(500.0, 700.0, "wet_asphalt"),
+        AdhesionZone(600.0, 650.0, "ice", offset_min=-3.75, offset_max=0.0),
+    )
     return {
-        "paper": Road.build(paper_road(slope=0.06, road_class="C", adhesion="dry_asphalt",
-                                       zones=zones), np.random.default_rng(11)),
+        "paper": Road.build(
+            paper_road(slope=0.06, road_class="C", adhesion="dry_asphalt", zones=zones),
+            np.random.default_rng(11),
+        ),
         # plain arcs: curvature jumps at both ends of each curve
-        "paper_no_spirals": Road.build(paper_road(slope=0.06, road_class="C", zones=zones,
-                                                  spiral_length=0.0), np.random.default_rng(12)),
+        "paper_no_spirals": Road.build(
+            paper_road(slope=0.06, road_class="C", zones=zones, spiral_length=0.0),
+            np.random.default_rng(12),
+        ),
         "highway": Road.build(random_highway(rng, length=3000, design_speed=80), rng),
-        "straight": Road.build(straight_grade(length=1500.0, slope=0.08, adhesion="wet_asphalt"),
-                               np.random.default_rng(13)),
+        "straight": Road.build(
+            straight_grade(length=1500.0, slope=0.08, adhesion="wet_asphalt"),
+            np.random.default_rng(13),
+        ),
         "jumps": _jump_road(),
     }
 
 
 def _jumps(road: Road) -> np.ndarray:
     els = road.spec.horizontal
-    return np.array([road.alignment.starts[m] for m in range(1, len(els))
-                     if els[m - 1].k_end != els[m].k_start])
+    return np.array(
+        [road.alignment.starts[m] for m in range(1, len(els)) if els[m - 1].k_end != els[m].k_start]
+    )
 
 
 def _station_offsets(road: Road, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -89,21 +103,25 @@ def _station_offsets(road: Road, seed: int) -> tuple[np.ndarray, np.ndarray]:
         # carriageway and shoulders
         (q.uniform(0.0, L, 3000), q.uniform(-paved, paved, 3000)),
         # around the paved edges, the wheel tracks and the corridor edges
-        (q.uniform(0.0, L, 3000),
-         q.choice([-hw, -paved, *road.track_offsets, paved, hw], 3000)
-         + q.uniform(-0.05, 0.05, 3000)),
+        (
+            q.uniform(0.0, L, 3000),
+            q.choice([-hw, -paved, *road.track_offsets, paved, hw], 3000)
+            + q.uniform(-0.05, 0.05, 3000),
+        ),
         # near both ends
-        (np.concatenate([q.uniform(-3.0, 3.0, 800), q.uniform(L - 3.0, L + 3.0, 800)]),
-         q.uniform(-hw, hw, 1600)),
+        (
+            np.concatenate([q.uniform(-3.0, 3.0, 800), q.uniform(L - 3.0, L + 3.0, 800)]),
+            q.uniform(-hw, hw, 1600),
+        ),
     ]
     jumps = _jumps(road)
     if jumps.size:  # within a sample step (0.25 m) of a curvature jump, and a bit beyond
-        parts.append((q.choice(jumps, 3000) + q.uniform(-0.6, 0.6, 3000),
-                      q.uniform(-hw, hw, 3000)))
+        parts.append((q.choice(jumps, 3000) + q.uniform(-0.6, 0.6, 3000), q.uniform(-hw, hw, 3000)))
     # zone edges
     for z in road.spec.zones:
-        parts.append((q.choice([z.start, z.end], 400) + q.uniform(-0.05, 0.05, 400),
-                      q.uniform(-hw, hw, 400)))
+        parts.append(
+            (q.choice([z.start, z.end], 400) + q.uniform(-0.05, 0.05, 400), q.uniform(-hw, hw, 400))
+        )
     s = np.concatenate([p[0] for p in parts])
     d = np.concatenate([p[1] for p in parts])
     return s, d
@@ -145,8 +163,13 @@ def test_the_jump_road_needs_every_alignment_branch(roads):
 
 
 def test_fresnel_is_scipys_bit_for_bit():
-    x = np.concatenate([np.linspace(-4.0, 4.0, 20001),
-                        np.random.default_rng(0).uniform(-4.0, 4.0, 20000), [0.0, 1.6, -1.6]])
+    x = np.concatenate(
+        [
+            np.linspace(-4.0, 4.0, 20001),
+            np.random.default_rng(0).uniform(-4.0, 4.0, 20000),
+            [0.0, 1.6, -1.6],
+        ]
+    )
     got = np.array([_fast.fresnel(v) for v in x])
     S, C = scipy_fresnel(x)
     np.testing.assert_array_equal(got[:, 0], S)

@@ -22,20 +22,42 @@ a="3.5" b="0" c="0" d="0"/></lane></left><center><lane id="0" type="none"/></cen
 </right></laneSection></lanes>"""
 
 
-def road_xml(rid="1", geometry=None, length=200.0, x=0.0, y=0.0, hdg=0.0, elevation="",
-             lateral="", link="", extra="", offset="", t2="driving", w2="3.25", b2="0",
-             junction="-1") -> str:
-    geometry = geometry or (f'<geometry s="0" x="{x}" y="{y}" hdg="{hdg}" length="{length}">'
-                            "<line/></geometry>")
-    return (f'<road id="{rid}" length="{length}" junction="{junction}"><link>{link}</link>'
-            f"<planView>{geometry}</planView><elevationProfile>{elevation}</elevationProfile>"
-            f"<lateralProfile>{lateral}</lateralProfile>"
-            + LANES.format(offset=offset, t2=t2, w2=w2, b2=b2) + f"{extra}</road>")
+def road_xml(
+    rid="1",
+    geometry=None,
+    length=200.0,
+    x=0.0,
+    y=0.0,
+    hdg=0.0,
+    elevation="",
+    lateral="",
+    link="",
+    extra="",
+    offset="",
+    t2="driving",
+    w2="3.25",
+    b2="0",
+    junction="-1",
+) -> str:
+    geometry = geometry or (
+        f'<geometry s="0" x="{x}" y="{y}" hdg="{hdg}" length="{length}"><line/></geometry>'
+    )
+    return (
+        f'<road id="{rid}" length="{length}" junction="{junction}"><link>{link}</link>'
+        f"<planView>{geometry}</planView><elevationProfile>{elevation}</elevationProfile>"
+        f"<lateralProfile>{lateral}</lateralProfile>"
+        + LANES.format(offset=offset, t2=t2, w2=w2, b2=b2)
+        + f"{extra}</road>"
+    )
 
 
 def xodr(tmp_path, *roads, top="", name="t.xodr") -> str:
-    text = ('<?xml version="1.0"?><OpenDRIVE><header revMajor="1" revMinor="6"/>'
-            + "".join(roads) + top + "</OpenDRIVE>")
+    text = (
+        '<?xml version="1.0"?><OpenDRIVE><header revMajor="1" revMinor="6"/>'
+        + "".join(roads)
+        + top
+        + "</OpenDRIVE>"
+    )
     p = tmp_path / name
     p.write_text(text)
     return str(p)
@@ -56,7 +78,8 @@ def test_a_line_is_a_straight_of_its_length_placed_where_the_file_puts_it(tmp_pa
     assert (pl.x, pl.y, pl.heading) == (10.0, -5.0, 0.3)
     x, y, _ = road.centreline(250.0)
     assert pl.to_world(float(x), float(y))[:2] == pytest.approx(
-        (10.0 + 250 * math.cos(0.3), -5.0 + 250 * math.sin(0.3)), abs=1e-9)
+        (10.0 + 250 * math.cos(0.3), -5.0 + 250 * math.sin(0.3)), abs=1e-9
+    )
 
 
 def test_an_arc_turns_length_over_radius(tmp_path):
@@ -66,14 +89,17 @@ def test_an_arc_turns_length_over_radius(tmp_path):
     assert road.alignment.end_heading == pytest.approx(L / r, abs=1e-12)
     x, y, _ = road.centreline(L)
     phi = L / r
-    assert (float(x), float(y)) == pytest.approx((r * math.sin(phi), r * (1 - math.cos(phi))),
-                                                 abs=1e-9)
+    assert (float(x), float(y)) == pytest.approx(
+        (r * math.sin(phi), r * (1 - math.cos(phi))), abs=1e-9
+    )
 
 
 def test_a_spirals_curvature_is_linear_in_s(tmp_path):
     L, k1 = 120.0, 1 / 250.0
-    geo = (f'<geometry s="0" x="0" y="0" hdg="0" length="{L}"><spiral curvStart="0" '
-           f'curvEnd="{k1}"/></geometry>')
+    geo = (
+        f'<geometry s="0" x="0" y="0" hdg="0" length="{L}"><spiral curvStart="0" '
+        f'curvEnd="{k1}"/></geometry>'
+    )
     road = load(xodr(tmp_path, road_xml(geometry=geo, length=L)))
     s = np.linspace(0.0, L, 13)
     assert np.allclose(road.curvature(s), k1 * s / L, atol=1e-15)
@@ -100,8 +126,10 @@ def test_a_param_poly3_follows_its_polynomial(tmp_path, p_range):
         V = tuple(c / L**i for i, c in enumerate(V))
         p_end = L
     attrs = " ".join(f'{n}U="{u!r}" {n}V="{v!r}"' for n, u, v in zip("abcd", U, V, strict=True))
-    geo = (f'<geometry s="0" x="0" y="0" hdg="0" length="{L!r}"><paramPoly3 {attrs} '
-           f'pRange="{p_range}"/></geometry>')
+    geo = (
+        f'<geometry s="0" x="0" y="0" hdg="0" length="{L!r}"><paramPoly3 {attrs} '
+        f'pRange="{p_range}"/></geometry>'
+    )
     road = load(xodr(tmp_path, road_xml(geometry=geo, length=L)))
     assert road.length == pytest.approx(L, abs=1e-6)
     pick = np.linspace(0, len(p) - 1, 41).astype(int)
@@ -114,14 +142,15 @@ def test_a_param_poly3_follows_its_polynomial(tmp_path, p_range):
 
 # ------------------------------------------------------------------ profiles and lanes
 def test_elevation_follows_cubic_records(tmp_path):
-    el = ('<elevation s="0" a="100" b="0.02" c="-1e-4" d="2e-7"/>'
-          '<elevation s="300" a="{a}" b="{b}" c="{c}" d="0"/>')
+    el = (
+        '<elevation s="0" a="100" b="0.02" c="-1e-4" d="2e-7"/>'
+        '<elevation s="300" a="{a}" b="{b}" c="{c}" d="0"/>'
+    )
     a, b, c, d = 100, 0.02, -1e-4, 2e-7
     z300 = a + b * 300 + c * 300**2 + d * 300**3
     g300 = b + 2 * c * 300 + 3 * d * 300**2
     c300 = c + 3 * d * 300
-    road = load(xodr(tmp_path, road_xml(length=500.0, elevation=el.format(a=z300, b=g300,
-                                                                          c=c300))))
+    road = load(xodr(tmp_path, road_xml(length=500.0, elevation=el.format(a=z300, b=g300, c=c300))))
     s = np.linspace(0.0, 300.0, 601)
     z_exp = a + b * s + c * s**2 + d * s**3
     assert road.spec.placement.z == 100.0
@@ -155,34 +184,61 @@ def test_lane_width_and_offset(tmp_path):
 def _three_roads(tmp_path, second_reversed=False, broken=False):
     L1, L2, L3 = 100.0, 150.0, 120.0
     k = 1 / 400.0
-    r1 = road_xml("1", length=L1, elevation='<elevation s="0" a="50" b="-0.03" c="0" d="0"/>',
-                  link='<successor elementType="road" elementId="2" contactPoint="%s"/>'
-                  % ("end" if second_reversed else "start"))
+    r1 = road_xml(
+        "1",
+        length=L1,
+        elevation='<elevation s="0" a="50" b="-0.03" c="0" d="0"/>',
+        link='<successor elementType="road" elementId="2" contactPoint="%s"/>'
+        % ("end" if second_reversed else "start"),
+    )
     x1, z1 = L1, 50 - 0.03 * L1
     phi = L2 * k
     ex, ey = x1 + math.sin(phi) / k, (1 - math.cos(phi)) / k
     if not second_reversed:
-        geo2 = (f'<geometry s="0" x="{x1}" y="0" hdg="0" length="{L2}"><arc curvature="{k}"/>'
-                "</geometry>")
+        geo2 = (
+            f'<geometry s="0" x="{x1}" y="0" hdg="0" length="{L2}"><arc curvature="{k}"/>'
+            "</geometry>"
+        )
         el2 = f'<elevation s="0" a="{z1}" b="-0.03" c="0" d="0"/>'
-        link2 = ('<predecessor elementType="road" elementId="1" contactPoint="end"/>'
-                 '<successor elementType="road" elementId="3" contactPoint="start"/>')
+        link2 = (
+            '<predecessor elementType="road" elementId="1" contactPoint="end"/>'
+            '<successor elementType="road" elementId="3" contactPoint="start"/>'
+        )
     else:  # the same arc, stored from its far end (driven backwards it turns left)
-        geo2 = (f'<geometry s="0" x="{ex!r}" y="{ey!r}" hdg="{phi + math.pi!r}" length="{L2}">'
-                f'<arc curvature="{-k}"/></geometry>')
+        geo2 = (
+            f'<geometry s="0" x="{ex!r}" y="{ey!r}" hdg="{phi + math.pi!r}" length="{L2}">'
+            f'<arc curvature="{-k}"/></geometry>'
+        )
         el2 = f'<elevation s="0" a="{z1 - 0.03 * L2!r}" b="0.03" c="0" d="0"/>'
-        link2 = ('<successor elementType="road" elementId="1" contactPoint="end"/>'
-                 '<predecessor elementType="road" elementId="3" contactPoint="start"/>')
+        link2 = (
+            '<successor elementType="road" elementId="1" contactPoint="end"/>'
+            '<predecessor elementType="road" elementId="3" contactPoint="start"/>'
+        )
     r2 = road_xml("2", geometry=geo2, length=L2, elevation=el2, link=link2)
     if second_reversed:  # its lanes mirrored too: the travel lanes are its left lanes
-        r2 = (r2.replace("<left>", "<L>").replace("</left>", "</L>").replace("<right>", "<left>")
-              .replace("</right>", "</left>").replace("<L>", "<right>").replace("</L>", "</right>")
-              .replace('id="-', 'id="+').replace('lane id="1"', 'lane id="-1"')
-              .replace('id="+', 'id="'))
-    r3 = road_xml("3", length=L3, x=ex, y=ey, hdg=phi,
-                  elevation=f'<elevation s="0" a="{z1 - 0.03 * L2!r}" b="-0.03" c="0" d="0"/>',
-                  link='' if broken else '<predecessor elementType="road" elementId="2" '
-                  'contactPoint="%s"/>' % ("start" if second_reversed else "end"))
+        r2 = (
+            r2.replace("<left>", "<L>")
+            .replace("</left>", "</L>")
+            .replace("<right>", "<left>")
+            .replace("</right>", "</left>")
+            .replace("<L>", "<right>")
+            .replace("</L>", "</right>")
+            .replace('id="-', 'id="+')
+            .replace('lane id="1"', 'lane id="-1"')
+            .replace('id="+', 'id="')
+        )
+    r3 = road_xml(
+        "3",
+        length=L3,
+        x=ex,
+        y=ey,
+        hdg=phi,
+        elevation=f'<elevation s="0" a="{z1 - 0.03 * L2!r}" b="-0.03" c="0" d="0"/>',
+        link=""
+        if broken
+        else '<predecessor elementType="road" elementId="2" '
+        'contactPoint="%s"/>' % ("start" if second_reversed else "end"),
+    )
     if broken:
         r1 = r1.replace('elementId="2"', 'elementId="9"')
         r2 = r2.replace('elementId="1"', 'elementId="8"')
@@ -222,28 +278,45 @@ def test_errors_name_the_element(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         opendrive_spec(tmp_path / "none.xodr")
     cases = [
-        ('<geometry s="0" x="0" y="0" hdg="0"><line/></geometry>',
-         r"<geometry s='0'> \(line 1\): attribute 'length' is missing"),
-        ('<geometry s="0" x="0" y="zero" hdg="0" length="200"><line/></geometry>',
-         r"attribute 'y' must be a number, got 'zero'"),
-        ('<geometry s="0" x="0" y="0" hdg="0" length="200"><clothoid/></geometry>',
-         r"unknown geometry <clothoid>"),
-        ('<geometry s="0" x="0" y="0" hdg="0" length="100"><line/></geometry>'
-         '<geometry s="120" x="100" y="0" hdg="0" length="80"><line/></geometry>',
-         r"<geometry s='120'>.*starts at s = 120 m but the previous geometry ends at 100 m"),
-        ('<geometry s="0" x="0" y="0" hdg="0" length="200"><arc curvature="0.5"/></geometry>',
-         r"<arc>: curvature 0.5 1/m is beyond"),
+        (
+            '<geometry s="0" x="0" y="0" hdg="0"><line/></geometry>',
+            r"<geometry s='0'> \(line 1\): attribute 'length' is missing",
+        ),
+        (
+            '<geometry s="0" x="0" y="zero" hdg="0" length="200"><line/></geometry>',
+            r"attribute 'y' must be a number, got 'zero'",
+        ),
+        (
+            '<geometry s="0" x="0" y="0" hdg="0" length="200"><clothoid/></geometry>',
+            r"unknown geometry <clothoid>",
+        ),
+        (
+            '<geometry s="0" x="0" y="0" hdg="0" length="100"><line/></geometry>'
+            '<geometry s="120" x="100" y="0" hdg="0" length="80"><line/></geometry>',
+            r"<geometry s='120'>.*starts at s = 120 m but the previous geometry ends at 100 m",
+        ),
+        (
+            '<geometry s="0" x="0" y="0" hdg="0" length="200"><arc curvature="0.5"/></geometry>',
+            r"<arc>: curvature 0.5 1/m is beyond",
+        ),
     ]
     for geo, msg in cases:
         with pytest.raises(ValueError, match=msg):
             opendrive_spec(xodr(tmp_path, road_xml(geometry=geo)))
     with pytest.raises(ValueError, match=r"no lane of type 'driving' on the right"):
-        opendrive_spec(xodr(tmp_path, road_xml(t2="driving").replace('type="driving"',
-                                                                     'type="sidewalk"')))
+        opendrive_spec(
+            xodr(tmp_path, road_xml(t2="driving").replace('type="driving"', 'type="sidewalk"'))
+        )
     with pytest.raises(ValueError, match=r"lane -2: <border> is not supported"):
-        opendrive_spec(xodr(tmp_path, road_xml().replace(
-            '<width sOffset="0" a="3.25" b="0" c="0" d="0"/>',
-            '<border sOffset="0" a="3.25" b="0" c="0" d="0"/>')))
+        opendrive_spec(
+            xodr(
+                tmp_path,
+                road_xml().replace(
+                    '<width sOffset="0" a="3.25" b="0" c="0" d="0"/>',
+                    '<border sOffset="0" a="3.25" b="0" c="0" d="0"/>',
+                ),
+            )
+        )
     with pytest.raises(ValueError, match=r"no lane -4"):
         opendrive_spec(xodr(tmp_path, road_xml()), lane=-4)
     with pytest.raises(ValueError, match="lane must be a non-zero lane id"):
@@ -252,8 +325,9 @@ def test_errors_name_the_element(tmp_path):
 
 def test_unsupported_content_is_warned_about_by_name(tmp_path):
     junction = '<junction id="7" name="j"><connection id="0" incomingRoad="1"/></junction>'
-    objects = ('<objects><object id="o1" s="10" t="5"/></objects>'
-               '<signals><signal id="s1"/></signals>')
+    objects = (
+        '<objects><object id="o1" s="10" t="5"/></objects><signals><signal id="s1"/></signals>'
+    )
     path = xodr(tmp_path, road_xml(extra=objects), top=junction)
     with pytest.warns(ImportWarning) as rec:
         Road.from_opendrive(path, road_class=None)
@@ -263,8 +337,9 @@ def test_unsupported_content_is_warned_about_by_name(tmp_path):
 
 
 def test_repairs_are_warned_about(tmp_path):
-    kink = ('<elevation s="0" a="0" b="0" c="0" d="0"/>'
-            '<elevation s="100" a="0" b="-0.04" c="0" d="0"/>')
+    kink = (
+        '<elevation s="0" a="0" b="0" c="0" d="0"/><elevation s="100" a="0" b="-0.04" c="0" d="0"/>'
+    )
     with pytest.warns(ImportWarning, match=r"<elevation s='100'>.*grade jumps by -0.04000"):
         road = Road.from_opendrive(xodr(tmp_path, road_xml(elevation=kink)), road_class=None)
     assert road.grade(199.0) == pytest.approx(-0.04)
@@ -275,8 +350,11 @@ def test_repairs_are_warned_about(tmp_path):
 # ------------------------------------------------------------------ export and round trip
 def _roads():
     rng = np.random.default_rng(3)
-    return [paper_road(slope=0.06, road_class=None), straight_grade(1500.0, 0.05, None),
-            random_highway(rng, length=4000.0, road_class=None)]
+    return [
+        paper_road(slope=0.06, road_class=None),
+        straight_grade(1500.0, 0.05, None),
+        random_highway(rng, length=4000.0, road_class=None),
+    ]
 
 
 @pytest.mark.parametrize("k", range(3))
@@ -293,8 +371,7 @@ def test_round_trip_reproduces_centreline_elevation_and_crossfall(tmp_path, k):
     assert np.max(np.abs(z1 - z0)) < 1e-3  # [m]
     cs = np.abs(np.arctan(back.cross_slope(s)) - np.arctan(road.cross_slope(s)))
     assert np.max(cs) < 1e-4  # [rad]
-    assert back.spec.cross_section.lane_centre == pytest.approx(
-        spec.cross_section.lane_centre)
+    assert back.spec.cross_section.lane_centre == pytest.approx(spec.cross_section.lane_centre)
     # and again: the imported road exports to the same file content (placement kept)
     again = load(back.to_opendrive(tmp_path / "again.xodr"))
     assert np.max(np.abs(again.elevation(s) - z0)) < 1e-3
@@ -319,12 +396,15 @@ def test_export_is_valid_against_the_asam_schema(tmp_path):
 def test_an_env_drives_an_imported_road(tmp_path):
     from truckgym.envs.downhill import CustomRoadEnv
 
-    geo = ('<geometry s="0" x="0" y="0" hdg="0" length="200"><line/></geometry>'
-           '<geometry s="200" x="200" y="0" hdg="0" length="300"><arc curvature="0.002"/>'
-           "</geometry>")
+    geo = (
+        '<geometry s="0" x="0" y="0" hdg="0" length="200"><line/></geometry>'
+        '<geometry s="200" x="200" y="0" hdg="0" length="300"><arc curvature="0.002"/>'
+        "</geometry>"
+    )
     el = '<elevation s="0" a="300" b="-0.04" c="0" d="0"/>'
-    spec = opendrive_spec(xodr(tmp_path, road_xml(geometry=geo, length=500.0, elevation=el)),
-                          road_class="C")
+    spec = opendrive_spec(
+        xodr(tmp_path, road_xml(geometry=geo, length=500.0, elevation=el)), road_class="C"
+    )
     env = CustomRoadEnv(spec, action_mode="target_speed")
     try:
         obs, info = env.reset(seed=0)

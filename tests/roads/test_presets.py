@@ -15,8 +15,17 @@ def test_paper_road_geometry(slope):
     spec = paper_road(slope=slope, road_class="B")
     el = spec.horizontal
     assert [e.kind for e in el] == [
-        "tangent", "clothoid", "arc", "clothoid", "tangent", "clothoid", "arc", "clothoid",
-        "tangent", "tangent", "tangent",
+        "tangent",
+        "clothoid",
+        "arc",
+        "clothoid",
+        "tangent",
+        "clothoid",
+        "arc",
+        "clothoid",
+        "tangent",
+        "tangent",
+        "tangent",
     ]
     # radii and turn directions of the S
     assert el[2].min_radius == pytest.approx(500.0, abs=1e-12) and el[2].k_start > 0

@@ -29,8 +29,10 @@ def road():
     spec = paper_road(
         slope=0.06,
         road_class="C",
-        zones=(AdhesionZone(500.0, 700.0, "wet_asphalt"),
-               AdhesionZone(600.0, 650.0, "ice", offset_min=-3.75, offset_max=0.0)),
+        zones=(
+            AdhesionZone(500.0, 700.0, "wet_asphalt"),
+            AdhesionZone(600.0, 650.0, "ice", offset_min=-3.75, offset_max=0.0),
+        ),
     )
     return Road.build(spec, np.random.default_rng(11))
 
@@ -54,8 +56,11 @@ def test_station_offset_next_to_a_curvature_jump():
     # tangent straight into a 250 m arc (no clothoid): the sample circle across the joint would
     # be off by |u k d| (2.4 mm at d = -5 m); the Newton refinement on the exact centreline
     # brings it back to rounding
-    spec = RoadSpec((tangent(300.0), arc(250.0, length=300.0), tangent(300.0)),
-                    (GradeSection(900.0, 0.0),), roughness=RoughnessSpec.default(road_class=None))
+    spec = RoadSpec(
+        (tangent(300.0), arc(250.0, length=300.0), tangent(300.0)),
+        (GradeSection(900.0, 0.0),),
+        roughness=RoughnessSpec.default(road_class=None),
+    )
     r = Road.build(spec, np.random.default_rng(0))
     s = np.linspace(299.0, 301.0, 2001)
     d = np.full_like(s, -5.0)
@@ -87,8 +92,9 @@ def test_superelevation_on_the_arcs(road):
     assert road.cross_slope(s_arc2) == pytest.approx(e2)
     # runoff along the clothoid: linear from +crossfall to -e1
     s = np.linspace(160.0, 260.0, 11)
-    np.testing.assert_allclose(road.cross_slope(s), xs.crossfall - (xs.crossfall + e1) *
-                               (s - 160.0) / 100.0, atol=1e-12)
+    np.testing.assert_allclose(
+        road.cross_slope(s), xs.crossfall - (xs.crossfall + e1) * (s - 160.0) / 100.0, atol=1e-12
+    )
 
 
 def test_normal_matches_finite_differences(road):
@@ -181,9 +187,13 @@ def _spec(**kw):
     [
         (lambda: tangent(-10.0), "length"),
         (lambda: _spec(roughness=RoughnessSpec.default(road_class="Z")), "road_class"),
-        (lambda: _spec(horizontal=(tangent(100.0), *curve(150.0, 30.0, 70.0), tangent(100.0)),
-                       vertical=(GradeSection(200 + 150 * math.pi / 6 + 70, 0.0),)),
-         "horizontal\\[1\\].*below the minimum 250"),
+        (
+            lambda: _spec(
+                horizontal=(tangent(100.0), *curve(150.0, 30.0, 70.0), tangent(100.0)),
+                vertical=(GradeSection(200 + 150 * math.pi / 6 + 70, 0.0),),
+            ),
+            "horizontal\\[1\\].*below the minimum 250",
+        ),
         (lambda: _spec(surface=1.5), "surface"),
         (lambda: _spec(surface=0.0), "surface"),
         (lambda: _spec(surface="mud"), "surface"),
@@ -203,8 +213,9 @@ def test_bad_specs_raise_naming_the_field(make, match):
 
 
 def test_queries_refuse_nan():
-    r = Road.build(_spec(roughness=RoughnessSpec.default(road_class=None)),
-                   np.random.default_rng(0))
+    r = Road.build(
+        _spec(roughness=RoughnessSpec.default(road_class=None)), np.random.default_rng(0)
+    )
     with pytest.raises(ValueError, match="x must be finite"):
         r.height(np.nan, 0.0)
     with pytest.raises(ValueError, match="incompatible shapes"):
@@ -214,8 +225,9 @@ def test_queries_refuse_nan():
 
 
 def test_points_off_the_corridor_and_beyond_the_ends():
-    r = Road.build(_spec(roughness=RoughnessSpec.default(road_class=None)),
-                   np.random.default_rng(0))
+    r = Road.build(
+        _spec(roughness=RoughnessSpec.default(road_class=None)), np.random.default_rng(0)
+    )
     s, d = r.station_offset([-20.0, 520.0, 250.0], [1.0, -2.0, 80.0])
     np.testing.assert_allclose(s, [-20.0, 520.0, 250.0], atol=1e-9)
     np.testing.assert_allclose(d, [1.0, -2.0, 80.0], atol=1e-9)

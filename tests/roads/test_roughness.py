@@ -25,8 +25,9 @@ def _welch_mean(road_class: str, seeds: range, track_width=None):
     """Welch PSDs (and the cross-spectrum for two tracks) averaged over seeds."""
     acc = None
     for seed in seeds:
-        z = iso8608_profile(road_class, LENGTH, DX, np.random.default_rng(seed),
-                            track_width=track_width)
+        z = iso8608_profile(
+            road_class, LENGTH, DX, np.random.default_rng(seed), track_width=track_width
+        )
         if track_width is None:
             n, g = welch(z, fs=1 / DX, nperseg=NPERSEG)
             parts = (g,)
@@ -76,8 +77,10 @@ def test_rms_matches_psd_integral_over_the_generated_band():
     assert n_lo <= spec["n_min"] + 1e-3 and n_hi >= spec["n_max"] - 1e-3
     for road_class in ("A", "C", "E"):
         expected = psd_integral(road_class, n_lo, n_hi)  # [m^2]
-        var = [np.var(iso8608_profile(road_class, LENGTH, DX, np.random.default_rng(s)))
-               for s in range(20)]
+        var = [
+            np.var(iso8608_profile(road_class, LENGTH, DX, np.random.default_rng(s)))
+            for s in range(20)
+        ]
         # a full FFT period would match exactly; the profile is the period cut to 2000 m,
         # which leaves a few % scatter per realisation (the 0.011 1/m lines barely repeat)
         assert np.mean(var) == pytest.approx(expected, rel=0.03)

@@ -39,8 +39,9 @@ def test_rays_agree_with_height_on_the_carriageway(client):
     # bilinear twist between the tracks (< 1 mm for class C) plus float32 in Bullet
     assert np.max(np.abs(err)) < 2e-3
     # the shoulders and verges are part of the corridor too
-    err_all = _ray_errors(road, terrain, client, 3000, 1,
-                          road.spec.cross_section.corridor_half_width - 0.01)
+    err_all = _ray_errors(
+        road, terrain, client, 3000, 1, road.spec.cross_section.corridor_half_width - 0.01
+    )
     assert np.max(np.abs(err_all)) < 2e-3
 
 
@@ -64,7 +65,8 @@ def test_a_box_comes_to_rest_on_the_surface(client):
     box = p.createMultiBody(
         baseMass=100.0,
         baseCollisionShapeIndex=p.createCollisionShape(
-            p.GEOM_BOX, halfExtents=[half] * 3, physicsClientId=client),
+            p.GEOM_BOX, halfExtents=[half] * 3, physicsClientId=client
+        ),
         basePosition=[pos[0], pos[1], pos[2] + half + 0.3],
         baseOrientation=p.getQuaternionFromEuler([0, 0, yaw]),
         physicsClientId=client,

@@ -45,9 +45,11 @@ def test_backend_selection(lugre, mf, wheel):
     assert WheelSet(DistributedLuGre(lugre, 2), wheel).backend == (
         "numba" if _fast.AVAILABLE else "numpy"
     )
-    for model, kind in ((DistributedLuGre(lugre, 2), _fast.KIND_DISTRIBUTED),
-                        (LumpedLuGre(lugre, 2), _fast.KIND_LUMPED),
-                        (MagicFormulaTire(mf, 2), _fast.KIND_MAGIC_FORMULA)):  # fmt: skip
+    for model, kind in (
+        (DistributedLuGre(lugre, 2), _fast.KIND_DISTRIBUTED),
+        (LumpedLuGre(lugre, 2), _fast.KIND_LUMPED),
+        (MagicFormulaTire(mf, 2), _fast.KIND_MAGIC_FORMULA),
+    ):
         ws = WheelSet(model, wheel)
         assert ws.backend == "numba" and ws.kernel_kind == kind
         ws = WheelSet(model, wheel, backend="numpy")

@@ -36,9 +36,12 @@ def _pair(model, wheel, n):
 def _worst(a, b, fz, cap, vx, radius):
     """The largest scaled difference of two WheelSteps (module docstring)."""
     scales = {
-        "fx": fz, "fy": fz, "mz": fz * L, "friction_torque": cap,
+        "fx": fz,
+        "fy": fz,
+        "mz": fz * L,
+        "friction_torque": cap,
         "omega": 1.0 + np.abs(vx) / radius,
-    }  # fmt: skip
+    }
     worst = 0.0
     for name, scale in scales.items():
         x, y = getattr(a, name), getattr(b, name)
@@ -100,9 +103,7 @@ def test_single_steps_match_the_numpy_reference_from_random_states(model, wheel,
 
 @pytest.mark.skipif(not _fast.AVAILABLE, reason="numba not installed")
 @pytest.mark.parametrize("model", MODELS)
-def test_kernel_matches_the_numpy_path_through_traction_braking_locking_and_lift_off(
-    model, wheel
-):
+def test_kernel_matches_the_numpy_path_through_traction_braking_locking_and_lift_off(model, wheel):
     """600 coupled steps with the state carried over (as the test of the distributed kernel in
     test_fast.py): a slowing truck's wheels driven, braked until they lock, lifted now and then,
     and a last stretch in reverse."""

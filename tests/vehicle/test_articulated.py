@@ -34,7 +34,8 @@ def test_design_loads_fix_payload_and_fifth_wheel():
     trailer_unsprung = 3 * (529.4 + 4 * 90)
     assert p.tractor_curb == pytest.approx(tractor_curb)
     assert p.rated_payload_mass == pytest.approx(
-        (25000 - tractor_curb) + (24000 - trailer_unsprung) - 5000)
+        (25000 - tractor_curb) + (24000 - trailer_unsprung) - 5000
+    )
     # the fifth wheel ahead of the tandem centre (a tractor's usual 0.3-0.7 m lead), and the
     # payload between the kingpin and the trailer axles
     assert 0.3 < p.fifth_wheel_x - p.tandem_x < 0.8
@@ -56,9 +57,13 @@ def test_config_of_the_combination():
 
 def _circle(radius: float) -> Road:
     horiz = (tangent(40.0), clothoid(40.0, 0.0, 1.0 / radius), arc(radius, deflection_deg=300.0))
-    spec = RoadSpec(horizontal=horiz, vertical=(GradeSection(sum(e.length for e in horiz), 0.0),),
-                    design_speed=40.0, roughness=RoughnessSpec.default(road_class=None),
-                    name="circle")  # fmt: skip
+    spec = RoadSpec(
+        horizontal=horiz,
+        vertical=(GradeSection(sum(e.length for e in horiz), 0.0),),
+        design_speed=40.0,
+        roughness=RoughnessSpec.default(road_class=None),
+        name="circle",
+    )
     return Road.build(spec, np.random.default_rng(0))
 
 
@@ -102,8 +107,10 @@ def test_low_speed_turn_articulation_matches_the_kinematic_formula(client):
     assert np.std(gamma) < 0.01 * abs(measured)  # steady
     assert abs(measured) == pytest.approx(expected, rel=0.05)
     assert measured < 0.0  # left turn: the trailer's heading lags the tractor's (clockwise)
-    print(f"articulation {math.degrees(measured):.3f} deg, kinematic {math.degrees(expected):.3f}"
-          f" deg, R1 {r1:.2f} m")
+    print(
+        f"articulation {math.degrees(measured):.3f} deg, kinematic {math.degrees(expected):.3f}"
+        f" deg, R1 {r1:.2f} m"
+    )
 
 
 @pytest.mark.parametrize("payload", [0.0, 1.0])

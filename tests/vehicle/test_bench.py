@@ -32,8 +32,9 @@ def _bench(**kwargs) -> dict:
     client with the road's terrain, and PyBullet never frees a mesh (the 18 cases of
     ``vehicle="all"`` left 2.5 GB in the test process). These tests time a few steps near
     station 100, on the lead-in, so the shorter grade changes none of what they check."""
-    out = subprocess.run([sys.executable, "-c", _CHILD], input=pickle.dumps(kwargs),
-                         capture_output=True, check=False)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-c", _CHILD], input=pickle.dumps(kwargs), capture_output=True, check=False
+    )
     assert out.returncode == 0, out.stderr.decode()[-3000:]
     return pickle.loads(out.stdout)
 

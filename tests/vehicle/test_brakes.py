@@ -30,7 +30,8 @@ def test_assets_load_with_units_and_sources():
     doc = load_toml("vehicle/brakes.toml")
     # max_torque_trailer: a vehicle with a trailer sets it (the rigid truck's file has none)
     assert set(doc["params"]) == {f.name for f in dataclasses.fields(BrakeParams)} - {
-        "max_torque_trailer"}
+        "max_torque_trailer"
+    }
     assert set(doc["gsrs"]) == {f.name for f in dataclasses.fields(GsrsParams)}
     for table in ("params", "gsrs"):
         assert all(e["unit"] and e["source"] for e in doc[table].values())
@@ -202,8 +203,12 @@ def _gsrs_lumped(v: float) -> BrakeParams:
     h_a = (g.k2_intercept + g.k2_slope * v_mph) * 745.69987 / F_TO_C  # [W/K]
     k1 = (g.k1_intercept + g.k1_slope * v_mph) / 3600.0  # [1/s]
     return dataclasses.replace(
-        P, drum_mass=h_a / k1 / P.specific_heat, cooling_area=1.0, convection_still=h_a,
-        convection_ref=0.0, emissivity=0.0,
+        P,
+        drum_mass=h_a / k1 / P.specific_heat,
+        cooling_area=1.0,
+        convection_still=h_a,
+        convection_ref=0.0,
+        emissivity=0.0,
         ambient_temperature=(g.ambient_temperature - 32) * F_TO_C,
     )
 
@@ -220,8 +225,14 @@ def test_gsrs_formula_and_our_integrator_agree_with_gsrs_constants():
             lump, drum_mass=lump.drum_mass / 6, convection_still=lump.convection_still / 6
         )
         t_ours = ds.descent_temperatures(
-            0.06, 5000.0, v, 25000.0, retarding_force=73 * 745.69987 / v,
-            initial_temperature=(150 - 32) * F_TO_C, brakes=p6, steps=50,
+            0.06,
+            5000.0,
+            v,
+            25000.0,
+            retarding_force=73 * 745.69987 / v,
+            initial_temperature=(150 - 32) * F_TO_C,
+            brakes=p6,
+            steps=50,
         )
         assert t_ours.mean() == pytest.approx(t_gsrs, abs=1e-6)
 
@@ -239,8 +250,13 @@ def test_gsrs_comparison_physical_parameters():
     v = 30 * 0.44704
     t_gsrs = ds.gsrs_bottom_temperature(0.06, 5000.0, v, 25000.0)
     t_ours = ds.descent_temperatures(
-        0.06, 5000.0, v, 25000.0, retarding_force=73 * 745.69987 / v,
-        initial_temperature=(150 - 32) * F_TO_C, ambient_temperature=(90 - 32) * F_TO_C,
+        0.06,
+        5000.0,
+        v,
+        25000.0,
+        retarding_force=73 * 745.69987 / v,
+        initial_temperature=(150 - 32) * F_TO_C,
+        ambient_temperature=(90 - 32) * F_TO_C,
     )
     assert t_gsrs == pytest.approx(91.5, rel=0.05)
     assert t_ours.max() == pytest.approx(288.7, rel=0.05)
@@ -250,8 +266,9 @@ def test_gsrs_comparison_physical_parameters():
 
 def test_descent_temperatures_match_stepping_the_brake_system():
     v, d, m, length = 12.0, 0.06, 25000.0, 4000.0
-    t_vec = ds.descent_temperatures(d, length, v, m, retarding_force=4000.0,
-                                    initial_temperature=50.0, steps=2000)
+    t_vec = ds.descent_temperatures(
+        d, length, v, m, retarding_force=4000.0, initial_temperature=50.0, steps=2000
+    )
     from truckgym.envs.vehicle.resistance import steady_descent_brake_power
 
     power = steady_descent_brake_power(v, d, m, 4000.0) * P.max_torque / P.max_torque.sum()
@@ -267,11 +284,22 @@ def test_safe_descent_speed_definition_and_trends():
     m, length = 25000.0, 5000.0
     limit = 260.0
     v6 = ds.safe_descent_speed(0.06, length, m)
-    t_at = ds.descent_temperatures(0.06, length, v6, m, initial_temperature=(150 - 32) * F_TO_C,
-                                   ambient_temperature=(90 - 32) * F_TO_C).max()
-    t_above = ds.descent_temperatures(0.06, length, v6 + 0.01, m,
-                                      initial_temperature=(150 - 32) * F_TO_C,
-                                      ambient_temperature=(90 - 32) * F_TO_C).max()
+    t_at = ds.descent_temperatures(
+        0.06,
+        length,
+        v6,
+        m,
+        initial_temperature=(150 - 32) * F_TO_C,
+        ambient_temperature=(90 - 32) * F_TO_C,
+    ).max()
+    t_above = ds.descent_temperatures(
+        0.06,
+        length,
+        v6 + 0.01,
+        m,
+        initial_temperature=(150 - 32) * F_TO_C,
+        ambient_temperature=(90 - 32) * F_TO_C,
+    ).max()
     assert t_at <= limit < t_above
     speeds = [ds.safe_descent_speed(g, length, m) for g in (0.05, 0.06, 0.07, 0.08, 0.09, 0.10)]
     assert all(b <= a for a, b in itertools.pairwise(speeds))

@@ -160,26 +160,42 @@ def _edited(tmp_path, old: str, new: str, count: int = 1) -> Path:
     ("old", "new", "match"),
     [
         ('layout = "rigid_6x4"', 'layout = "rigid_6x4"\ncolour = "red"', r"unknown field.*colour"),
-        ("[params.rated_gross_mass]", "[params.kerb]\nvalue = 1.0\nunit = \"kg\"\n"
-         "source = \"x\"\n\n[params.rated_gross_mass]", r"unknown field.*kerb"),
-        ('[parts]', '[parts]\ntrailer = "vehicle/truck.toml"', r"unknown part.*trailer"),
-        ('[parts]', '[paint]\ncolour = 1\n\n[parts]', r"unknown table.*paint"),
+        (
+            "[params.rated_gross_mass]",
+            '[params.kerb]\nvalue = 1.0\nunit = "kg"\nsource = "x"\n\n[params.rated_gross_mass]',
+            r"unknown field.*kerb",
+        ),
+        ("[parts]", '[parts]\ntrailer = "vehicle/truck.toml"', r"unknown part.*trailer"),
+        ("[parts]", "[paint]\ncolour = 1\n\n[parts]", r"unknown table.*paint"),
         ('tires = "single"', 'tires = "none"', r"axles\[0\]\.tires must be one of"),
         ('suspension = "solid_axle_leaf"', 'suspension = "air"', r"axles\[0\]\.suspension"),
-        ('steered = true', 'steered = "yes"', r"axles\[0\]\.steered must be true or false"),
+        ("steered = true", 'steered = "yes"', r"axles\[0\]\.steered must be true or false"),
         ("value = 25000.0", "value = 26000.0", r"rated_gross_mass .* does not close"),
-        ('unit = "kg"\nsource = "reference-data.md', 'source = "reference-data.md',
-         r"rated_gross_mass\] has no 'unit'"),
+        (
+            'unit = "kg"\nsource = "reference-data.md',
+            'source = "reference-data.md',
+            r"rated_gross_mass\] has no 'unit'",
+        ),
         ('kind = "exhaust"', 'kind = "turbo"', r"\[endurance_brake\]\.kind must be one of"),
         ('kind = "exhaust"', 'kind = "retarder"', r"unknown fields .* for RetarderParams"),
-        ('[driver.drive_force_max]', '[driver.mass]\nvalue = 1.0\nunit = "kg"\nsource = "x"\n\n'
-         '[driver.drive_force_max]', r"unknown field.*mass.*derived"),
+        (
+            "[driver.drive_force_max]",
+            '[driver.mass]\nvalue = 1.0\nunit = "kg"\nsource = "x"\n\n[driver.drive_force_max]',
+            r"unknown field.*mass.*derived",
+        ),
         ('body = "vehicle/truck.toml"', 'body = "vehicle/nothing.toml"', r"\[parts\]\.body"),
         ('body = "vehicle/truck.toml"', 'body = "./nothing.toml"', r"no part file"),
-        ('[[axles]]\nname = "front"', '[overrides.body.wings]\nvalue = 2\nunit = "-"\n'
-         'source = "x"\n\n[[axles]]\nname = "front"', r"overrides\.body\.wings\] is no field"),
-        ('steered = true\ndriven = false', 'steered = true\ndriven = true',
-         r"axles\[0\] \(front\): layout 'rigid_6x4' has steered=True, driven=False"),
+        (
+            '[[axles]]\nname = "front"',
+            '[overrides.body.wings]\nvalue = 2\nunit = "-"\n'
+            'source = "x"\n\n[[axles]]\nname = "front"',
+            r"overrides\.body\.wings\] is no field",
+        ),
+        (
+            "steered = true\ndriven = false",
+            "steered = true\ndriven = true",
+            r"axles\[0\] \(front\): layout 'rigid_6x4' has steered=True, driven=False",
+        ),
     ],
 )
 def test_bad_vehicle_toml_names_the_field(tmp_path, old, new, match):

@@ -264,9 +264,7 @@ def test_launch_clutch_slips_then_locks():
     s = d.step(DT, 0.6, 0.0, 0.0, 0.0)
     assert s.clutch_slipping and s.wheel_torque > 0.0
     assert P.idle_speed * RPM <= s.engine_speed <= P.launch_speed * RPM
-    assert s.reflected_inertia == pytest.approx(
-        P.prop_shaft_inertia * P.final_drive_ratio**2 / 4
-    )
+    assert s.reflected_inertia == pytest.approx(P.prop_shaft_inertia * P.final_drive_ratio**2 / 4)
     w = omega_for(1, P.launch_speed + 20)
     s = d.step(DT, 0.6, 0.0, w, w * R)
     assert not s.clutch_slipping and s.engine_speed == pytest.approx(w * 14.93 * 4.8)
@@ -313,8 +311,13 @@ def test_bad_input_names_the_argument():
         ({"wheel_omega": float("nan")}, "wheel_omega"),
         ({"vehicle_speed": float("inf")}, "vehicle_speed"),
     ):
-        args = {"dt": DT, "throttle": 0.5, "retarder": 0.0, "wheel_omega": 10.0,
-                "vehicle_speed": 5.0} | kwargs
+        args = {
+            "dt": DT,
+            "throttle": 0.5,
+            "retarder": 0.0,
+            "wheel_omega": 10.0,
+            "vehicle_speed": 5.0,
+        } | kwargs
         with pytest.raises(ValueError, match=name):
             d.step(**args)
     with pytest.raises(ValueError, match="gear must be an integer in"):
@@ -381,8 +384,11 @@ def test_exhaust_valve_follows_its_first_order_lag():
     d.reset(w * R, gear=8)
     s = d.step(EXH.time_constant, 0.0, 1.0, w, w * R, hold_gear=True)
     assert s.retarder_power == pytest.approx(
-        (1.0 - math.exp(-1.0)) * EXH.engine_torque(w * P.gear_ratios[7] * P.final_drive_ratio)
-        * s.engine_speed, rel=1e-9)  # fmt: skip
+        (1.0 - math.exp(-1.0))
+        * EXH.engine_torque(w * P.gear_ratios[7] * P.final_drive_ratio)
+        * s.engine_speed,
+        rel=1e-9,
+    )
 
 
 def test_max_retarding_force_counts_the_exhaust_brake_above_its_threshold():

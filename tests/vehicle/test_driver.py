@@ -110,8 +110,12 @@ def flat_paper_road():
 def circle_road(radius, turn="left"):
     arc_len = min(math.pi * radius, 900.0)  # <= 180 deg: the road never comes back on itself
     h = (tangent(60.0), arc(radius, length=arc_len, turn=turn))
-    spec = RoadSpec(horizontal=h, vertical=(GradeSection(60.0 + arc_len, 0.0),),
-                    design_speed=20.0, roughness=paper_road(road_class=None).roughness)
+    spec = RoadSpec(
+        horizontal=h,
+        vertical=(GradeSection(60.0 + arc_len, 0.0),),
+        design_speed=20.0,
+        roughness=paper_road(road_class=None).roughness,
+    )
     return Road.build(spec, np.random.default_rng(0))
 
 
@@ -123,7 +127,9 @@ def test_asset_loads_with_units_and_sources():
     doc = load_toml("vehicle/driver.toml")
     # the design model of the truck (mass, wheelbase, capacities) is the vehicle config's
     assert set(doc["params"]) == {f.name for f in dataclasses.fields(DriverParams)} - {
-        *DERIVED_FIELDS, *DESIGN_FIELDS}
+        *DERIVED_FIELDS,
+        *DESIGN_FIELDS,
+    }
     for entry in doc["params"].values():
         assert entry["unit"] and entry["source"]
     p = DriverParams.from_asset()
@@ -164,8 +170,10 @@ def test_lookahead_grows_with_speed_and_is_clipped(flat_paper_road):
     assert pf.lookahead(-3.0) == P.lookahead_min  # reversing: the forward geometry at v = 0
 
 
-@pytest.mark.parametrize(("radius", "speed_kmh", "turn"),
-                         [(100.0, 40.0, "left"), (250.0, 60.0, "right"), (500.0, 80.0, "left")])
+@pytest.mark.parametrize(
+    ("radius", "speed_kmh", "turn"),
+    [(100.0, 40.0, "left"), (250.0, 60.0, "right"), (500.0, 80.0, "left")],
+)
 def test_steady_state_on_a_circle_is_the_kinematic_angle(radius, speed_kmh, turn):
     # pure pursuit from the rear axle is exact on a circle: the commanded arc through the goal
     # point is the lane circle itself once the truck is on it, so delta -> atan(W / R_lane)
@@ -199,8 +207,7 @@ def test_paper_s_curve_at_40_to_80_kmh_matches_the_clothoid_cut(flat_paper_road)
 def test_s_curve_with_the_steering_actuator(flat_paper_road):
     # the vehicle's actuator: 25 deg/s rate limit and a 0.3 s lag (a stand-in for steering and
     # tire lag). The lag delays the anticipation and reduces the cut; the loop stays damped.
-    s, e, _ = drive(flat_paper_road, 80 * KMH, s1=1500.0, lag=0.3,
-                    rate=RateLimiter.for_steering())
+    s, e, _ = drive(flat_paper_road, 80 * KMH, s1=1500.0, lag=0.3, rate=RateLimiter.for_steering())
     assert np.abs(e).max() < 0.3
     assert np.abs(e[s > 1400.0]).max() < 0.01  # settled on the exit tangent
 
@@ -227,8 +234,9 @@ def test_random_highway_stays_in_lane(design_speed, seed):
     # at the design speed: peak |e| bounded by the sharpest clothoid's c L^3 / 6 (+4 %
     # overshoot, +5 mm), and below 0.3 m
     rng = np.random.default_rng(seed)
-    road = Road.build(random_highway(rng, length=2500, design_speed=design_speed,
-                                     road_class=None), rng)
+    road = Road.build(
+        random_highway(rng, length=2500, design_speed=design_speed, road_class=None), rng
+    )
     c = max(abs(el.k_end - el.k_start) / el.length for el in road.spec.horizontal)
     v = design_speed * KMH
     L = lookahead(v)
@@ -333,8 +341,9 @@ class PointMassTruck:
         return thr * min(60e3, self.p_drive / max(v, 1.0)) - ret * self.f_ret - brk * self.f_brk
 
     def step(self, cmd: LongitudinalCommand, grade: float, dt: float) -> float:
-        for i, (u, tau) in enumerate(zip((cmd.throttle, cmd.retarder, cmd.brake),
-                                         (0.3, 1.0, 0.4), strict=True)):
+        for i, (u, tau) in enumerate(
+            zip((cmd.throttle, cmd.retarder, cmd.brake), (0.3, 1.0, 0.4), strict=True)
+        ):
             self.act[i] += (u - self.act[i]) * (1.0 - math.exp(-dt / tau))
         th = math.atan(grade)
         f = self.force_at(*self.act, self.v)
@@ -420,8 +429,10 @@ def test_slowing_down_uses_the_retarder(flat_paper_road):
 def _downhill(slope, **plant_and_kw):
     """Cruise at 60 km/h for 160 s down a straight_grade road (vertical curves included): the
     grade starts at 300 m (t = 18 s) and the truck is still on it at the end (2670 m)."""
-    road = Road.build(straight_grade(length=2500.0, slope=slope, road_class=None, lead_in=300),
-                      np.random.default_rng(0))
+    road = Road.build(
+        straight_grade(length=2500.0, slope=slope, road_class=None, lead_in=300),
+        np.random.default_rng(0),
+    )
     kw = {k: plant_and_kw.pop(k) for k in list(plant_and_kw) if k.endswith("capacity")}
     truck, sc = settled(60 * KMH, **plant_and_kw)
     return cruise(truck, sc, 60 * KMH, lambda t, x: float(road.grade(x)), 160.0, **kw)
@@ -453,8 +464,10 @@ def test_holds_speed_downhill_with_retarder_then_brake():
 def test_gravity_feed_forward_helps_on_the_grade():
     with_ff = _downhill(0.06)[1]
     sc_params = dataclasses.replace(P, grade_feedforward=0.0)
-    road = Road.build(straight_grade(length=2500.0, slope=0.06, road_class=None, lead_in=300),
-                      np.random.default_rng(0))
+    road = Road.build(
+        straight_grade(length=2500.0, slope=0.06, road_class=None, lead_in=300),
+        np.random.default_rng(0),
+    )
     truck = PointMassTruck(v=60 * KMH)
     sc = SpeedController(sc_params)
     cruise(truck, sc, 60 * KMH, 0.0, 150.0)
@@ -529,8 +542,15 @@ def test_speed_control_is_deterministic_and_bounded():
     runs = []
     for _ in range(2):
         truck, sc = settled(50 * KMH)
-        runs.append(cruise(truck, sc, lambda t, x: (50 + 20 * math.sin(t / 15)) * KMH,
-                           lambda t, x: 0.05 * math.sin(t / 40), 200.0))
+        runs.append(
+            cruise(
+                truck,
+                sc,
+                lambda t, x: (50 + 20 * math.sin(t / 15)) * KMH,
+                lambda t, x: 0.05 * math.sin(t / 40),
+                200.0,
+            )
+        )
     assert np.array_equal(runs[0], runs[1])
     pedals = runs[0][2:5]
     assert pedals.min() >= 0.0 and pedals.max() <= 1.0

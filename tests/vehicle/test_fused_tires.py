@@ -42,8 +42,14 @@ def _run(road, model, fused):
         assert t.wheels.backend == ("numba" if fused else "numpy")
         rows = []
         for i in range(N_STEPS):
-            s = v.step(Controls(throttle=0.3 if i < 60 else 0.0, brake=0.4 if i > 90 else 0.0,
-                                retarder=0.7 if i > 70 else 0.0, steer=0.01))  # fmt: skip
+            s = v.step(
+                Controls(
+                    throttle=0.3 if i < 60 else 0.0,
+                    brake=0.4 if i > 90 else 0.0,
+                    retarder=0.7 if i > 70 else 0.0,
+                    steer=0.01,
+                )
+            )
             tr = s.tires
             rows.append(np.concatenate([s.position, tr.fx, tr.fy, tr.fz, tr.mz, tr.omega]))
         return np.array(rows), t.wheels.kernel_kind
@@ -63,12 +69,12 @@ def test_the_fused_step_follows_the_numpy_reference(road, model, kind):
     assert np.all(np.isfinite(got))
     np.testing.assert_allclose(got[:, :3], ref[:, :3], rtol=0, atol=1e-9)  # [m]
     n = (ref.shape[1] - 3) // 5
-    fz_max = np.max(ref[:, 3 + 2 * n:3 + 3 * n])  # [N]
+    fz_max = np.max(ref[:, 3 + 2 * n : 3 + 3 * n])  # [N]
     for k, (name, scale) in enumerate(
         (("fx", fz_max), ("fy", fz_max), ("fz", fz_max), ("mz", fz_max * 0.24), ("omega", 100.0))
     ):
-        a, b = ref[:, 3 + k * n:3 + (k + 1) * n], got[:, 3 + k * n:3 + (k + 1) * n]
+        a, b = ref[:, 3 + k * n : 3 + (k + 1) * n], got[:, 3 + k * n : 3 + (k + 1) * n]
         assert np.max(np.abs(a - b)) < 1e-9 * scale, name
     # the run loaded the tires: kN forces, braking at the end
-    fx = ref[:, 3:3 + n]
+    fx = ref[:, 3 : 3 + n]
     assert np.max(np.abs(fx)) > 1000.0 and fx[-10:].sum() < 0.0

@@ -33,8 +33,18 @@ def _named(f, t):
     tt = f.tire_tables
     assert tt.kind == t.wheels.kernel_kind
     assert tt[1 + tt.kind] is t.wheels.kernel_tables  # the model's own; stand-ins for the others
-    return (f.ground, tt.kind, tt.distributed, tt.lumped, tt.mf, f.par, t.envelope_offsets,
-            t.suspension.tables, f.carriers, f.work)  # fmt: skip
+    return (
+        f.ground,
+        tt.kind,
+        tt.distributed,
+        tt.lumped,
+        tt.mf,
+        f.par,
+        t.envelope_offsets,
+        t.suspension.tables,
+        f.carriers,
+        f.work,
+    )
 
 
 def test_every_field_comes_back_with_its_value_shape_and_type(vehicle):
@@ -77,8 +87,9 @@ def test_the_packed_step_equals_the_named_step_bit_for_bit(vehicle):
         else:
             named = _named(f, t)
             work = _step.Workspace(*(np.zeros_like(a) for a in named[-1]))
-            status = _step.tire_step(flat, 0.01, 0.012, io, f.ground, f.tire_tables, ws.n_iter,
-                                     *named[5:-1], work)  # fmt: skip
+            status = _step.tire_step(
+                flat, 0.01, 0.012, io, f.ground, f.tire_tables, ws.n_iter, *named[5:-1], work
+            )
             gen = work.gen.copy()
         assert status == 0
         outs.append((rec, omega, z, gen))

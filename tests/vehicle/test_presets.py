@@ -52,8 +52,9 @@ def test_the_preset_list_is_a_subset_of_the_packaged_presets():
 # ------------------------------------------------------------------------------ coast-down
 @pytest.mark.parametrize("payload", [0.0, 1.0])
 @pytest.mark.parametrize("name", PRESETS)
-def test_coast_down_with_drag_matches_the_road_load_closed_form(client, name, payload,
-                                                                record_property):
+def test_coast_down_with_drag_matches_the_road_load_closed_form(
+    client, name, payload, record_property
+):
     """Neutral on a level plane from 25 m/s for 20 s: the mean deceleration is the road-load
     closed form (``resistance.coast_down_acceleration``: rolling resistance and aerodynamic
     drag at the speeds passed through) with the rolling mass factor M / (M + sum J / r^2)."""
@@ -64,8 +65,9 @@ def test_coast_down_with_drag_matches_the_road_load_closed_form(client, name, pa
     a = (v[i1] - v[i0]) / ((i1 - i0) / HZ)
     cfg = veh.config
     m = cfg.gross_mass
-    a_road = np.mean(coast_down_acceleration(v[i0:i1], 0.0, m, cfg.wheel.rolling_resistance,
-                                             cfg.road_loads))  # fmt: skip
+    a_road = np.mean(
+        coast_down_acceleration(v[i0:i1], 0.0, m, cfg.wheel.rolling_resistance, cfg.road_loads)
+    )
     a_ref = a_road * m / (m + _rolling_mass(veh))
     record_property("coast_down", {"a": a, "a_ref": a_ref, "error": a / a_ref - 1.0})
     assert a == pytest.approx(a_ref, rel=0.03)  # the issue's 3 %
@@ -96,8 +98,15 @@ def test_full_braking_never_beats_adhesion(client, name, payload, theta, record_
     mean = v0**2 / (2.0 * distance) / G_CLIENT  # [g]
     n = HZ // 10
     window = np.max((v[:-n] - v[n:]) / 0.1) / G_CLIENT  # [g]
-    record_property("braking", {"mean_g": mean, "window_g": window, "distance": distance,
-                                "lateral": float(s.position[1] - x0[1])})  # fmt: skip
+    record_property(
+        "braking",
+        {
+            "mean_g": mean,
+            "window_g": window,
+            "distance": distance,
+            "lateral": float(s.position[1] - x0[1]),
+        },
+    )
     assert 0.3 * theta < mean <= theta * lugre.mu_sx
     assert window <= theta * lugre.mu_sx + lugre.delta2_x * v0
     assert abs(float(s.position[1] - x0[1])) < 0.05  # [m] straight
@@ -124,10 +133,16 @@ def test_parked_on_10_percent_creeps_less_than_1_cm_in_60_s(client, name, record
     down = np.array([1.0, 0.0, -grade]) / math.hypot(1.0, grade)  # [-] downhill, in the plane
     normal = np.array([grade, 0.0, 1.0]) / math.hypot(1.0, grade)
     creep = x @ down  # [m]
-    record_property("creep", {"final_m": float(creep[-1]), "max_m": float(np.max(np.abs(creep))),
-                              "after_1s_m": float(creep[-1] - creep[HZ]),
-                              "settle_m": float(x[-1] @ normal),
-                              "lateral_m": float(x[-1, 1])})  # fmt: skip
+    record_property(
+        "creep",
+        {
+            "final_m": float(creep[-1]),
+            "max_m": float(np.max(np.abs(creep))),
+            "after_1s_m": float(creep[-1] - creep[HZ]),
+            "settle_m": float(x[-1] @ normal),
+            "lateral_m": float(x[-1, 1]),
+        },
+    )
     assert np.max(np.abs(creep)) < 0.01  # [m] the issue's 1 cm in 60 s
     assert abs(creep[-1] - creep[HZ]) < 1e-3  # [m] after the first second: no creep
 
@@ -171,9 +186,15 @@ def test_steady_circle_lateral_acceleration_is_v2_over_r(client, name, record_pr
     rows = np.array(rows)
     r_lane = 100.0 - road.spec.cross_section.lane_centre
     a_ref = np.mean(rows[:, 0]) ** 2 / r_lane
-    record_property("circle", {"a_y": float(np.mean(rows[:, 1])), "a_ref": float(a_ref),
-                               "error": float(np.mean(rows[:, 1]) / a_ref - 1.0),
-                               "lane_error": float(np.max(np.abs(rows[:, 2])))})
+    record_property(
+        "circle",
+        {
+            "a_y": float(np.mean(rows[:, 1])),
+            "a_ref": float(a_ref),
+            "error": float(np.mean(rows[:, 1]) / a_ref - 1.0),
+            "lane_error": float(np.max(np.abs(rows[:, 2]))),
+        },
+    )
     assert np.max(np.abs(rows[:, 2])) < 0.3  # [m] holds the lane
     assert np.mean(rows[:, 1]) == pytest.approx(a_ref, rel=0.02)
 
@@ -219,8 +240,15 @@ def test_speed_ramp_on_the_circle_lifts_a_wheel_below_the_static_stability_facto
             break
     assert lifted is not None, "no wheel lifted"
     ratio = lifted[0] / G_CLIENT / cfg.static_stability_factor()
-    record_property("lift", {"a_y_g": lifted[0] / G_CLIENT, "ssf": cfg.static_stability_factor(),
-                             "ratio": ratio, "ltr": lifted[1].tolist()})
+    record_property(
+        "lift",
+        {
+            "a_y_g": lifted[0] / G_CLIENT,
+            "ssf": cfg.static_stability_factor(),
+            "ratio": ratio,
+            "ltr": lifted[1].tolist(),
+        },
+    )
     assert 0.55 < ratio < 1.0, ratio
     ltr = lifted[1]
     trailer = np.array([ax.unit == "trailer" for ax in cfg.axles])
@@ -267,8 +295,10 @@ def test_halving_the_default_step_changes_the_braking_distance_by_less_than_2_pe
 def long_runs():
     """Thirty simulated minutes of every preset, the presets side by side on the local cores
     (each run is one process: about 1.5 min of wall time on a 2-core machine)."""
-    cases = [DescentCase(n, 1.0, 0.04, 50.0, 25_500.0, road_class="B", seed=3,
-                         duration_s=1800.0) for n in PRESETS]  # fmt: skip
+    cases = [
+        DescentCase(n, 1.0, 0.04, 50.0, 25_500.0, road_class="B", seed=3, duration_s=1800.0)
+        for n in PRESETS
+    ]
     jobs = min(len(cases), default_jobs())
     return dict(zip(PRESETS, run_tasks(descend, cases, jobs=jobs), strict=True))
 
@@ -288,9 +318,16 @@ def test_thirty_minutes_downhill_closes_the_energy_books(long_runs, name, record
     where the dampers do almost nothing, the books close to -0.01 %: tests/eval/test_r13.py)."""
     out = long_runs[name]
     e = out["energy"]
-    record_property("books", {**e, "mean_speed": float(np.mean(out["speeds"][60:])),
-                              "drum_max": out["drum_max_c"], "time": out["time_s"],
-                              "wall": out["wall_time_s"]})  # fmt: skip
+    record_property(
+        "books",
+        {
+            **e,
+            "mean_speed": float(np.mean(out["speeds"][60:])),
+            "drum_max": out["drum_max_c"],
+            "time": out["time_s"],
+            "wall": out["wall_time_s"],
+        },
+    )
     assert out["finite"] and out["outcome"] == "end"
     assert out["time_s"] == pytest.approx(1800.0, abs=0.01)  # [s] thirty minutes
     assert 0.0 < e["remainder_share"] < 0.01, e  # the issue's 1 %

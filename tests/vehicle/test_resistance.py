@@ -72,11 +72,15 @@ def test_steady_descent_brake_power():
         (lambda: res.aero_drag_force(float("nan")), "speed"),
         (lambda: res.grade_force(0.2, 25000.0), "grade must be in"),
         (lambda: res.grade_force(0.05, -1.0), "mass must be > 0"),
-        (lambda: res.coast_down_acceleration(10.0, 0.0, 1e4, rolling_resistance=0.3),
-         "rolling_resistance"),
+        (
+            lambda: res.coast_down_acceleration(10.0, 0.0, 1e4, rolling_resistance=0.3),
+            "rolling_resistance",
+        ),
         (lambda: res.steady_descent_brake_power(10.0, -0.05, 25000.0), "downgrade"),
-        (lambda: res.steady_descent_brake_power(10.0, 0.05, 25000.0, retarding_force=-1.0),
-         "retarding_force"),
+        (
+            lambda: res.steady_descent_brake_power(10.0, 0.05, 25000.0, retarding_force=-1.0),
+            "retarding_force",
+        ),
     ],
 )
 def test_bad_input_names_the_argument(call, message):

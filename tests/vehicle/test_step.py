@@ -55,8 +55,9 @@ def test_one_call_step_equals_the_step_by_step_path(ground, road):
             a = fused.step(DRIVE, BRAKE, 0.02)
             b = general.step(DRIVE, BRAKE, 0.02)
         for name in ("fx", "fy", "fz", "mz", "omega", "slip_ratio", "slip_angle", "vx", "vy"):
-            np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-9,
-                                       atol=1e-9 * 40000.0, err_msg=name)  # fmt: skip
+            np.testing.assert_allclose(
+                getattr(a, name), getattr(b, name), rtol=1e-9, atol=1e-9 * 40000.0, err_msg=name
+            )
         np.testing.assert_allclose(a.contact, b.contact, atol=1e-9)
         np.testing.assert_allclose(fused.state(), general.state(), atol=1e-9)
     finally:
@@ -106,8 +107,7 @@ def test_link_states_need_forward_kinematics(client):
     link = truck.index.carrier_links[0]
     pb.stepSimulation(physicsClientId=client)
     stale = pb.getLinkState(truck.body, link, physicsClientId=client)[0]
-    fresh = pb.getLinkState(truck.body, link, computeForwardKinematics=1,
-                            physicsClientId=client)[0]  # fmt: skip
+    fresh = pb.getLinkState(truck.body, link, computeForwardKinematics=1, physicsClientId=client)[0]
     assert fresh[0] - stale[0] == pytest.approx(16.7 / HZ, rel=0.02)  # [m] one step of travel
     assert truck._read_state()[13:16] == pytest.approx(fresh, abs=1e-12)
 
@@ -123,11 +123,16 @@ def test_hubs_from_the_carriers_are_the_wheel_links(client):
         truck.step(DRIVE, BRAKE, 0.05 * min(1.0, k / HZ))
     carrier = truck.fused.carriers.carrier
     offset = truck.fused.carriers.offset
-    wheels = pb.getLinkStates(truck.body, truck.index.wheel_idx, computeLinkVelocity=1,
-                              computeForwardKinematics=1, physicsClientId=client)  # fmt: skip
+    wheels = pb.getLinkStates(
+        truck.body,
+        truck.index.wheel_idx,
+        computeLinkVelocity=1,
+        computeForwardKinematics=1,
+        physicsClientId=client,
+    )
     flat = truck.state()
     for i, c in enumerate(carrier):
-        s = flat[13 + 13 * c:26 + 13 * c]
+        s = flat[13 + 13 * c : 26 + 13 * c]
         rot = rotation_matrix(s[3:7])
         arm = rot @ offset[i]
         np.testing.assert_allclose(s[0:3] + arm, wheels[i][0], atol=1e-9)
@@ -142,8 +147,9 @@ def test_steering_servo_holds_the_ackermann_angles_against_the_tires(client):
     truck.reset([0.0, 0.0, 0.0], 0.0, 15.0)
     for _ in range(3 * HZ):
         out = truck.step(0.0, 0.0, 0.05)
-    knuckles = [s[0] for s in pb.getJointStates(truck.body, truck.index.steer_idx,
-                                                physicsClientId=client)]  # fmt: skip
+    knuckles = [
+        s[0] for s in pb.getJointStates(truck.body, truck.index.steer_idx, physicsClientId=client)
+    ]
     left, right = truck.steering.targets(0.05)
     assert left > right > 0  # left turn: the inner (left) wheel steers more
     np.testing.assert_allclose(knuckles, [left, right], atol=1e-6)  # [rad]

@@ -25,6 +25,7 @@ def test_urdf_is_generated_from_the_config_and_cached_per_text(tmp_path):
     assert urdf_file(cfg.body) == path  # one file per distinct text
     assert urdf_file(cfg.with_payload(0.5).body) != path
 
+
 def test_full_load_mass_distribution_is_derived_from_the_axle_loads():
     p = TruckParams.from_asset()
     assert p.gross_mass == pytest.approx(25000.0)
