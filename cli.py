@@ -46,6 +46,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "truckgym.envs.bench",
         "env steps per second (one env, SubprocVecEnv of 2), cost per part, reset time, memory",
     ),
+    "bench-all": (
+        "truckgym.bench_all",
+        "every benchmark in one run: one Markdown table of the speed ratios and their targets",
+    ),
     "record": (
         "truckgym.envs.record",
         "record an episode of an environment to an animated GIF (chase camera, headless)",

@@ -333,6 +333,8 @@ def plot(rows: list[dict], controllers: list[str], path: Path) -> Path:
 
 # ------------------------------------------------------------------------------ CLI
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from truckgym.eval.arguments import add_vehicle_arguments  # shared with eval's commands
+
     parser.add_argument(
         "--controllers",
         default=DEFAULT_CONTROLLERS,
@@ -346,16 +348,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--max-steps", type=int, default=None, help="cap every episode at this many control steps"
     )
-    parser.add_argument(
-        "--vehicle",
-        default=None,
-        help="vehicle preset or TOML for every scenario (default: each scenario's own)",
-    )
-    parser.add_argument(
-        "--payload",
-        type=float,
-        default=None,
-        help="fraction of the rated payload, 0-1.5, for every scenario "
+    add_vehicle_arguments(
+        parser,
+        vehicle_help="vehicle preset or TOML for every scenario (default: each scenario's own)",
+        payload_help="fraction of the rated payload, 0-1.5, for every scenario "
         "(default: each scenario's own)",
     )
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (1: in process)")

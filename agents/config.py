@@ -153,7 +153,7 @@ def _int_field(name: str, value, lo: int, hi: float = math.inf) -> int:
     return int(value)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """Everything one training run uses (validated; ``config.yaml`` next to the model)."""
 

@@ -3,7 +3,8 @@
 A controller drives one episode at a time: ``reset(seed)`` at the start of an episode,
 ``act(obs, info) -> action`` on every control step (``info`` is the one the env returned with
 ``obs``: the reset's info first), and it declares the ``action_mode`` of the env it needs
-(``"pedal"`` or ``"target_speed"``, docs/envs.md). The baselines:
+(one of ``ACTION_MODES``, docs/envs.md). The baselines read the standard features, which lead
+every observation set, so they drive the ``-v1`` ids' ``"descent"`` observation too:
 
 * :class:`Cruise` (``cruise:60``) - constant speed. In ``target_speed`` mode the env's own cruise
   controller (:class:`~truckgym.envs.vehicle.driver.SpeedController`: PI with gravity
@@ -35,7 +36,7 @@ import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import ClassVar, Protocol, Self, runtime_checkable
 
 import numpy as np
 
@@ -49,6 +50,7 @@ from truckgym.agents.policy import (
 )
 from truckgym.envs.observation import (
     N_FEATURES,
+    OBSERVATION_SIZES,
     PREVIEW_DISTANCES,
     brake_names,
     feature_index,
@@ -73,7 +75,7 @@ ASSET = "agents/controllers.toml"
 class Controller(Protocol):
     """What the benchmark drives with: an episode-wise policy for one ``action_mode``."""
 
-    action_mode: str  # "pedal" or "target_speed": the env mode the actions are for
+    action_mode: str  # one of ACTION_MODES: the env mode the actions are for
 
     def reset(self, seed: int | None = None) -> None:
         """Start of an episode (``seed``: the episode's seed, for stochastic controllers)."""
@@ -84,49 +86,60 @@ class Controller(Protocol):
 
 def _check_obs(obs) -> np.ndarray:
     a = np.asarray(obs, dtype=np.float64)
-    if a.shape != (N_FEATURES,):
+    if a.ndim != 1 or a.shape[0] not in OBSERVATION_SIZES.values():
         raise ValueError(
-            f"obs must be the {N_FEATURES}-feature observation of docs/envs.md, got shape {a.shape}"
+            f"obs must be the {N_FEATURES}-feature observation of docs/envs.md (or the "
+            f"{OBSERVATION_SIZES['descent']}-feature 'descent' one), got shape {a.shape}"
         )
     return a
 
 
 # ------------------------------------------------------------------------------ parameters
-def _speed_range(obj, lo: str, hi: str) -> None:
-    a, b = getattr(obj, lo), getattr(obj, hi)
+def _check_speed(obj, name: str) -> None:
+    """``obj.name`` [km/h] inside the target-speed range."""
+    v = getattr(obj, name)
     t0, t1 = TARGET_SPEED_RANGE
-    for name, v in ((lo, a), (hi, b)):
-        if not t0 <= v <= t1:
-            raise ValueError(
-                f"{type(obj).__name__}.{name} must be in [{t0:g}, {t1:g}] km/h, got {v!r}"
-            )
+    if not t0 <= v <= t1:
+        raise ValueError(f"{type(obj).__name__}.{name} must be in [{t0:g}, {t1:g}] km/h, got {v!r}")
+
+
+def _speed_range(obj, lo: str, hi: str) -> None:
+    _check_speed(obj, lo)
+    _check_speed(obj, hi)
+    a, b = getattr(obj, lo), getattr(obj, hi)
     if a > b:
         raise ValueError(f"{type(obj).__name__}.{lo} must be <= {hi}, got {a!r} > {b!r}")
 
 
+class _AssetParams:
+    """A controller's parameters, read from its table of ``assets/agents/controllers.toml``."""
+
+    _table: ClassVar[str]  # the table of the asset
+
+    @classmethod
+    def from_asset(cls, **overrides) -> Self:
+        return from_asset(cls, ASSET, cls._table, **overrides)
+
+
 @dataclass(frozen=True)
-class CruiseParams:
+class CruiseParams(_AssetParams):
     """Constant-speed cruise (``assets/agents/controllers.toml [cruise]``)."""
+
+    _table: ClassVar[str] = "cruise"
 
     speed: float = field(metadata=unit("km/h", "target speed"))
     control_dt: float = field(metadata=unit("s", "control step of the pedal-mode PI"))
 
     def __post_init__(self) -> None:
-        t0, t1 = TARGET_SPEED_RANGE
-        if not t0 <= self.speed <= t1:
-            raise ValueError(
-                f"CruiseParams.speed must be in [{t0:g}, {t1:g}] km/h, got {self.speed!r}"
-            )
+        _check_speed(self, "speed")
         check_positive(self, "control_dt")
-
-    @classmethod
-    def from_asset(cls, **overrides) -> CruiseParams:
-        return from_asset(cls, ASSET, "cruise", **overrides)
 
 
 @dataclass(frozen=True)
-class JTGParams:
+class JTGParams(_AssetParams):
     """JTG design-speed rule (``[jtg]``)."""
+
+    _table: ClassVar[str] = "jtg"
 
     max_speed: float = field(metadata=unit("km/h", "never faster (the roads' design speed)"))
     min_speed: float = field(metadata=unit("km/h", "beyond the slowest class"))
@@ -141,14 +154,12 @@ class JTGParams:
                 f"JTGParams.general_radius must be true or false, got {self.general_radius!r}"
             )
 
-    @classmethod
-    def from_asset(cls, **overrides) -> JTGParams:
-        return from_asset(cls, ASSET, "jtg", **overrides)
-
 
 @dataclass(frozen=True)
-class GSRSParams:
+class GSRSParams(_AssetParams):
     """Brake-temperature-aware descent speed (``[gsrs]``)."""
+
+    _table: ClassVar[str] = "gsrs"
 
     max_speed: float = field(metadata=unit("km/h", "never faster"))
     min_speed: float = field(metadata=unit("km/h", "never slower"))
@@ -163,10 +174,6 @@ class GSRSParams:
         check_positive(self, "deceleration", "temperature_limit", "replan_distance", "resolution")
         if not 0.0 <= self.retarder <= 1.0:
             raise ValueError(f"GSRSParams.retarder must be in [0, 1], got {self.retarder!r}")
-
-    @classmethod
-    def from_asset(cls, **overrides) -> GSRSParams:
-        return from_asset(cls, ASSET, "gsrs", **overrides)
 
 
 # ------------------------------------------------------------------------------ baselines

@@ -42,6 +42,8 @@ log = logging.getLogger(__name__)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from truckgym.eval.arguments import add_vehicle_arguments  # shared with eval's commands
+
     parser.add_argument("--algo", default="ppo", help=f"algorithm: {', '.join(ALGOS)}")
     parser.add_argument("--env", default="truckgym/LongDownhill-v0", help="registered env id")
     parser.add_argument(
@@ -70,16 +72,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="KEY=VALUE",
         help="env arguments: key=value items or one YAML/JSON mapping",
     )
-    parser.add_argument(
-        "--vehicle",
-        default=None,
-        help="vehicle preset or TOML of the envs (default: the config's, else the envs' default)",
-    )
-    parser.add_argument(
-        "--payload",
-        type=float,
-        default=None,
-        help="fraction of the rated payload, 0-1.5 (default: the config's, else 1)",
+    add_vehicle_arguments(
+        parser,
+        vehicle_help="vehicle preset or TOML of the envs (default: the config's, else the envs' "
+        "default)",
+        payload_help="fraction of the rated payload, 0-1.5 (default: the config's, else 1)",
     )
     parser.add_argument("--eval-freq", type=int, default=None, help="env steps between evals")
     parser.add_argument("--eval-episodes", type=int, default=None, help="episodes per eval")
@@ -232,25 +229,18 @@ def run(
     algo: str = "ppo",
     env: str = "truckgym/LongDownhill-v0",
     *,
-    timesteps: int | None = None,
-    seed: int = 0,
-    n_envs: int | None = None,
     out: str = "out/train",
-    config: str | None = None,
-    hyperparams=None,
-    env_kwargs=None,
-    eval_freq: int | None = None,
-    eval_episodes: int | None = None,
-    checkpoint_freq: int | None = None,
-    vec_env: str | None = None,
-    action_repeat: int | None = None,
     resume: bool = False,
     progress: bool = True,
     vehicle: str | None = None,
     payload: float | None = None,
+    **options,
 ) -> dict:
     """Train and save; returns a summary dict (paths, timesteps, wall time, steps/s, the last
-    evaluation)."""
+    evaluation). ``options`` are the keywords of :func:`~truckgym.agents.config.resolve_config`
+    (``config``, ``timesteps``, ``seed``, ``n_envs``, ``hyperparams``, ``env_kwargs``,
+    ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``, ``vec_env``, ``action_repeat``; None or
+    not given: the hyperparameter file's value)."""
     import torch
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecNormalize
@@ -266,22 +256,8 @@ def run(
     from truckgym.agents.plots import plot_learning_curve
 
     out_dir = Path(out)
-    env_kwargs = _with_vehicle(env_kwargs, vehicle, payload)
-    cfg = resolve_config(
-        algo,
-        env,
-        config=config,
-        timesteps=timesteps,
-        seed=seed,
-        n_envs=n_envs,
-        hyperparams=hyperparams,
-        env_kwargs=env_kwargs,
-        eval_freq=eval_freq,
-        eval_episodes=eval_episodes,
-        checkpoint_freq=checkpoint_freq,
-        vec_env=vec_env,
-        action_repeat=action_repeat,
-    )
+    options["env_kwargs"] = _with_vehicle(options.get("env_kwargs"), vehicle, payload)
+    cfg = resolve_config(algo, env, **options)
     if vehicle is not None or payload is not None:  # the flags replace the file's draws
         ekw = dict(cfg.env_kwargs)
         if vehicle is not None:

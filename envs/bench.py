@@ -135,6 +135,7 @@ def _single(steps: int, seed: int, rounds: int = 10, **kwargs) -> dict:
         "real_time_factor": 1.0 / best / kwargs.get("control_hz", 10.0),
     }
     out["us_env_overhead"] = total - per["vehicle"]
+    out["physics_steps_per_env_step"] = n_sub
     return out
 
 

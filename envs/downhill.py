@@ -1,7 +1,8 @@
 """The environments: :class:`TruckEnv` on the seed paper's road, on random highways, on any road.
 
-``truckgym/LongDownhill-v0`` is :class:`LongDownhillEnv`, ``truckgym/RandomHighway-v0`` is
-:class:`RandomHighwayEnv` (:mod:`truckgym.envs.registration`); :class:`CustomRoadEnv` takes a
+``truckgym/LongDownhill-v0`` and ``-v1`` are :class:`LongDownhillEnv`,
+``truckgym/RandomHighway-v0`` and ``-v1`` are :class:`RandomHighwayEnv` (``-v1``: other
+defaults, :mod:`truckgym.envs.registration`); :class:`CustomRoadEnv` takes a
 :class:`~truckgym.envs.roads.spec.RoadSpec` and :class:`JtgDowngradeEnv` lays out a
 JTG-conforming multi-segment long downgrade (neither registered). Spaces, rewards, episode end and
 the arguments: :class:`~truckgym.envs.truck_env.TruckEnv` and ``docs/envs.md``.
@@ -9,11 +10,8 @@ the arguments: :class:`~truckgym.envs.truck_env.TruckEnv` and ``docs/envs.md``.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 from gymnasium.utils import EzPickle
 
-from truckgym.envs.reward import RewardWeights
 from truckgym.envs.scenario import (
     FixedRoad,
     JtgDowngrade,
@@ -21,9 +19,21 @@ from truckgym.envs.scenario import (
     RandomHighway,
     ScenarioParams,
 )
-from truckgym.envs.truck_env import DEFAULT_CONTROL_HZ, TruckEnv
-from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
-from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ
+from truckgym.envs.truck_env import TruckEnv
+
+#: scenario arguments (:class:`ScenarioParams` fields) of the road's surface, drawn or fixed
+_SURFACE = ("roughness_class", "adhesion", "roughness_classes", "adhesion_choices")
+#: scenario arguments of the initial state: [km/h], [C]
+_START = ("initial_speed_range", "brake_temperature_range")
+
+
+#: the road sources' arguments: an environment given one that another environment's road takes
+#: ignores it (:class:`JtgDowngradeEnv` refuses them)
+def _scenario(kwargs: dict, names: tuple[str, ...], **fixed) -> tuple[ScenarioParams, dict]:
+    """The :class:`ScenarioParams` of ``fixed`` and of the keywords of ``kwargs`` named in
+    ``names`` (its own defaults for the others), and the keywords left for :class:`TruckEnv`."""
+    taken = {k: kwargs[k] for k in names if k in kwargs}
+    return ScenarioParams(**fixed, **taken), {k: v for k, v in kwargs.items() if k not in taken}
 
 
 class LongDownhillEnv(TruckEnv):
@@ -40,7 +50,13 @@ class LongDownhillEnv(TruckEnv):
     ``height_difference / slope`` long (per episode with ``slope_range``), which must be in
     [500, 40000] m for ``slope`` (or both ends of ``slope_range``). A slope table at a fixed
     height difference compares slopes at equal potential energy. Giving both it and
-    ``descent_length`` is a ``ValueError``; both None is the paper road."""
+    ``descent_length`` is a ``ValueError``; both None is the paper road.
+
+    Keyword arguments: ``slope`` [-], ``descent_length``, ``height_difference``, the other
+    fields of :class:`~truckgym.envs.scenario.ScenarioParams` (``roughness_class``,
+    ``adhesion``, ``slope_range``, ``roughness_classes``, ``adhesion_choices``,
+    ``initial_speed_range``, ``brake_temperature_range``) and those of
+    :class:`~truckgym.envs.options.EnvOptions`."""
 
     def __init__(
         self,
@@ -48,81 +64,33 @@ class LongDownhillEnv(TruckEnv):
         slope: float = 0.06,
         descent_length: float | None = None,
         height_difference: float | None = None,
-        roughness_class: str | None = "B",
-        adhesion: str | float = "dry_asphalt",
-        slope_range: tuple[float, float] | None = None,
-        roughness_classes: tuple[str | None, ...] | None = None,
-        adhesion_choices: tuple[str | float, ...] | None = None,
-        initial_speed_range: tuple[float, float] = (40.0, 60.0),
-        brake_temperature_range: tuple[float, float] | None = None,
-        tire_model: str = "lugre",
-        control_hz: float = DEFAULT_CONTROL_HZ,
-        physics_hz: float = DEFAULT_PHYSICS_HZ,
-        action_mode: str = "pedal",
-        reward_weights: RewardWeights | Mapping[str, float] | None = None,
-        render_mode: str | None = None,
-        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
-        payload: float | None = None,
-        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-        payload_range: tuple[float, float] | None = None,
-        **unknown,
+        **kwargs,
     ) -> None:
-        kw = _arguments(locals())
-        scen = ScenarioParams(
-            slope,
-            roughness_class,
-            adhesion,
-            slope_range,
-            roughness_classes,
-            adhesion_choices,
-            initial_speed_range,
-            brake_temperature_range,
+        scen, options = _scenario(kwargs, (*_SURFACE, "slope_range", *_START), slope=slope)
+        source = LongDownhill(scen, descent_length, height_difference)
+        super().__init__(source, scen, **options)
+        EzPickle.__init__(
+            self,
+            slope=slope,
+            descent_length=descent_length,
+            height_difference=height_difference,
+            **kwargs,
         )
-        super().__init__(LongDownhill(scen, descent_length, height_difference), scen, **_split(kw))
-        EzPickle.__init__(self, **kw)
 
 
 class RandomHighwayEnv(TruckEnv):
     """``truckgym/RandomHighway-v0``: a new JTG-conforming random highway every episode
     (5 km, design speed 80 km/h, curves, grades up to 5 %, 70 % of them downhill); ``slope``
-    caps abs(grade). See :class:`TruckEnv` for the rest."""
+    caps abs(grade). See :class:`TruckEnv` for the rest.
 
-    def __init__(
-        self,
-        *,
-        slope: float | None = None,
-        roughness_class: str | None = "B",
-        adhesion: str | float = "dry_asphalt",
-        slope_range: tuple[float, float] | None = None,
-        roughness_classes: tuple[str | None, ...] | None = None,
-        adhesion_choices: tuple[str | float, ...] | None = None,
-        initial_speed_range: tuple[float, float] = (40.0, 60.0),
-        brake_temperature_range: tuple[float, float] | None = None,
-        tire_model: str = "lugre",
-        control_hz: float = DEFAULT_CONTROL_HZ,
-        physics_hz: float = DEFAULT_PHYSICS_HZ,
-        action_mode: str = "pedal",
-        reward_weights: RewardWeights | Mapping[str, float] | None = None,
-        render_mode: str | None = None,
-        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
-        payload: float | None = None,
-        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-        payload_range: tuple[float, float] | None = None,
-        **unknown,
-    ) -> None:
-        kw = _arguments(locals())
-        scen = ScenarioParams(
-            slope,
-            roughness_class,
-            adhesion,
-            slope_range,
-            roughness_classes,
-            adhesion_choices,
-            initial_speed_range,
-            brake_temperature_range,
-        )
-        super().__init__(RandomHighway(scen), scen, **_split(kw))
-        EzPickle.__init__(self, **kw)
+    Keyword arguments: ``slope`` [-] (None: no cap), the other fields of
+    :class:`~truckgym.envs.scenario.ScenarioParams` and those of
+    :class:`~truckgym.envs.options.EnvOptions`."""
+
+    def __init__(self, *, slope: float | None = None, **kwargs) -> None:
+        scen, options = _scenario(kwargs, (*_SURFACE, "slope_range", *_START), slope=slope)
+        super().__init__(RandomHighway(scen), scen, **options)
+        EzPickle.__init__(self, slope=slope, **kwargs)
 
 
 class JtgDowngradeEnv(TruckEnv):
@@ -134,7 +102,12 @@ class JtgDowngradeEnv(TruckEnv):
     integer fixes it (``downgrade_segments(env.road.spec)`` and ``gsrs_segments`` give its
     sections, for the chained GSRS). No time limit (not registered): the defaults make an 8 km
     road, about 13000 steps at the 22 km/h mean of LongDownhill's limit. See :class:`TruckEnv`
-    for the rest."""
+    for the rest.
+
+    Keyword arguments: ``average_grade``, ``height_difference``, ``design_speed``,
+    ``layout_seed``, the fields of :class:`~truckgym.envs.scenario.ScenarioParams` but ``slope``
+    and ``slope_range`` (refused: the layout sets the grades), and those of
+    :class:`~truckgym.envs.options.EnvOptions`."""
 
     def __init__(
         self,
@@ -143,101 +116,33 @@ class JtgDowngradeEnv(TruckEnv):
         height_difference: float = 300.0,
         design_speed: float = 80.0,
         layout_seed: int | None = None,
-        roughness_class: str | None = "B",
-        adhesion: str | float = "dry_asphalt",
-        roughness_classes: tuple[str | None, ...] | None = None,
-        adhesion_choices: tuple[str | float, ...] | None = None,
-        initial_speed_range: tuple[float, float] = (40.0, 60.0),
-        brake_temperature_range: tuple[float, float] | None = None,
-        tire_model: str = "lugre",
-        control_hz: float = DEFAULT_CONTROL_HZ,
-        physics_hz: float = DEFAULT_PHYSICS_HZ,
-        action_mode: str = "pedal",
-        reward_weights: RewardWeights | Mapping[str, float] | None = None,
-        render_mode: str | None = None,
-        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
-        payload: float | None = None,
-        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-        payload_range: tuple[float, float] | None = None,
-        **unknown,
+        **kwargs,
     ) -> None:
-        kw = _arguments(locals())
-        scen = ScenarioParams(
-            None,
-            roughness_class,
-            adhesion,
-            None,
-            roughness_classes,
-            adhesion_choices,
-            initial_speed_range,
-            brake_temperature_range,
-        )
+        scen, options = _scenario(kwargs, (*_SURFACE, *_START), slope=None)
         source = JtgDowngrade(scen, average_grade, height_difference, design_speed, layout_seed)
-        super().__init__(source, scen, **_split(kw, keep=unknown))  # e.g. slope: unknown here
-        EzPickle.__init__(self, **kw)
+        super().__init__(source, scen, **options)
+        EzPickle.__init__(
+            self,
+            average_grade=average_grade,
+            height_difference=height_difference,
+            design_speed=design_speed,
+            layout_seed=layout_seed,
+            **kwargs,
+        )
 
 
 class CustomRoadEnv(TruckEnv):
     """The environment on a road the caller specifies in full (``road_spec``: alignment,
-    grades, roughness class, adhesion and zones); not registered. See :class:`TruckEnv`."""
+    grades, roughness class, adhesion and zones); not registered. See :class:`TruckEnv`.
 
-    def __init__(
-        self,
-        road_spec,
-        *,
-        initial_speed_range: tuple[float, float] = (40.0, 60.0),
-        brake_temperature_range: tuple[float, float] | None = None,
-        tire_model: str = "lugre",
-        control_hz: float = DEFAULT_CONTROL_HZ,
-        physics_hz: float = DEFAULT_PHYSICS_HZ,
-        action_mode: str = "pedal",
-        reward_weights: RewardWeights | Mapping[str, float] | None = None,
-        render_mode: str | None = None,
-        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
-        payload: float | None = None,
-        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-        payload_range: tuple[float, float] | None = None,
-        **unknown,
-    ) -> None:
-        kw = _arguments(locals())
-        scen = ScenarioParams(
-            None,
-            None,
-            "dry_asphalt",
-            initial_speed_range=initial_speed_range,
-            brake_temperature_range=brake_temperature_range,
-        )
-        super().__init__(FixedRoad(road_spec), scen, **_split(kw))
-        EzPickle.__init__(self, **kw)
+    Keyword arguments: ``initial_speed_range``, ``brake_temperature_range`` (of
+    :class:`~truckgym.envs.scenario.ScenarioParams`) and those of
+    :class:`~truckgym.envs.options.EnvOptions`."""
 
-
-def _arguments(names: dict) -> dict:
-    """The constructor's keyword arguments from its ``locals()`` (for EzPickle)."""
-    kw = {k: v for k, v in names.items() if k not in ("self", "__class__", "unknown")}
-    kw.update(names.get("unknown", {}))
-    return kw
-
-
-def _split(kw: dict, keep=()) -> dict:
-    """The keyword arguments the base class takes (the common ones and any unknown ones, and
-    those of ``keep`` even if another env's scenario takes them: the base refuses them)."""
-    scenario = {
-        "slope",
-        "descent_length",
-        "roughness_class",
-        "adhesion",
-        "slope_range",
-        "roughness_classes",
-        "adhesion_choices",
-        "initial_speed_range",
-        "brake_temperature_range",
-        "road_spec",
-        "height_difference",
-        "average_grade",
-        "design_speed",
-        "layout_seed",
-    }
-    return {k: v for k, v in kw.items() if k not in scenario or k in keep}
+    def __init__(self, road_spec, **kwargs) -> None:
+        scen, options = _scenario(kwargs, _START, slope=None, roughness_class=None)
+        super().__init__(FixedRoad(road_spec), scen, **options)
+        EzPickle.__init__(self, road_spec=road_spec, **kwargs)
 
 
 __all__ = ["CustomRoadEnv", "JtgDowngradeEnv", "LongDownhillEnv", "RandomHighwayEnv"]

@@ -144,7 +144,7 @@ def sight_distance() -> SightDistance:
     return SightDistance.from_asset()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class StopResult:
     """One emergency stop (SI units; ``info["emergency_stop"]`` is :meth:`as_dict`)."""
 

@@ -1,7 +1,10 @@
 """The observation vector of the truckgym environments: layout, units, bounds and road tables.
 
-Every feature is in SI or stated units (table :data:`FEATURES`, also in ``docs/envs.md``).
-Nothing is clipped. Each feature is either
+Every feature is in SI or stated units (the table of :func:`features_of`, also in
+``docs/envs.md``). Two sets (:data:`OBSERVATIONS`): ``"standard"`` (36 features) and
+``"descent"``, which appends the vehicle's features (gross mass, endurance-brake capacity,
+power-to-weight), the remaining descent (:mod:`~truckgym.envs.descent_ahead`) and the brake
+fade; the size of each is the same for every vehicle. Nothing is clipped. Each feature is either
 
 * **bounded by construction** (grades, curvatures, adhesion, LTR, gear, the applied pedals):
   the value cannot leave ``[low, high]``; if it ever did, the physics has left its valid range
@@ -42,6 +45,10 @@ ROUGHNESS_WINDOW = 100.0
 CURVATURE_BOUND = 0.1
 #: the axle groups whose hottest drum is observed, in the order of ``VehicleConfig.wheel_groups``
 BRAKE_GROUPS = ("front", "middle", "rear")
+#: the env's ``observation`` values: the standard features, or those followed by the ones a
+#: long-descent driver or an ADAS preview knows (:func:`_descent_features`). A later set only
+#: appends features, so a feature's index is the same in every set.
+OBSERVATIONS = ("standard", "descent")
 
 
 def preview_names(stem: str, *, here: bool = True) -> tuple[str, ...]:
@@ -124,18 +131,57 @@ def _features(n_gears: int) -> tuple[Feature, ...]:
     # fmt: on
 
 
+def _descent_features() -> tuple[Feature, ...]:
+    """The features the ``"descent"`` observation appends: the vehicle's (constant over an
+    episode), the remaining descent (:class:`~truckgym.envs.descent_ahead.DescentAhead`) and the
+    brakes' fade."""
+    # fmt: off
+    return (
+        Feature("gross_mass", "t", 0.0, 100.0, 0.0, 80.0,
+                "gross vehicle mass of the episode (curb + payload)"),
+        Feature("endurance_brake_capacity", "kW", 0.0, 600.0, 0.0, 500.0,
+                "largest power of the endurance brake alone (0 without one)"),
+        Feature("power_to_weight", "kW/t", 0.0, 50.0, 0.0, 30.0,
+                "rated engine power over the gross mass"),
+        Feature("descent_distance", "m", 0.0, MAX_LENGTH + 100.0, 0.0, MAX_LENGTH,
+                "front axle to the start of the current or next downhill stretch (0 on it)"),
+        _hard("descent_grade", "-", -MAX_GRADE, 0.0,
+              "mean design grade of what remains of that stretch (< 0; 0 without one)"),
+        Feature("descent_length", "m", 0.0, MAX_LENGTH + 100.0, 0.0, MAX_LENGTH,
+                "length of what remains of that stretch (0 without one)"),
+        _hard("brake_fade", "-", 0.0, 1.0,
+              "smallest brake fade factor of the drums (lining friction / cold friction)"),
+    )
+    # fmt: on
+
+
+def features_of(observation: str, n_gears: int) -> tuple[Feature, ...]:
+    """The features of the ``observation`` set (one of :data:`OBSERVATIONS`) for a gearbox of
+    ``n_gears`` gears; ``ValueError`` naming ``observation`` otherwise."""
+    if observation not in OBSERVATIONS:
+        raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
+    base = _features(n_gears)
+    return base if observation == "standard" else base + _descent_features()
+
+
 #: the features' names in the order of the observation vector (the same for every gear count)
 FEATURE_NAMES = tuple(f.name for f in _features(1))
-#: length of the observation vector
+#: length of the (standard) observation vector
 N_FEATURES = len(FEATURE_NAMES)
+#: the names of the features the ``"descent"`` observation appends
+DESCENT_FEATURE_NAMES = tuple(f.name for f in _descent_features())
+#: length of the observation vector of each set
+OBSERVATION_SIZES = {o: len(features_of(o, 1)) for o in OBSERVATIONS}
+_ALL_NAMES = FEATURE_NAMES + DESCENT_FEATURE_NAMES
 
 
 def feature_index(name: str) -> int:
-    """Index of feature ``name`` in the observation vector; ``ValueError`` naming an unknown one."""
+    """Index of feature ``name`` in the observation vector (the same in every set of
+    :data:`OBSERVATIONS`); ``ValueError`` naming an unknown one."""
     try:
-        return FEATURE_NAMES.index(name)
+        return _ALL_NAMES.index(name)
     except ValueError:
-        raise ValueError(f"no observation feature {name!r}; features: {FEATURE_NAMES}") from None
+        raise ValueError(f"no observation feature {name!r}; features: {_ALL_NAMES}") from None
 
 
 def feature_slice(names) -> slice:
@@ -148,10 +194,12 @@ def feature_slice(names) -> slice:
 
 
 class Observation:
-    """Observation layout and the map from the raw (float64) values to the returned vector."""
+    """Observation layout and the map from the raw (float64) values to the returned vector:
+    the features of the set ``observation`` (:data:`OBSERVATIONS`) for ``n_gears`` gears."""
 
-    def __init__(self, n_gears: int):
-        self.features = _features(n_gears)
+    def __init__(self, n_gears: int, observation: str = "standard"):
+        self.observation = observation
+        self.features = features_of(observation, n_gears)
         self.names = tuple(f.name for f in self.features)
         self.index = {n: i for i, n in enumerate(self.names)}
         f = self.features
@@ -225,15 +273,36 @@ class ObservationBuilder:
         self._curvature = feature_slice(preview_names("curvature"))
         self._adhesion_ahead = feature_slice(preview_names("adhesion", here=False))
         self._brakes = tuple(ix[n] for n in brake_names())
-        self._tables = self._length = self._groups = None
+        self._tables = self._length = self._groups = self._descent = None
+        # the "descent" set's per-step features: the remaining descent's slice and the fade
+        self._ahead = self._fade = None
+        if observation.observation == "descent":
+            self._ahead = feature_slice(("descent_distance", "descent_grade", "descent_length"))
+            self._fade = ix["brake_fade"]
 
-    def start(self, tables: RoadTables, road_length: float, wheel_groups) -> None:
+    def start(
+        self, tables: RoadTables, road_length: float, wheel_groups, *, vehicle=None, descent=None
+    ) -> None:
+        """An episode on the road of ``tables`` (``road_length`` [m]) with the vehicle's
+        ``wheel_groups``; the ``"descent"`` observation also needs the episode's ``vehicle``
+        (its :class:`~truckgym.envs.vehicle.config.VehicleConfig`) and the road's ``descent``
+        (:class:`~truckgym.envs.descent_ahead.DescentAhead`)."""
         if len(wheel_groups) != len(self._brakes):
             raise ValueError(
                 f"wheel_groups must hold {len(self._brakes)} axle groups "
                 f"({BRAKE_GROUPS}), got {len(wheel_groups)}"
             )
         self._tables, self._length, self._groups = tables, road_length, tuple(wheel_groups)
+        if self._ahead is None:
+            return
+        if vehicle is None or descent is None:
+            raise ValueError("the 'descent' observation needs the episode's vehicle and descent")
+        raw, ix = self.observation.raw, self.observation.index
+        # constant over the episode: written once, never touched by build()
+        raw[ix["gross_mass"]] = vehicle.gross_mass / 1000.0  # [kg] -> [t]
+        raw[ix["endurance_brake_capacity"]] = vehicle.endurance_brake_max_power / 1000.0  # [kW]
+        raw[ix["power_to_weight"]] = vehicle.power_to_weight  # [kW/t]
+        self._descent = descent
 
     def build(self, s, a_v: float, a_w_1s: float) -> np.ndarray | None:
         """The observation after step ``s`` with the episode's seat total value ``a_v`` and its
@@ -258,6 +327,9 @@ class ObservationBuilder:
         raw[i["distance_to_go"]] = self._length - s.station
         raw[i["pedal"]], raw[i["retarder"]] = s.pedal, s.retarder
         raw[i["roughness_100m"]] = tables.roughness_ahead(s.station)
+        if self._ahead is not None:
+            raw[self._ahead] = self._descent.at(s.station)
+            raw[self._fade] = float(st.brake_fade.min())
         return self.observation.build()
 
 
@@ -342,8 +414,11 @@ class RoadTables:
 __all__ = [
     "BRAKE_GROUPS",
     "CURVATURE_BOUND",
+    "DESCENT_FEATURE_NAMES",
     "FEATURE_NAMES",
     "N_FEATURES",
+    "OBSERVATIONS",
+    "OBSERVATION_SIZES",
     "PREVIEW_DISTANCES",
     "ROUGHNESS_WINDOW",
     "TABLE_STEP",
@@ -354,5 +429,6 @@ __all__ = [
     "brake_names",
     "feature_index",
     "feature_slice",
+    "features_of",
     "preview_names",
 ]

@@ -7,31 +7,56 @@ repeating the numbers) keeps the three in step when one changes. Constants that 
 part of the package stay there and are imported from it: the observation's preview stations
 (:data:`truckgym.envs.observation.PREVIEW_DISTANCES`, they fix the observation's layout) and
 the steepest grade a road can have (:data:`truckgym.envs.roads.alignment.MAX_GRADE`).
+
+The modes: ``pedal`` (throttle or service brake, endurance-brake lever), ``target_speed`` (a
+speed for the built-in cruise controller) and ``descent`` (that speed, the endurance-brake lever
+as a floor on the controller's level, and a gear request: :func:`descent_action`,
+:func:`hold_gear` for what the driveline makes of the request).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
 from truckgym.envs.roads.alignment import MAX_GRADE
 
-#: the env's ``action_mode`` values: the pedals themselves, or a speed for the built-in cruise
-ACTION_MODES = ("pedal", "target_speed")
-#: [km/h] the speeds the ``target_speed`` action -1 and +1 ask for (linear in between)
+#: the env's ``action_mode`` values: the pedals themselves, a speed for the built-in cruise,
+#: or that speed with the endurance-brake lever and a gear request (the long-descent driver)
+ACTION_MODES = ("pedal", "target_speed", "descent")
+#: the action's shape in each mode (the same for every vehicle)
+ACTION_SHAPES = {"pedal": (2,), "target_speed": (1,), "descent": (3,)}
+#: [km/h] the speeds the ``target_speed`` action -1 and +1 ask for (linear in between); also
+#: the ``descent`` action's a[0]
 TARGET_SPEED_RANGE = (10.0, 110.0)
+#: the ``descent`` action's gear requests, in the order of their bands of a[2]
+GEAR_REQUESTS = ("down", "hold", "auto")
+#: [-] the band edges of a[2]: [-1, -1/3) ``"down"``, [-1/3, 1/3) ``"hold"``, [1/3, 1] ``"auto"``
+#: (compared in float64 after the float32 action is widened)
+GEAR_BAND_EDGES = (-1.0 / 3.0, 1.0 / 3.0)
+#: the a[2] value :func:`descent_action_of` writes for each request (the middle of its band;
+#: the ends for the outer bands)
+GEAR_REQUEST_ACTIONS = {"down": -1.0, "hold": 0.0, "auto": 1.0}
 #: [%] the steepest descent a road can have (the roads library's MAX_GRADE in percent)
 MAX_SLOPE_PCT = 100.0 * MAX_GRADE
 
 
-def decode_action(action, shape: tuple[int, ...]) -> tuple[float, float]:
-    """The first and last component of an ``action`` of the action space's ``shape``, checked:
-    numeric, that shape, finite and in [-1, 1] (``ValueError`` naming ``action`` otherwise)."""
+def _array(action, shape: tuple[int, ...]) -> np.ndarray:
+    """``action`` as a float64 array of ``shape`` (``ValueError`` naming ``action`` otherwise)."""
     try:
         a = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"action must be numeric, got {action!r}") from exc
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")
+    return a
+
+
+def decode_action(action, shape: tuple[int, ...]) -> tuple[float, float]:
+    """The first and last component of an ``action`` of the action space's ``shape``, checked:
+    numeric, that shape, finite and in [-1, 1] (``ValueError`` naming ``action`` otherwise)."""
+    a = _array(action, shape)
     a0, a1 = float(a[0]), float(a[-1])
     if not (-1.0 <= a0 <= 1.0 and -1.0 <= a1 <= 1.0):  # NaN fails the comparison too
         raise ValueError(f"action must be finite and in [-1, 1], got {a.tolist()}")
@@ -50,6 +75,61 @@ def target_speed(action: float) -> float:
     return (lo + 0.5 * (action + 1.0) * (hi - lo)) / 3.6
 
 
+def gear_request(value: float) -> str:
+    """The gear request (one of :data:`GEAR_REQUESTS`) of the ``descent`` action's a[2] =
+    ``value`` in [-1, 1] (its band, :data:`GEAR_BAND_EDGES`)."""
+    lo, hi = GEAR_BAND_EDGES
+    return "down" if value < lo else ("hold" if value < hi else "auto")
+
+
+def hold_gear(request: str) -> bool:
+    """The driveline's ``hold_gear`` flag (``Controls.hold_gear``) for a gear ``request``.
+
+    The driveline offers one gear input, ``hold_gear``: its engine-brake mode, with no upshift
+    below the overspeed limit and a downshift (skipping gears if needed) whenever the engine
+    falls below ``engine_brake_min_speed``, into the lowest gear that keeps it at or below
+    ``engine_brake_max_speed``: a downshift happens only when the engine speed allows it. Both
+    ``"down"`` and ``"hold"`` engage it (there is no request for one gear down at any engine
+    speed yet, so the two bands act alike); ``"auto"`` leaves the shift schedule to itself
+    (which enters the same mode while the throttle is 0 and the endurance brake is on)."""
+    if request not in GEAR_REQUESTS:
+        raise ValueError(f"request must be one of {GEAR_REQUESTS}, got {request!r}")
+    return request != "auto"
+
+
+class DescentAction(NamedTuple):
+    """The ``descent`` action decoded."""
+
+    target: float  # [m/s] the cruise controller's target speed (:func:`target_speed`)
+    lever: float  # [-] endurance-brake lever level in [0, 1]: the floor of the applied level
+    gear: str  # one of GEAR_REQUESTS
+
+
+def descent_action(action) -> DescentAction:
+    """The ``descent`` action ``action`` (shape (3,)) decoded, every component checked:
+    numeric, finite and in [-1, 1] (``ValueError`` naming ``action`` otherwise). a[0] the
+    target speed (as ``target_speed``), a[1] the endurance-brake lever (-1 off, +1 full: level
+    ``(a[1] + 1) / 2``), a[2] the gear request (:func:`gear_request`)."""
+    a = _array(action, ACTION_SHAPES["descent"])
+    v = a.tolist()
+    if not all(-1.0 <= x <= 1.0 for x in v):  # NaN fails the comparison too
+        raise ValueError(f"action must be finite and in [-1, 1], got {v}")
+    return DescentAction(target_speed(v[0]), 0.5 * (v[1] + 1.0), gear_request(v[2]))
+
+
+def descent_action_of(speed_kmh: float, lever: float = 0.0, gear: str = "auto") -> np.ndarray:
+    """The ``descent`` action (float32, shape (3,)) asking for ``speed_kmh`` [km/h] (clipped to
+    :data:`TARGET_SPEED_RANGE`), the endurance-brake ``lever`` level in [0, 1] and the ``gear``
+    request (one of :data:`GEAR_REQUESTS`); the inverse of :func:`descent_action` up to float32
+    rounding."""
+    if gear not in GEAR_REQUESTS:
+        raise ValueError(f"gear must be one of {GEAR_REQUESTS}, got {gear!r}")
+    if not 0.0 <= lever <= 1.0:
+        raise ValueError(f"lever must be in [0, 1], got {lever!r}")
+    a0 = float(target_action(speed_kmh)[0])
+    return np.array([a0, 2.0 * lever - 1.0, GEAR_REQUEST_ACTIONS[gear]], dtype=np.float32)
+
+
 def target_action(speed_kmh: float) -> np.ndarray:
     """The ``target_speed`` action (float32, shape (1,)) asking for ``speed_kmh`` [km/h], clipped
     to :data:`TARGET_SPEED_RANGE` (the inverse of :func:`target_speed` up to float32 rounding)."""
@@ -60,9 +140,18 @@ def target_action(speed_kmh: float) -> np.ndarray:
 
 __all__ = [
     "ACTION_MODES",
+    "ACTION_SHAPES",
+    "GEAR_BAND_EDGES",
+    "GEAR_REQUESTS",
+    "GEAR_REQUEST_ACTIONS",
     "MAX_SLOPE_PCT",
     "TARGET_SPEED_RANGE",
+    "DescentAction",
     "decode_action",
+    "descent_action",
+    "descent_action_of",
+    "gear_request",
+    "hold_gear",
     "pedal_levels",
     "target_action",
     "target_speed",

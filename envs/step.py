@@ -190,11 +190,15 @@ class Driver:
         """[m] the tandem reference from the lane centre at the last tick, + left."""
         return self.follower.lateral_error
 
-    def pedals(self, target: float, speed: float, station: float) -> tuple[float, float, float]:
+    def pedals(
+        self, target: float, speed: float, station: float, lever: float = 0.0
+    ) -> tuple[float, float, float]:
         """(throttle, brake, retarder) of the cruise controller for ``target`` and ``speed``
-        [m/s] with the grade feed-forward at the front axle's ``station`` [m]."""
+        [m/s] with the grade feed-forward at the front axle's ``station`` [m]; the retarder
+        level is at least ``lever`` in [0, 1] (the driver's endurance-brake lever: a floor on
+        the controller's own retarder-first blend, which the controller does not plan with)."""
         c = self.cruise.control(target, speed, self.dt, grade=self.tables.grade_at(station))
-        return c.throttle, c.brake, c.retarder
+        return c.throttle, c.brake, max(c.retarder, lever)
 
 
 __all__ = ["Driver", "StepSummary", "reduce_substeps"]

@@ -1,8 +1,10 @@
 """Gymnasium environments: downhill speed policy for the loaded 6x4 truck.
 
-:class:`TruckEnv` orchestrates; the pieces live next to it: :mod:`~truckgym.envs.spec` (what
-an action means), :mod:`~truckgym.envs.scenario` (roads and initial states),
-:mod:`~truckgym.envs.step` (a control step's summary, the driver),
+:class:`TruckEnv` orchestrates; the pieces live next to it: :mod:`~truckgym.envs.options` (the
+keyword arguments, validated), :mod:`~truckgym.envs.env_world` (the PyBullet client, the vehicle
+and the road), :mod:`~truckgym.envs.env_emergency` (the emergency stop in an episode),
+:mod:`~truckgym.envs.spec` (what an action means), :mod:`~truckgym.envs.scenario` (roads and
+initial states), :mod:`~truckgym.envs.step` (a control step's summary, the driver),
 :mod:`~truckgym.envs.observation`, :mod:`~truckgym.envs.reward`, :mod:`~truckgym.envs.episode`
 (termination, episode metrics), :mod:`~truckgym.envs.rollout` (one episode) and
 :mod:`~truckgym.envs.render`. The concrete environments are in :mod:`~truckgym.envs.downhill`,
@@ -14,43 +16,36 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Mapping
 from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
-import pybullet as pb
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from truckgym.envs import render
+from truckgym.envs.env_emergency import EnvEmergencyStop
+from truckgym.envs.env_world import EnvWorld
 from truckgym.envs.episode import Episode, episode_params, termination
 from truckgym.envs.metrics.iso2631 import ComfortMeter, evaluation_params
 from truckgym.envs.metrics.safety import safety_params
-from truckgym.envs.observation import Observation, ObservationBuilder, RoadTables
-from truckgym.envs.reward import RewardWeights, reward_terms, total
-from truckgym.envs.roads import Road
-from truckgym.envs.scenario import (
-    ScenarioParams,
-    descent_info,
-    draw_initial_state,
-    road_seed_option,
+from truckgym.envs.observation import Observation, ObservationBuilder
+from truckgym.envs.options import DEFAULT_CONTROL_HZ, RENDER_MODES, EnvOptions
+from truckgym.envs.reward import reward_terms, total
+from truckgym.envs.scenario import ScenarioParams, draw_initial_state, road_seed_option
+from truckgym.envs.spec import (
+    ACTION_SHAPES,
+    decode_action,
+    descent_action,
+    hold_gear,
+    pedal_levels,
+    target_speed,
 )
-from truckgym.envs.scenario import tire_model as check_tire_model
-from truckgym.envs.spec import ACTION_MODES, decode_action, pedal_levels, target_speed
 from truckgym.envs.step import Driver, StepSummary, reduce_substeps
-from truckgym.envs.validation import rates, scalar_in_range
-from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
-from truckgym.envs.vehicle.driver import PathFollower, RateLimiter, SpeedController
-from truckgym.envs.vehicle.ground import PlaneGround
-from truckgym.envs.vehicle.params import G
-from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ
-from truckgym.envs.vehicle.vehicle import Controls, Vehicle
-from truckgym.envs.vehicle_draw import VehicleDraw
+from truckgym.envs.vehicle.driver import RateLimiter
+from truckgym.envs.vehicle.vehicle import Controls
 
 log = logging.getLogger(__name__)
-
-DEFAULT_CONTROL_HZ = 10.0  # [Hz]
 
 
 def _copy(d: dict | None) -> dict | None:
@@ -58,7 +53,7 @@ def _copy(d: dict | None) -> dict | None:
     return None if d is None else dict(d)
 
 
-class TruckEnv(gym.Env, EzPickle):
+class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
     """Throttle, service brake and endurance brake of a heavy truck on long downhill roads.
 
     ## Description
@@ -67,8 +62,8 @@ class TruckEnv(gym.Env, EzPickle):
     steers along the travel lane; the agent chooses the longitudinal control and is rewarded
     for progress without discomfort (ISO 2631-1 seat vibration) or danger (load transfer,
     sideslip, lane offset, brake heat, wheel lock). Use the subclasses of
-    :mod:`truckgym.envs.downhill`: ``LongDownhillEnv`` (``truckgym/LongDownhill-v0``),
-    ``RandomHighwayEnv`` (``truckgym/RandomHighway-v0``) or ``CustomRoadEnv`` (any
+    :mod:`truckgym.envs.downhill`: ``LongDownhillEnv`` (``truckgym/LongDownhill-v0``, ``-v1``),
+    ``RandomHighwayEnv`` (``truckgym/RandomHighway-v0``, ``-v1``) or ``CustomRoadEnv`` (any
     :class:`~truckgym.envs.roads.spec.RoadSpec`); this base class takes a road source and the
     validated :class:`~truckgym.envs.scenario.ScenarioParams`.
 
@@ -80,13 +75,26 @@ class TruckEnv(gym.Env, EzPickle):
     vehicle without one. The action's shape is the same for every vehicle.
     ``action_mode="target_speed"``: ``Box(-1, 1, (1,), float32)``, the speed limit for the road
     ahead, ``10 + 50 (a + 1)`` km/h (10-110 km/h); the cruise controller (PI with gravity
-    feed-forward, retarder before service brake) tracks it. Actions are held for the control
-    step. A wrong shape, NaN, inf or a value outside [-1, 1] raises ``ValueError``.
+    feed-forward, retarder before service brake) tracks it.
+    ``action_mode="descent"`` (the ``-v1`` default): ``Box(-1, 1, (3,), float32)``. ``a[0]`` the
+    target speed as above; ``a[1]`` the endurance-brake lever, level ``(a[1] + 1) / 2``: a floor
+    on the level the cruise controller applies (it blends retarder first on its own; the lever
+    keeps the endurance brake at least that far on, and the controller's integrator takes up
+    the extra braking); ``a[2]`` the gear request in three bands: [-1, -1/3) one gear down,
+    [-1/3, 1/3) hold, [1/3, 1] automatic. Down and hold engage the driveline's hold-gear mode
+    (no upshift below 2500 rpm; a downshift whenever the engine falls below 1600 rpm, to the
+    lowest gear keeping it at or below 2100 rpm), so a downshift happens only where the engine
+    speed allows; the driveline has no one-gear-down request yet, so the two act alike.
+    Actions are held for the control step. A wrong shape, NaN, inf or a value outside [-1, 1]
+    raises ``ValueError``.
 
     ## Observation Space
-    ``Box(float32, (36,))``, SI units, never clipped: values are inside their bounds by
-    construction or pass a documented monotone soft limit (identity over normal driving,
-    ``tanh`` towards the bound beyond; :mod:`truckgym.envs.observation`, ``docs/envs.md``).
+    ``Box(float32, (36,))`` (``observation="standard"``, the ``-v0`` default) or
+    ``Box(float32, (43,))`` (``"descent"``: features 36-42 appended; the ``-v1`` default and
+    the default with ``action_mode="descent"``); the size is the same for every vehicle. SI
+    units, never clipped: values are inside their bounds by construction or pass a documented
+    monotone soft limit (identity over normal driving, ``tanh`` towards the bound beyond;
+    :mod:`truckgym.envs.observation`, ``docs/envs.md``).
 
     | index | name | unit | linear range / bound |
     |---|---|---|---|
@@ -110,6 +118,12 @@ class TruckEnv(gym.Env, EzPickle):
     | 32 | distance to go (front axle) | m | [0, 50000] / [-100, 50100] |
     | 33, 34 | applied pedal (throttle - brake), endurance-brake lever | - | [-1, 1], [0, 1] |
     | 35 | r.m.s. profile slope over the next 100 m (ISO 8608 roughness) | mm/m | [0, 1000] / 2000 |
+    | 36 | gross mass (``"descent"`` only, 36-42) | t | [0, 80] / 100 |
+    | 37 | endurance-brake capacity (largest power, 0 without one) | kW | [0, 500] / 600 |
+    | 38 | power-to-weight (rated engine power / gross mass) | kW/t | [0, 30] / 50 |
+    | 39 | distance to the current or next downhill stretch (0 on it) | m | [0, 50000] / 50100 |
+    | 40, 41 | mean design grade, length of what remains of it | -, m | [-0.12, 0], as 39 |
+    | 42 | smallest brake fade factor of the drums | - | [0, 1] |
 
     ## Rewards
     The sum of the named terms in ``info["reward_terms"]`` (:mod:`truckgym.envs.reward`): progress
@@ -167,14 +181,18 @@ class TruckEnv(gym.Env, EzPickle):
     | ``tire_model`` | "lugre" | "lugre", "lugre_lumped", "magic_formula", "bullet" |
     | ``control_hz`` | 10 | agent rate; must divide ``physics_hz`` |
     | ``physics_hz`` | ``DEFAULT_PHYSICS_HZ`` | physics rate (truck.py's time-step study) |
-    | ``action_mode`` | "pedal" | "pedal" or "target_speed" |
+    | ``action_mode`` | "pedal" | "pedal", "target_speed" or "descent" |
+    | ``observation`` | None | "standard", "descent"; None: "descent" with that action mode |
     | ``reward_weights`` | None | RewardWeights, or a dict of its fields to override |
     | ``render_mode`` | None | None, "rgb_array" (chase camera, headless), "human" (GUI) |
     | ``anti_lock`` | False | ABS on the service brakes (``envs/vehicle/abs.py``; opt-in) |
     | ``emergency_stop_at`` | None | station [m] or "bottom": an emergency stop ends the episode |
     | ``emergency_stop_design_speed`` | None | [km/h] 20-120: the stop's JTG class (None: road's) |
 
-    Unknown arguments and out-of-range values raise ``ValueError`` naming the argument.
+    Unknown arguments and out-of-range values raise ``ValueError`` naming the argument. The
+    scenario's arguments (road and initial state) are the fields of
+    :class:`~truckgym.envs.scenario.ScenarioParams`, the rest those of
+    :class:`~truckgym.envs.options.EnvOptions` (the one home of their defaults).
 
     ``info["vehicle"]`` (reset and every step): ``name``, ``payload`` [-], ``gross_mass`` [kg],
     ``axle_loads`` [kg], ``endurance_brake`` (kind), ``endurance_brake_max_power`` [W],
@@ -198,107 +216,52 @@ class TruckEnv(gym.Env, EzPickle):
       observation gained the roughness ahead (feature 35), without which a policy could only
       guess the road's ISO 8608 class from the speed-dependent seat vibration; LongDownhill
       takes ``descent_length`` or ``height_difference``.
+    * v1: the same classes and time limits, new defaults: ``action_mode="descent"`` (target
+      speed, endurance-brake lever, gear request), ``observation="descent"`` (43 features: the
+      vehicle's mass, endurance-brake capacity and power-to-weight, the remaining descent, the
+      brake fade) and ``vehicle="rigid_6x4_exhaust"``. v0 keeps its behaviour bit for bit.
     """
 
     metadata: ClassVar[dict] = {
-        "render_modes": ["human", "rgb_array"],
+        "render_modes": list(RENDER_MODES),
         "render_fps": DEFAULT_CONTROL_HZ,
     }
 
-    def __init__(
-        self,
-        source,
-        scenario: ScenarioParams,
-        *,
-        tire_model: str = "lugre",
-        control_hz: float = DEFAULT_CONTROL_HZ,
-        physics_hz: float = DEFAULT_PHYSICS_HZ,
-        action_mode: str = "pedal",
-        reward_weights: RewardWeights | Mapping[str, float] | None = None,
-        render_mode: str | None = None,
-        vehicle: str | VehicleConfig = DEFAULT_VEHICLE,
-        payload: float | None = None,
-        vehicle_choices: tuple[str | VehicleConfig, ...] | None = None,
-        payload_range: tuple[float, float] | None = None,
-        anti_lock: bool = False,
-        emergency_stop_at: float | str | None = None,
-        emergency_stop_design_speed: float | None = None,
-        **unknown,
-    ) -> None:
-        if unknown:
-            raise ValueError(f"unknown argument(s) {sorted(unknown)} for {type(self).__name__}")
-        if not isinstance(anti_lock, bool):
-            raise ValueError(f"anti_lock must be True or False, got {anti_lock!r}")
-        self._stop_at = _stop_option(emergency_stop_at)
-        # [km/h] the JTG class the stop is judged by (None: the road's design speed)
-        self._stop_speed = (
-            None
-            if emergency_stop_design_speed is None
-            else scalar_in_range(
-                "emergency_stop_design_speed", emergency_stop_design_speed, 20.0, 120.0
-            )
+    def __init__(self, source, scenario: ScenarioParams, **options) -> None:
+        """``source`` a road source of :mod:`~truckgym.envs.scenario` (its ``draw(rng)`` gives an
+        episode's :class:`~truckgym.envs.roads.spec.RoadSpec`), ``scenario`` the validated
+        :class:`~truckgym.envs.scenario.ScenarioParams`, ``options`` the keyword arguments of
+        :class:`~truckgym.envs.options.EnvOptions` (the table above; any other is refused)."""
+        opt = EnvOptions.of(type(self).__name__, options)
+        self._stop_at, self._stop_speed, self._anti_lock = (
+            opt.stop_at,
+            opt.stop_speed,
+            opt.anti_lock,
         )
-        self._anti_lock = anti_lock
-        check_tire_model("tire_model", tire_model)
-        control_hz, physics_hz, n_sub = rates(control_hz, physics_hz)
-        if action_mode not in ACTION_MODES:
-            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, "
-                f"got {render_mode!r}"
-            )
-        self._weights = RewardWeights.coerce(reward_weights)
-        self._fleet = VehicleDraw(vehicle, payload, vehicle_choices, payload_range)
+        self._weights, self._fleet = opt.weights, opt.vehicles
         # the subclasses record their own arguments instead (they are what pickling rebuilds)
-        EzPickle.__init__(
-            self,
-            source,
-            scenario,
-            tire_model=tire_model,
-            control_hz=control_hz,
-            physics_hz=physics_hz,
-            action_mode=action_mode,
-            reward_weights=reward_weights,
-            render_mode=render_mode,
-            vehicle=vehicle,
-            payload=payload,
-            vehicle_choices=vehicle_choices,
-            payload_range=payload_range,
-            anti_lock=anti_lock,
-            emergency_stop_at=emergency_stop_at,
-            emergency_stop_design_speed=emergency_stop_design_speed,
-        )
+        EzPickle.__init__(self, source, scenario, **options)
         self._source, self._scenario = source, scenario
+        render_mode, action_mode, tire_model = opt.render_mode, opt.action_mode, opt.tire_model
         self.render_mode, self.action_mode, self.tire_model = render_mode, action_mode, tire_model
+        control_hz, physics_hz, n_sub = opt.control_hz, opt.physics_hz, opt.n_sub
         self.control_hz, self.physics_hz = control_hz, physics_hz
         self.metadata = {**type(self).metadata, "render_fps": control_hz}
         ep = self._ep = episode_params()
         self._n_sub = n_sub
         self._k = min(n_sub, max(1, round(physics_hz / ep.driver_rate)))  # physics steps/tick
         self._dt_drv = self._k / physics_hz  # [s]
-        self._cid = render.connect(render_mode)
-        try:
-            pb.setGravity(0.0, 0.0, -G, physicsClientId=self._cid)
-            # built once per vehicle on a placeholder ground; each road is set with set_ground
-            self.vehicle = None
-            self._build_vehicle(self._fleet.default)
-            self._camera = render.ChaseCamera(self._cid) if render_mode == "rgb_array" else None
-        except Exception:
-            pb.disconnect(physicsClientId=self._cid)
-            self._cid = None  # __del__ must not disconnect a later client that reuses the id
-            raise
+        self._connect(render_mode, self._fleet.default)
         self._limiter = RateLimiter.for_steering()
         # the seat's running 1 s r.m.s. is taken over whole control steps
         window = max(1, round(evaluation_params().mtvv_window * control_hz))
         self._meter = ComfortMeter(physics_hz, running_chunks=window)
         self._brake_limit = safety_params().brake_temperature_limit  # [C]
-        self._obs = Observation(self._fleet.n_gears)
+        self.observation_set = opt.observation
+        self._obs = Observation(self._fleet.n_gears, opt.observation)
         self._observer = ObservationBuilder(self._obs)
         self.observation_space = self._obs.space
-        self.action_space = spaces.Box(
-            -1.0, 1.0, (2 if action_mode == "pedal" else 1,), dtype=np.float32
-        )
+        self.action_space = spaces.Box(-1.0, 1.0, ACTION_SHAPES[action_mode], dtype=np.float32)
         self._states = [None] * n_sub
         # physics steps after which the driver runs: every k-th and the last of the step
         self._ticks = [(i + 1) % self._k == 0 or i + 1 == n_sub for i in range(n_sub)]
@@ -311,59 +274,6 @@ class TruckEnv(gym.Env, EzPickle):
         self._stop_station = None  # [m] where the emergency stop starts (emergency_stop_at)
         self._last_obs = self._last = self._episode = None
         self.on_substep = None  # called with each physics sub-step's VehicleState (see above)
-
-    # ------------------------------------------------------------------ vehicle
-    def _build_vehicle(self, config: VehicleConfig) -> None:
-        """Put ``config``'s truck in the client (replacing the last one) on the current road."""
-        if self.vehicle is not None:
-            if self.vehicle.config == config:
-                return
-            pb.removeBody(self.vehicle.truck.body, physicsClientId=self._cid)
-            self.vehicle = None
-        vehicle = Vehicle(
-            self._cid,
-            PlaneGround(),
-            tire_model=self.tire_model,
-            dt=1.0 / self.physics_hz,
-            config=config,
-            anti_lock=self._anti_lock,
-        )
-        if getattr(self, "road", None) is not None:
-            vehicle.set_ground(self.road)
-        self.vehicle = vehicle
-        self._tandem_x = vehicle.truck.p.tandem_x  # [m] follower reference, < 0
-        self._wheelbase = -self._tandem_x  # [m] front axle to the tandem centre
-        self._cruise = SpeedController(config.driver)
-        self._brake_fail = vehicle.brakes.params.failure_temperature  # [C]
-        self._vehicle_info = config.info()
-        self._wheel_groups = config.wheel_groups
-
-    @property
-    def vehicle_config(self) -> VehicleConfig:
-        """The vehicle of the current episode."""
-        return self.vehicle.config
-
-    # ------------------------------------------------------------------ road
-    def _load_road(self, spec, road_seed: int) -> None:
-        # drop the old road first, so its ~7 MB of tables are free before the new ones exist
-        self.road = self._tables = self._follower = self._road_key = None
-        road = Road.build(spec, np.random.default_rng(road_seed))
-        ep = self._ep
-        if road.length < ep.start_station + ep.end_margin + 1.0:
-            raise ValueError(
-                f"the road ({road.length:g} m) is too short for an episode: "
-                f"it must exceed {ep.start_station + ep.end_margin + 1.0:g} m"
-            )
-        self._tables = RoadTables(road, spec.cross_section.lane_centre)
-        self._follower = PathFollower(road)
-        if self._needs_terrain:
-            self._terrain.load(road, (spec, road_seed))
-        self.vehicle.set_ground(road)
-        self.road = road
-        self._descent = descent_info(road)  # what a brake-aware controller plans with (GSRS)
-        self._stop_station = self._resolve_stop(road)
-        self._lane_width = spec.cross_section.lane_width  # [m]
-        self._road_key = (spec, road_seed)
 
     # ------------------------------------------------------------------ reset
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -386,6 +296,8 @@ class TruckEnv(gym.Env, EzPickle):
         seeded = seed is not None or fixed is not None
         if key is None or spec != key[0] or (seeded and road_seed != key[1]):
             self._load_road(spec, road_seed)
+        else:
+            self._ensure_terrain()  # a new vehicle empties the client
         road, tables, s0 = self.road, self._tables, self._ep.start_station
         pos, yaw = road.pose(s0)
         pitch = math.atan(-tables.grade_at(s0))  # [rad] nose down positive on a descent
@@ -417,7 +329,9 @@ class TruckEnv(gym.Env, EzPickle):
             physics_hz=self.physics_hz,
             n_brakes=len(s.brake_temperature),
         )
-        self._observer.start(tables, road.length, self._wheel_groups)
+        self._observer.start(
+            tables, road.length, self._wheel_groups, vehicle=config, descent=self._descent_ahead
+        )
         obs = self._observer.build(self._last, self._episode.a_v, self._episode.a_w_1s)
         if obs is None:
             raise RuntimeError("the initial state is outside the observation's valid range")
@@ -438,14 +352,21 @@ class TruckEnv(gym.Env, EzPickle):
         """The template of a control step: decode the action, :meth:`_simulate` the physics
         sub-steps into a :class:`~truckgym.envs.step.StepSummary`, and let the small consumers
         read it: the episode's metrics, the observation, the termination, the reward, the info."""
-        a0, a1 = decode_action(action, self.action_space.shape)
-        last, target = self._last, None
-        if self.action_mode == "pedal":
+        last, target, lever, hold = self._last, None, 0.0, False
+        if self.action_mode == "descent":
+            target, lever, gear = descent_action(action)  # [m/s], [-], request
+            hold = hold_gear(gear)
+        else:
+            a0, a1 = decode_action(action, self.action_space.shape)
+            if self.action_mode == "target_speed":
+                target = target_speed(a0)  # [m/s]
+        if target is None:
             throttle, brake, retarder = pedal_levels(a0, a1)
         else:
-            target = target_speed(a0)  # [m/s]
-            throttle, brake, retarder = self._driver.pedals(target, last.state.speed, last.station)
-        s = self._simulate(throttle, brake, retarder, target)
+            throttle, brake, retarder = self._driver.pedals(
+                target, last.state.speed, last.station, lever
+            )
+        s = self._simulate(throttle, brake, retarder, target, lever=lever, hold=hold)
         if self._stop_station is not None and not s.numerical and (s.station >= self._stop_station):
             s = self._emergency_step(s)
         ep, obs = self._episode, None
@@ -470,16 +391,24 @@ class TruckEnv(gym.Env, EzPickle):
         return obs, total(terms), reason is not None, False, self._info(s, terms, reason)
 
     def _simulate(
-        self, throttle: float, brake: float, retarder: float, target: float | None
+        self,
+        throttle: float,
+        brake: float,
+        retarder: float,
+        target: float | None,
+        *,
+        lever: float = 0.0,
+        hold: bool = False,
     ) -> StepSummary:
         """Run the control step's physics sub-steps from the pedal levels (with a ``target``
-        [m/s], the cruise controller replans them at every driver tick) and reduce them.
+        [m/s], the cruise controller replans them at every driver tick, its endurance-brake
+        level never below ``lever``) with the driveline's ``hold`` gear flag, and reduce them.
         ``on_substep`` sees every sub-step's state as it is made."""
         veh_step, drv, hook = self.vehicle.step, self._driver, self.on_substep
         states, n, ticks = self._states, self._n_sub, self._ticks
         vlim = self._ep.numerical_speed_limit  # [m/s]
         steer, m, numerical, offset, in_hook = self._steer, 0, False, 0.0, False
-        controls = Controls(throttle, brake, retarder, steer)
+        controls = Controls(throttle, brake, retarder, steer, hold_gear=hold)
         try:
             for i in range(n):
                 s = veh_step(controls)
@@ -498,8 +427,8 @@ class TruckEnv(gym.Env, EzPickle):
                     offset = max(offset, abs(drv.offset))
                     if m < n:
                         if target is not None:
-                            throttle, brake, retarder = drv.pedals(target, v, drv.station)
-                        controls = Controls(throttle, brake, retarder, steer)
+                            throttle, brake, retarder = drv.pedals(target, v, drv.station, lever)
+                        controls = Controls(throttle, brake, retarder, steer, hold_gear=hold)
         except ValueError as exc:  # a vehicle layer refused a non-finite or out-of-range state
             if in_hook:
                 raise
@@ -531,116 +460,7 @@ class TruckEnv(gym.Env, EzPickle):
             "vehicle": dict(self._vehicle_info),
         } | ({} if self._stop_at is None else {"emergency_stop": s.emergency_stop})
 
-    # ------------------------------------------------------------------ emergency stop
-    def _resolve_stop(self, road) -> float | None:
-        """[m] the front-axle station where ``emergency_stop_at`` brakes on ``road`` (None:
-        never). ``"bottom"``: one JTG truck stopping sight distance (the road's design speed,
-        the descent's mean grade) before the end of the longest descent, so that the stop runs
-        on the descent's grade with the brakes as hot as the descent made them; a road without
-        a descent has no bottom (never)."""
-        at = self._stop_at
-        if at != "bottom":
-            return at
-        d = self._descent
-        if d is None:
-            return None
-        from truckgym.envs.emergency import sight_distance
-
-        sd = sight_distance()
-        cls = sd.design_class(self._stop_speed or road.spec.design_speed)
-        return max(d["start"], d["end"] - min(sd.distance(cls, d["grade"]), d["end"]))
-
-    def _run_emergency_stop(self, *, design_speed=None, params=None):
-        """The emergency stop from the current state with the built-in driver steering
-        (:func:`~truckgym.envs.emergency.run_stop`): ``(states, StopResult)``."""
-        from truckgym.envs.emergency import run_stop
-
-        drv, ep = self._driver, self._ep
-        half = ep.lane_departure_fraction * self._lane_width  # [m]
-        lift_limit = ep.rollover_lift_time * self.physics_hz  # [physics steps]
-        roll_limit = math.radians(ep.rollover_roll_angle)
-        lift = [self._last.lift]
-
-        def steer(s):
-            return drv.steer(s), drv.offset
-
-        def check(s, offset):
-            lift[0] = lift[0] + 1 if abs(s.ltr) >= 1.0 else 0
-            if lift[0] >= lift_limit - 1e-9 or abs(s.roll) >= roll_limit:
-                return "rollover"
-            if abs(offset) > half:
-                return "lane_departure"
-            return None
-
-        station = drv.station
-        if design_speed is None:
-            from truckgym.envs.emergency import sight_distance
-
-            design_speed = sight_distance().design_class(
-                self._stop_speed or self.road.spec.design_speed
-            )
-        return run_stop(
-            self.vehicle,
-            steer=steer,
-            tick=self._k,
-            check=check,
-            hook=self.on_substep,
-            steer0=self._steer,
-            offset0=drv.offset,
-            station=station,
-            design_speed=design_speed,
-            params=params,
-        )
-
-    def _emergency_step(self, s: StepSummary) -> StepSummary:
-        """The control step ``s`` continued by the emergency stop: one summary of both."""
-        before = list(self._states[: s.n])
-        stop, result = self._run_emergency_stop()
-        out = result.as_dict()
-        if result.outcome == "numerical":
-            return dataclasses.replace(
-                s.numerical_end(s.n + len(stop), (s.n + len(stop)) / self.physics_hz),
-                emergency_stop=out,
-            )
-        drv = self._driver
-        self._steer = drv.steer_from(
-            stop[-1].position, stop[-1].yaw, math.cos(stop[-1].pitch), stop[-1].speed
-        )
-        merged = reduce_substeps(
-            before + stop,
-            self._last,
-            self.physics_hz,
-            station=drv.station,
-            offset=drv.offset,
-            offset_max=max(s.offset_max, result.max_lane_offset),
-            pedal=-1.0,
-            retarder=0.0,
-        )
-        # the body sideslip atan2(v_y, v_x) of a truck creeping to standstill is no stability
-        # measure: the stop's counts above the R13 lock-report speed, as in its result
-        return dataclasses.replace(
-            merged, emergency_stop=out, sideslip=max(s.sideslip, result.max_sideslip)
-        )
-
-    def _drive_to(self, station: float) -> None:
-        """Drive on at the current speed (the cruise controller, physics-rate driver) until
-        the front axle passes ``station`` [m] (for :func:`~truckgym.envs.emergency.emergency_stop`
-        called on the env; the episode's metrics are not updated)."""
-        if not math.isfinite(station):
-            raise ValueError(f"at_station must be a finite station [m], got {station!r}")
-        target = max(self._last.state.speed, 1.0)
-        n = 0
-        while self._last.station < station:
-            last = self._last
-            s = self._simulate(*self._driver.pedals(target, last.state.speed, last.station), target)
-            if s.numerical:
-                raise RuntimeError("the drive to the emergency stop left the physics' range")
-            self._last = s
-            n += 1
-            if n * self._n_sub > 3600 * self.physics_hz:
-                raise RuntimeError(f"station {station:g} m not reached in an hour")
-
-    # ------------------------------------------------------------------ render, close
+    # ------------------------------------------------------------------ render
     def render(self):
         if self.render_mode is None:
             return None
@@ -652,48 +472,9 @@ class TruckEnv(gym.Env, EzPickle):
         render.follow(self._cid, self._last.state.position, self._last.state.yaw)
         return None
 
-    def close(self) -> None:
-        cid, self._cid = getattr(self, "_cid", None), None
-        if cid is not None and pb.isConnected(physicsClientId=cid):
-            pb.disconnect(physicsClientId=cid)
-
-    def __setstate__(self, state: dict) -> None:
-        # EzPickle: rebuild from the constructor arguments. The client moves to this object,
-        # so the temporary one must not disconnect it when it is collected.
-        out = type(self)(*state["_ezpickle_args"], **state["_ezpickle_kwargs"])
-        self.__dict__.update(out.__dict__)
-        out._cid = None
-
-    def __del__(self):
-        # at interpreter shutdown pybullet, and contextlib itself, may already be gone
-        try:  # noqa: SIM105
-            self.close()
-        except Exception:
-            pass
-
-    @property
-    def client_id(self) -> int | None:
-        """The PyBullet client this environment owns (``None`` once closed)."""
-        return self._cid
-
     def episode_metrics(self) -> dict:
         """The episode metrics so far (as in ``info["metrics"]``)."""
         return self._episode.metrics()
-
-
-def _stop_option(value) -> float | str | None:
-    """The ``emergency_stop_at`` argument checked: None, ``"bottom"`` or a station [m] >= 0."""
-    if value is None or value == "bottom":
-        return value
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, float))
-        or not (math.isfinite(value) and 0.0 <= value <= 1e5)
-    ):
-        raise ValueError(
-            f"emergency_stop_at must be None, 'bottom' or a station in [0, 1e5] m, got {value!r}"
-        )
-    return float(value)
 
 
 __all__ = ["DEFAULT_CONTROL_HZ", "TruckEnv"]

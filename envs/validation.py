@@ -72,3 +72,22 @@ def rates(control_hz, physics_hz) -> tuple[float, float, int]:
             f"control_hz must divide physics_hz = {physics_hz:g} Hz, got {control_hz!r}"
         )
     return control_hz, physics_hz, n_sub
+
+
+def check_segment_pairs(segments, length_name: str, grade, length) -> list[tuple[float, float]]:
+    """The ``(grade, length)`` pairs of ``segments``, each value checked by ``grade(value, name)``
+    or ``length(value, name)`` (which return it as a float or raise ``ValueError`` naming it):
+    the one check of segment lists, for
+    :func:`~truckgym.envs.roads.downgrade.gsrs_segments` (``length_m``) and GSRS's
+    ``(grade, length_mi)`` segments. The errors name the segment and its field
+    (``segments[i] grade``, ``segments[i] <length_name>``)."""
+    out = []
+    for i, seg in enumerate(segments):
+        try:
+            g, x = seg
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"segments[{i}] must be a (grade, {length_name}) pair, got {seg!r}"
+            ) from exc
+        out.append((grade(g, f"segments[{i}] grade"), length(x, f"segments[{i}] {length_name}")))
+    return out

@@ -24,8 +24,10 @@ from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval import tables
+from truckgym.eval.arguments import add_speeds_argument
 from truckgym.eval.backend import check_backend, run_tasks
 from truckgym.eval.runs import (
+    SEAT_COLUMNS,
     DriveCase,
     RoadCase,
     add_run_arguments,
@@ -38,7 +40,7 @@ from truckgym.eval.runs import (
 
 log = logging.getLogger(__name__)
 
-DEFAULT_SPEEDS = tuple(float(v) for v in range(20, 101, 10))  # [km/h]
+DEFAULT_SPEEDS = sw.DEFAULT_SPEEDS  # [km/h]
 DEFAULT_CLASSES = ("B", "C")
 COLUMNS = (
     "road_class",
@@ -46,12 +48,7 @@ COLUMNS = (
     "seed",
     "outcome",
     "reason",
-    "a_w_x",
-    "a_w_y",
-    "a_w_z",
-    "a_v",
-    "l_aw_db",
-    "comfort_label",
+    *SEAT_COLUMNS,
     "mean_speed_kmh",
     "paper_a_w",
     "paper_l_aw_db",
@@ -107,13 +104,7 @@ def _agrees(ours: float, paper) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="out/paper/comfort", help="output directory")
-    parser.add_argument(
-        "--speeds",
-        type=float,
-        nargs="+",
-        default=None,
-        help="constant speeds [km/h] (default 20 30 ... 100)",
-    )
+    add_speeds_argument(parser)
     parser.add_argument(
         "--classes",
         nargs="+",
@@ -315,13 +306,8 @@ def _report(path, mean, classes, speeds, seeds, tm, veh, wall, figs):
         "'ours vs paper': relative difference of a_v, or whether ours meets the paper's "
         "'below' bound.",
         "",
-        "## Figures",
-        "",
     ]
-    for k, p in figs.items():
-        L += [f"![{k}]({p.name})", ""]
-    path.write_text("\n".join(L) + "\n")
-    return path
+    return rp.write_markdown(path, L, figs)
 
 
 if __name__ == "__main__":

@@ -154,23 +154,33 @@ def section(rows: list[dict], cfg) -> list[str]:
         "relative to its limit):",
         "",
     ]
-    grid = []
-    for s in cfg.slopes:
-        line = [f"{s:g}"]
-        for v in cfg.speeds:
-            r = cell[(s, v)]
-            if r["failed_criteria"]:
-                line.append("✗ " + ", ".join(r["failed_criteria"].split(";")))
-            else:
-                c, rel = tightest(r)
-                line.append(f"{c} {rel:+.0%}" if c else "-")
-        grid.append(line)
-    L += [rp.md_table(["slope [%] \\ speed [km/h]", *(f"{v:g}" for v in cfg.speeds)], grid), ""]
+    L += [_grid_table(rows, cfg, _verdict_text), ""]
 
     L += _heat_part(rows, cfg)
     L += _length_part(rows, cfg)
     L += _gsrs_part(rows, cfg, ms)
     return L
+
+
+def _grid_table(rows, cfg, text, note: str = "") -> str:
+    """A slope x speed Markdown table of ``text(row, slope_pct, speed_kmh)`` per cell."""
+    cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
+    body = [[f"{s:g}", *(text(cell[(s, v)], s, v) for v in cfg.speeds)] for s in cfg.slopes]
+    return rp.md_table([f"slope [%] \\ speed [km/h]{note}", *(f"{v:g}" for v in cfg.speeds)], body)
+
+
+def _verdict_text(r: dict, s: float, v: float) -> str:
+    """The failing criteria of a cell, or the tightest one and its relative margin."""
+    if r["failed_criteria"]:
+        return "✗ " + ", ".join(r["failed_criteria"].split(";"))
+    c, rel = tightest(r)
+    return f"{c} {rel:+.0%}" if c else "-"
+
+
+def _heat_text(r: dict, s: float, v: float) -> str:
+    """A cell's hottest drum, full run / reduced model [C]."""
+    red = r.get("reduced_model_temperature_c", math.nan)
+    return "-" if math.isnan(red) else f"{r['max_brake_temperature_c']:.0f} / {red:.0f}"
 
 
 def _heat_part(rows, cfg) -> list[str]:
@@ -204,24 +214,8 @@ def _heat_part(rows, cfg) -> list[str]:
         ),
         "",
     ]
-    body = []
     cfgv = cfg.vehicle_config
-    for s in cfg.slopes:
-        line = [f"{s:g}"]
-        for v in cfg.speeds:
-            r = cell[(s, v)]
-            red = r.get("reduced_model_temperature_c", math.nan)
-            line.append(
-                "-" if math.isnan(red) else f"{r['max_brake_temperature_c']:.0f} / {red:.0f}"
-            )
-        body.append(line)
-    L += [
-        rp.md_table(
-            ["slope [%] \\ speed [km/h]  (full / reduced [C])", *(f"{v:g}" for v in cfg.speeds)],
-            body,
-        ),
-        "",
-    ]
+    L += [_grid_table(rows, cfg, _heat_text, "  (full / reduced [C])"), ""]
     # why the speed matters at a fixed grade: the brakes' power and the time to shed it
     s_mid = cfg.slopes[len(cfg.slopes) // 2]
     length = float(np.mean([cell[(s_mid, v)]["descent_length_m"] for v in cfg.speeds]))
@@ -256,9 +250,6 @@ def _retarding(config, speed: float) -> float:
 
 def _length_part(rows, cfg) -> list[str]:
     """The brake-limited descent length per grade and speed, beside JTG's grade-length limit."""
-    from truckgym.envs.roads.design import DesignLimits
-
-    cell = {(r["slope_pct"], r["speed_kmh"]): r for r in rows}
     L = [
         "### Longest descent before the brakes reach their limit",
         "",
@@ -270,22 +261,21 @@ def _length_part(rows, cfg) -> list[str]:
         "match to chase.",
         "",
     ]
-    body = []
-    for s in cfg.slopes:
-        line = [f"{s:g}"]
-        for v in cfg.speeds:
-            r = cell[(s, v)]
-            d = r["brake_limit_distance_m"]
-            ours = f"{d:.0f}" if not math.isnan(d) else f"≥ {r['descent_length_m']:.0f}"
-            try:
-                j = DesignLimits.for_speed(v).max_grade_length(s / 100.0)
-                jt = "no limit" if math.isinf(j) else f"{j:.0f}"
-            except ValueError:
-                jt = "above max grade"
-            line.append(f"{ours} (JTG {jt})")
-        body.append(line)
-    table = rp.md_table(["slope [%] \\ speed [km/h]", *(f"{v:g}" for v in cfg.speeds)], body)
-    return [*L, table, ""]
+    return [*L, _grid_table(rows, cfg, _length_text), ""]
+
+
+def _length_text(r: dict, s: float, v: float) -> str:
+    """A cell's brake-limited length [m] and JTG's grade-length limit at its slope and speed."""
+    from truckgym.envs.roads.design import DesignLimits
+
+    d = r["brake_limit_distance_m"]
+    ours = f"{d:.0f}" if not math.isnan(d) else f"≥ {r['descent_length_m']:.0f}"
+    try:
+        j = DesignLimits.for_speed(v).max_grade_length(s / 100.0)
+        jt = "no limit" if math.isinf(j) else f"{j:.0f}"
+    except ValueError:
+        jt = "above max grade"
+    return f"{ours} (JTG {jt})"
 
 
 def _gsrs_part(rows, cfg, ms) -> list[str]:

@@ -1,7 +1,8 @@
 """The energy books of a vehicle run: where the potential and kinetic energy a descent gives up
 goes (tire slip, rolling resistance, aerodynamic drag, service brakes, endurance brake, engine
-drag, suspension), accumulated every physics step; used by ``truckgym r13`` and by the
-30-minute validation runs (tests/vehicle/test_presets.py)."""
+drag, suspension), accumulated every physics step; every descent of the cruise rig
+(:class:`truckgym.eval.cruise_descent.CruiseRig`) keeps them: ``truckgym r13``,
+``truckgym gsrs-compare`` and the 30-minute validation runs (tests/vehicle/test_presets.py)."""
 
 from __future__ import annotations
 

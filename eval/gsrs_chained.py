@@ -22,13 +22,14 @@ import math
 import numpy as np
 
 from truckgym.eval import report as rp
-from truckgym.eval.gsrs_compare import (
+from truckgym.eval.gsrs_compare_sim import VEHICLE, payload_for_weight, vehicle_config
+from truckgym.eval.gsrs_model import (
+    MILE,
     MPH,
-    VEHICLE,
     c_to_f,
+    default_constants,
     f_to_c,
-    payload_for_weight,
-    vehicle_config,
+    gsrs_profile_temperature,
 )
 
 log = logging.getLogger(__name__)
@@ -56,19 +57,24 @@ def drive(
     design_speed: float,
     speed_kmh: float,
     *,
-    weight_lb: float = 80000.0,
-    t0_f: float = 150.0,
-    ambient_f: float = 90.0,
+    weight_lb: float | None = None,
+    t0_f: float | None = None,
+    ambient_f: float | None = None,
     layout_seed: int = 0,
     vehicle: str = VEHICLE,
 ) -> dict:
-    """One constant-speed run down a JTG multi-segment downgrade; the row (:data:`COLUMNS`)."""
+    """One constant-speed run down a JTG multi-segment downgrade; the row (:data:`COLUMNS`).
+    ``weight_lb`` [lb], ``t0_f`` [F] (the drums at the top) and ``ambient_f`` [F] default to
+    GSRS's design vehicle, T_0 and ambient (``assets/eval/gsrs.toml``: 80,000 lb, 150 F, 90 F)."""
     from truckgym.agents.controllers import Cruise
     from truckgym.envs.downhill import JtgDowngradeEnv
     from truckgym.envs.roads.downgrade import gsrs_segments
     from truckgym.envs.rollout import rollout
-    from truckgym.eval.gsrs import gsrs_profile_temperature
 
+    c = default_constants()
+    weight_lb = c.max_weight if weight_lb is None else weight_lb
+    t0_f = c.initial_temperature if t0_f is None else t0_f
+    ambient_f = c.ambient_temperature if ambient_f is None else ambient_f
     payload = payload_for_weight(vehicle, weight_lb)
     cfg = vehicle_config(vehicle, payload, f_to_c(ambient_f))
     t0_c = f_to_c(t0_f)
@@ -96,7 +102,7 @@ def drive(
     try:
         env.reset(seed=layout_seed)
         spec = env.unwrapped.road.spec
-        length = sum(s[1] for s in gsrs_segments(spec)) * 1609.344  # [m]
+        length = sum(s[1] for s in gsrs_segments(spec)) * MILE  # [m]
         max_steps = math.ceil((2.0 * (length + 1000.0) / (speed_kmh / 3.6) + 60.0) * 5.0)
         rec = rollout(
             env, Cruise(speed_kmh), on_step=on_step, seed=layout_seed, max_steps=max_steps
@@ -117,14 +123,14 @@ def drive(
         "design_speed_kmh": design_speed,
         "speed_kmh": speed_kmh,
         "outcome": "bottom" if bottom is not None else rec.reason,
-        "descent_length_m": sum(s[1] for s in segs) * 1609.344,
+        "descent_length_m": sum(s[1] for s in segs) * MILE,
         "n_sections": len(segs),
         "ours_hottest_f": hot,
         "ours_mean_f": mean,
         "gsrs_f": float(gsrs),
         "hottest_minus_gsrs_f": hot - float(gsrs),
         "mean_minus_gsrs_f": mean - float(gsrs),
-        "sections": "; ".join(f"{100 * g:.2f} % x {m * 1609.344:.0f} m" for g, m in segs),
+        "sections": "; ".join(f"{100 * g:.2f} % x {m * MILE:.0f} m" for g, m in segs),
     }
 
 

@@ -31,39 +31,41 @@ default vehicle at rated payload.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import math
 import time
 from dataclasses import dataclass
-from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
 
-from truckgym.agents.controllers import LOADABLE_ALGOS, PolicyController, vecnormalize_path
+from truckgym.agents.controllers import PolicyController
 from truckgym.envs.scenario import INITIAL_SPEED_MAX
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import sweep as sw
 from truckgym.eval import tables
-from truckgym.eval.backend import BACKENDS, check_backend, run_tasks
+from truckgym.eval.arguments import (
+    add_backend_arguments,
+    add_slopes_argument,
+    add_vehicle_arguments,
+)
+from truckgym.eval.backend import check_backend, run_tasks
+from truckgym.eval.learnt_policy import (  # the policy and its truck: re-exported
+    ALGOS,
+    ENV_KEYS,
+    Policy,
+    resolve_policy,
+    vehicle_note,
+    with_vehicle,
+)
+from truckgym.eval.learnt_report import plot_limits, write_report
+from truckgym.eval.sweep import DEFAULT_SLOPES
 
 log = logging.getLogger(__name__)
 
-ALGOS = LOADABLE_ALGOS
-DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
 DEFAULT_MAX_TIME = 600.0  # [s] the registered time limit of LongDownhill-v0 (6000 steps, 10 Hz)
-#: env arguments taken from a training config.yaml (the rest of the scenario is ours)
-ENV_KEYS = (
-    "action_mode",
-    "control_hz",
-    "physics_hz",
-    "tire_model",
-    "vehicle",
-    "payload",
-    "vehicle_choices",
-    "payload_range",
-)
 RUN_COLUMNS = (
     "slope_pct",
     "seed",
@@ -91,115 +93,6 @@ SLOPE_COLUMNS = (
 
 
 # ----------------------------------------------------------------------------- the model
-@dataclass(frozen=True)
-class Policy:
-    """Where a policy is and how to run it (picklable; each worker loads it once)."""
-
-    path: str  # the SB3 zip
-    algo: str
-    vecnormalize: str | None  # path of vecnormalize.pkl, or None
-    env_kwargs: tuple  # ((key, value), ...) from config.yaml (and --vehicle / --payload)
-    deterministic: bool = True
-    action_repeat: int = 1  # env steps each action is held (config.yaml; the trained policy's)
-
-
-def _reference_model() -> Path:
-    root = files("truckgym.assets") / "agents"
-    found = sorted(Path(str(root)).rglob("*.zip")) if root.is_dir() else []
-    ref = [p for p in found if "reference" in str(p.relative_to(Path(str(root)))).lower()]
-    pick = ref or found
-    named = sorted((p for p in pick if p.name == "model.zip"), key=lambda p: len(p.parts))
-    if named:  # truckgym train's final model (not its checkpoints or best_model.zip)
-        return named[0]
-    if len(pick) != 1:
-        raise FileNotFoundError(
-            "no shipped reference policy found under truckgym.assets/agents "
-            f"({len(found)} model zips: {[p.name for p in found]}); pass model=PATH "
-            "(--model PATH) and algo (--algo)"
-        )
-    return pick[0]
-
-
-def resolve_policy(model: str | None, algo: str | None, deterministic: bool = True) -> Policy:
-    """The :class:`Policy` for ``model`` (None: the shipped reference) and ``algo`` (None: from
-    the config.yaml beside the model, else ``"ppo"``); errors name the argument."""
-    path = _reference_model() if model is None else Path(model)
-    if path.is_dir():
-        path = path / "model.zip"
-    if not path.is_file():
-        raise ValueError(
-            f"model must be an SB3 model zip (or a directory with model.zip), got "
-            f"{str(model)!r}: no such file {str(path)!r}"
-        )
-    cfg = {}
-    # beside the model, or one folder up (truckgym train's checkpoints/model_<n>_steps.zip)
-    for cfg_path in (path.with_name("config.yaml"), path.parent.parent / "config.yaml"):
-        if cfg_path.is_file():
-            import yaml
-
-            cfg = yaml.safe_load(cfg_path.read_text()) or {}
-            break
-    name = algo or cfg.get("algo") or "ppo"
-    if not isinstance(name, str) or name.lower() not in ALGOS:
-        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
-    env = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in ENV_KEYS}
-    vn = vecnormalize_path(path)
-    repeat = cfg.get("action_repeat", 1)
-    if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
-        raise ValueError(
-            f"action_repeat in the config.yaml beside {str(path)!r} must be an "
-            f"integer >= 1, got {repeat!r}"
-        )
-    return Policy(
-        str(path),
-        name.lower(),
-        None if vn is None else str(vn),
-        tuple(sorted(env.items())),
-        bool(deterministic),
-        repeat,
-    )
-
-
-def with_vehicle(
-    policy: Policy, vehicle: str | None = None, payload: float | None = None
-) -> Policy:
-    """``policy`` with the env's vehicle and payload set (None: the policy's own). A given
-    vehicle replaces ``vehicle_choices``, a given payload ``payload_range``; the result is
-    validated (``ValueError`` naming ``vehicle`` or ``payload``)."""
-    from truckgym.eval.runs import vehicle_config
-
-    env = dict(policy.env_kwargs)
-    if vehicle is not None:
-        env["vehicle"] = vehicle
-        env.pop("vehicle_choices", None)
-    if payload is not None:
-        env["payload"] = vehicle_config(DEFAULT_VEHICLE, payload).payload
-        env.pop("payload_range", None)
-    vehicle_config(env.get("vehicle", DEFAULT_VEHICLE), env.get("payload"))
-    return Policy(
-        policy.path,
-        policy.algo,
-        policy.vecnormalize,
-        tuple(sorted(env.items())),
-        policy.deterministic,
-        policy.action_repeat,
-    )
-
-
-def vehicle_note(env_kwargs) -> str:
-    """The truck of the runs, for the report."""
-    from truckgym.eval.runs import vehicle_config, vehicle_text
-
-    env = dict(env_kwargs)
-    text = vehicle_text(vehicle_config(env.get("vehicle", DEFAULT_VEHICLE), env.get("payload")))
-    draws = []
-    if env.get("vehicle_choices") is not None:
-        draws.append(f"the vehicle drawn per episode from {list(env['vehicle_choices'])}")
-    if env.get("payload_range") is not None:
-        draws.append(f"the payload drawn per episode from {list(env['payload_range'])}")
-    return text + (f" ({'; '.join(draws)})" if draws else "")
-
-
 _LOADED: dict = {}
 
 
@@ -224,39 +117,23 @@ def with_action_mode(policy: Policy) -> Policy:
                 "not one of the truckgym envs' (target_speed (1,), pedal (2,))"
             )
         env["action_mode"] = modes[shape]
-    return Policy(
-        policy.path,
-        policy.algo,
-        policy.vecnormalize,
-        tuple(sorted(env.items())),
-        policy.deterministic,
-        policy.action_repeat,
-    )
+    return dataclasses.replace(policy, env_kwargs=tuple(sorted(env.items())))
 
 
 def load(policy: Policy) -> PolicyController:
     """The policy as a controller (:meth:`PolicyController.load`: the frozen observation
     statistics, the action held for the trained ``action_repeat``, clipped to the model's
     space), loaded once per process and policy."""
-    mode = dict(policy.env_kwargs).get("action_mode")
-    key = (
-        policy.path,
-        policy.algo,
-        policy.vecnormalize,
-        mode,
-        policy.action_repeat,
-        policy.deterministic,
-    )
+    kw = {
+        "algo": policy.algo,
+        "vecnormalize": policy.vecnormalize,
+        "action_mode": dict(policy.env_kwargs).get("action_mode"),
+        "action_repeat": policy.action_repeat,
+        "deterministic": policy.deterministic,
+    }
+    key = (policy.path, *kw.values())
     if key not in _LOADED:
-        _LOADED[key] = PolicyController.load(
-            policy.path,
-            algo=policy.algo,
-            vecnormalize=policy.vecnormalize,
-            action_mode=mode,
-            action_repeat=policy.action_repeat,
-            deterministic=policy.deterministic,
-            name=policy.path,
-        )
+        _LOADED[key] = PolicyController.load(policy.path, name=policy.path, **kw)
     return _LOADED[key]
 
 
@@ -301,13 +178,8 @@ def run_policy(task: PolicyRun) -> dict:
                 f"{env.action_space.shape} (action_mode {env.action_mode!r}); the model's "
                 "config.yaml should name its action_mode"
             )
-        rec = rollout(
-            env,
-            ctrl,
-            on_step=settle,
-            seed=task.seed,
-            max_steps=math.ceil(task.max_time * env.control_hz),
-        )
+        steps = math.ceil(task.max_time * env.control_hz)
+        rec = rollout(env, ctrl, on_step=settle, seed=task.seed, max_steps=steps)
     finally:
         env.close()
     reason, info = rec.reason, rec.info
@@ -379,13 +251,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"one of {', '.join(ALGOS)} (default: from config.yaml beside the model, else ppo)",
     )
     parser.add_argument("--out", default="out/learnt-limits", help="output directory")
-    parser.add_argument(
-        "--slopes",
-        type=float,
-        nargs="+",
-        default=None,
-        help="descent slopes [%%] (default 2 3 ... 10)",
-    )
+    add_slopes_argument(parser)
     parser.add_argument("--seeds", type=int, default=5, help="episodes per slope (default 5)")
     parser.add_argument("--seed", type=int, default=0, help="first env seed")
     parser.add_argument("--roughness-class", default="B", help="ISO 8608 class (default B)")
@@ -410,16 +276,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_MAX_TIME,
         help="time limit per episode [s] (default 600, the registered one)",
     )
-    parser.add_argument(
-        "--vehicle",
-        default=None,
-        help="vehicle preset or TOML (default: the policy's own, else the env's default)",
-    )
-    parser.add_argument(
-        "--payload",
-        type=float,
-        default=None,
-        help="fraction of the rated payload, 0-1.5 (default: the policy's own, else 1)",
+    add_vehicle_arguments(
+        parser,
+        vehicle_help="vehicle preset or TOML (default: the policy's own, else the env's default)",
+        payload_help="fraction of the rated payload, 0-1.5 (default: the policy's own, else 1)",
     )
     parser.add_argument(
         "--stochastic",
@@ -436,9 +296,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="extremely uncomfortable",
         help="the sweep's maximum-slope rule (as slope-table's)",
     )
-    parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
-    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    parser.add_argument("--address", default=None, help="Ray cluster address")
+    add_backend_arguments(parser)
 
 
 def run(
@@ -464,14 +322,7 @@ def run(
     address: str | None = None,
 ) -> dict:
     """Run the policy per slope and seed; write the CSVs, report.md and learnt_limits.png."""
-    slopes = sw.values(
-        "slopes",
-        DEFAULT_SLOPES if slopes is None else slopes,
-        0.0,
-        sw.MAX_SLOPE_PCT,
-        lo_open=True,
-        unit="%",
-    )
+    slopes = sw.slope_values("slopes", DEFAULT_SLOPES if slopes is None else slopes)
     seeds = sw.positive_int("seeds", seeds)
     seed = sw.positive_int("seed", seed, 0)
     rc = sw.roughness("roughness_class", roughness_class)
@@ -534,8 +385,8 @@ def run(
         sweep_limits = derive_max_slopes(sweep_rows, rule)
     runs_csv = rp.write_csv(out_path / "learnt_limits_runs.csv", runs, RUN_COLUMNS)
     slopes_csv = rp.write_csv(out_path / "learnt_limits.csv", slope_rows, SLOPE_COLUMNS)
-    fig = _figure(out_path / "learnt_limits.png", slope_rows, sweep_limits)
-    rep = _report(
+    fig = plot_limits(out_path / "learnt_limits.png", slope_rows, sweep_limits)
+    rep = write_report(
         out_path / "report.md",
         policy,
         slope_rows,
@@ -564,155 +415,25 @@ def run(
     }
 
 
-def _figure(path, slope_rows, sweep_limits):
-    plt = rp.pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    s = np.array([r["slope_pct"] for r in slope_rows])
-    med = np.array([r["settled_median_kmh"] for r in slope_rows])
-    ax.fill_between(
-        s,
-        [r["settled_min_kmh"] for r in slope_rows],
-        [r["settled_max_kmh"] for r in slope_rows],
-        color="tab:red",
-        alpha=0.15,
-        label="policy: range over seeds",
-    )
-    ax.fill_between(
-        s,
-        [r["settled_p25_kmh"] for r in slope_rows],
-        [r["settled_p75_kmh"] for r in slope_rows],
-        color="tab:red",
-        alpha=0.3,
-        label="policy: interquartile range",
-    )
-    ax.plot(s, med, "o-", color="tab:red", label="policy: median settled speed")
-    for r in slope_rows:
-        if r["failure_rate"] > 0:
-            y = r["settled_median_kmh"] if math.isfinite(r["settled_median_kmh"]) else 10.0
-            ax.annotate(
-                f"{100 * r['failure_rate']:.0f} % failed",
-                (r["slope_pct"], y),
-                textcoords="offset points",
-                xytext=(0, -14),
-                ha="center",
-                fontsize=7,
-                color="tab:red",
-            )
-    jtg_rows, _ = tables.jtg_limits()
-    ax.step(
-        [j.max_grade_pct for j in jtg_rows],
-        [j.design_speed for j in jtg_rows],
-        "k-",
-        where="post",
-        label="JTG D20: design speed at its max grade",
-    )
-    ax.plot([j.max_grade_pct for j in jtg_rows], [j.design_speed for j in jtg_rows], "ks", ms=4)
-    if sweep_limits:
-        xs = [m.value for m in sweep_limits.values()]
-        top = any(m.bound != "=" for m in sweep_limits.values())
-        ax.plot(
-            xs,
-            list(sweep_limits),
-            "d",
-            color="tab:blue",
-            mfc="none",
-            label="constant-speed sweep: max slope per speed"
-            + (" (≥ / <: the grid's end)" if top else ""),
-        )
-    ax.set_xlabel("slope [%]")
-    ax.set_ylabel("speed [km/h]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title("Speed the policy settles at on the descent vs JTG D20", fontsize=9)
-    return rp.save(fig, path)
-
-
-def _report(
-    path, policy, slope_rows, limits, sweep_limits, rule, *, tol, rc, adh, seeds, wall, fig, sweep
-) -> Path:
-    jtg_rows, _ = tables.jtg_limits()
-    L = ["# Learnt limits vs JTG D20", ""]
-    L += [
-        f"Policy: `{policy.path}` ({policy.algo}, "
-        f"{'deterministic' if policy.deterministic else 'stochastic'} actions, observation "
-        f"normalisation: {'vecnormalize.pkl' if policy.vecnormalize else 'none'}; env "
-        f"arguments from its config and `--vehicle` / `--payload`: "
-        f"{dict(policy.env_kwargs) or 'none'}). Truck: "
-        f"{vehicle_note(policy.env_kwargs)}. Road: "
-        f"`LongDownhillEnv`, class {rc or 'smooth'}, adhesion {adh}; {seeds} seed(s) per "
-        f"slope; wall time {wall:.0f} s.",
-        "",
-        "Settled speed of a run: the median speed over the second half of the descent "
-        "(front axle). A failure is any end but the road's end (the time limit included).",
-        "",
-    ]
-    L += [
-        rp.md_table(
-            [
-                "slope [%]",
-                "median settled speed [km/h]",
-                "interquartile [km/h]",
-                "range [km/h]",
-                "failure rate",
-            ],
-            [
-                [
-                    f"{r['slope_pct']:g}",
-                    rp.fmt(r["settled_median_kmh"], 1),
-                    f"{rp.fmt(r['settled_p25_kmh'], 1)}-{rp.fmt(r['settled_p75_kmh'], 1)}",
-                    f"{rp.fmt(r['settled_min_kmh'], 1)}-{rp.fmt(r['settled_max_kmh'], 1)}",
-                    f"{100 * r['failure_rate']:.0f} %",
-                ]
-                for r in slope_rows
-            ],
-        ),
-        "",
-    ]
-    L += [
-        "## Per JTG design speed",
-        "",
-        f"**Rule.** The policy holds design speed V on a slope when no run failed and its "
-        f"median settled speed is at least V - {tol:g} km/h; its maximum slope for V is the "
-        "steepest slope of the grid it holds, provided it holds every gentler grid slope. "
-        "'≥ x': it holds the steepest grid slope; '< x': not even the gentlest. The sweep "
-        f"column applies slope-table's rule ({rule.text()})"
-        + (f" to `{sweep}`." if sweep else "; no sweep given (`--sweep slope_table.csv`)."),
-        "",
-    ]
-    body = []
-    for j in jtg_rows:
-        m = limits[j.design_speed]
-        s = sweep_limits.get(j.design_speed)
-        body.append(
-            [
-                f"{j.design_speed:g}",
-                f"{j.max_grade_pct:g}",
-                m.text(),
-                m.minus(j.max_grade_pct),
-                s.text() if s else "-",
-                m.minus_limit(s) if s else "-",
-            ]
-        )
-    L += [
-        rp.md_table(
-            [
-                "design speed [km/h]",
-                "JTG max grade [%]",
-                "policy max slope [%]",
-                "policy - JTG [pp]",
-                "sweep max slope [%]",
-                "policy - sweep [pp]",
-            ],
-            body,
-        ),
-        "",
-        f"JTG source: {tables.jtg_source_note()}.",
-        "",
-        f"![learnt limits]({fig.name})",
-        "",
-    ]
-    path.write_text("\n".join(L) + "\n")
-    return path
+__all__ = [
+    "ALGOS",
+    "DEFAULT_MAX_TIME",
+    "DEFAULT_SLOPES",
+    "ENV_KEYS",
+    "RUN_COLUMNS",
+    "SLOPE_COLUMNS",
+    "Policy",
+    "PolicyRun",
+    "load",
+    "per_slope",
+    "policy_limits",
+    "resolve_policy",
+    "run",
+    "run_policy",
+    "vehicle_note",
+    "with_action_mode",
+    "with_vehicle",
+]
 
 
 if __name__ == "__main__":

@@ -310,11 +310,8 @@ def _report(path, summary, seeds, duration, tm, veh, wall, fig):
         "Differences are measured, not fitted: the truck's parameters come from their "
         "sources (`assets/vehicle/`), not from this table.",
         "",
-        f"![psd]({fig.name})",
-        "",
     ]
-    path.write_text("\n".join(L) + "\n")
-    return path
+    return rp.write_markdown(path, L, {"psd": fig})
 
 
 if __name__ == "__main__":

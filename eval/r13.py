@@ -43,6 +43,9 @@ What this command computes, per vehicle (a preset name or a vehicle TOML) at ``-
    elsewhere (the suspension dampers; on a plane nearly none), so their sum is a check of the
    energy books (:class:`EnergyBooks`).
 
+Both simulated tests are descents of :func:`truckgym.eval.cruise_descent.descend` (re-exported
+here with :class:`DescentCase`).
+
 Writes ``r13.csv`` and ``r13.md`` (the table and how it was made) and ``r13_drums.csv`` (the
 hottest drum per axle, one row per vehicle and axle) to ``--out``. Nothing is tuned to pass:
 the table is what the model gives.
@@ -52,14 +55,14 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 import time
 from dataclasses import dataclass
 
-import numpy as np
-
+from truckgym.envs.validation import scalar_in_range
 from truckgym.eval import report as rp
-from truckgym.eval.backend import BACKENDS, run_tasks
+from truckgym.eval.arguments import add_backend_arguments
+from truckgym.eval.backend import run_tasks
+from truckgym.eval.cruise_descent import HOLD_WINDOW_M, DescentCase, bullet_world, descend
 from truckgym.eval.energy_books import EnergyBooks
 
 log = logging.getLogger(__name__)
@@ -69,8 +72,7 @@ LENGTH_M = 6000.0  # [m] R13: 6 km
 GRADE_II = 0.06  # [-] Type II: 6 %
 GRADE_IIA = 0.07  # [-] Type II-A: 7 %
 RUNAWAY_KMH = 60.0  # [km/h] a II-A run stops here (twice the test speed: the brake cannot hold)
-HOLD_TOLERANCE_KMH = 1.0  # [km/h] "holds": within this of 30 km/h ...
-HOLD_WINDOW_M = 1000.0  # [m] ... over the last kilometre (or the last sixth of a shorter run)
+HOLD_TOLERANCE_KMH = 1.0  # [km/h] "holds": within this of 30 km/h over the last HOLD_WINDOW_M
 LENGTH_RANGE = (50.0, 20000.0)  # [m] accepted run lengths
 TESTS = ("II-A", "II")
 
@@ -128,16 +130,6 @@ def _config(vehicle, payload):
     return VehicleConfig.coerce(vehicle, payload)
 
 
-def _client():
-    import pybullet as pb
-
-    from truckgym.envs.vehicle.params import G
-
-    cid = pb.connect(pb.DIRECT)
-    pb.setGravity(0.0, 0.0, -G, physicsClientId=cid)
-    return cid
-
-
 def required_force(config, grade: float = GRADE_IIA, speed_kmh: float = SPEED_KMH) -> float:
     """[N] the retarding force that holds ``config`` at ``speed_kmh`` on a descent of
     ``grade``: m g sin(theta) - f_r m g cos(theta) - F_aero, theta = atan(grade)."""
@@ -161,19 +153,14 @@ def type_iia_closed_form(vehicle, payload: float = 1.0) -> dict:
     long-downgrade gear, endurance lever at 1 (the vehicle's own driveline, as the simulation
     builds it), against :func:`required_force` on 7 %. Returns ``available`` [N], ``gear``,
     ``required`` [N], ``passes`` and the driveline's ``wheel_radius`` [m]."""
-    import pybullet as pb
-
     from truckgym.envs.vehicle.ground import PlaneGround
     from truckgym.envs.vehicle.vehicle import Vehicle
 
     cfg = _config(vehicle, payload)
-    cid = _client()
-    try:
+    with bullet_world() as cid:
         veh = Vehicle(cid, PlaneGround(GRADE_IIA), config=cfg)
         available, gear = veh.driveline.max_retarding_force(SPEED_KMH / 3.6, 1.0)
         radius = veh.driveline.wheel_radius
-    finally:
-        pb.disconnect(physicsClientId=cid)
     need = required_force(cfg)
     return {
         "available": float(available),
@@ -185,145 +172,6 @@ def type_iia_closed_form(vehicle, payload: float = 1.0) -> dict:
 
 
 # ----------------------------------------------------------------------------- simulation
-@dataclass(frozen=True)
-class DescentCase:
-    """A descent at a constant target speed under the vehicle's cruise controller, gear held
-    (picklable: the vehicle by name or TOML path).
-
-    ``grade`` is the downgrade (> 0); ``road_class`` None drives a
-    :class:`~truckgym.envs.vehicle.ground.PlaneGround` straight ahead (no steering), an ISO 8608
-    class a straight road of that roughness (100 m level, then the grade; ``seed`` its
-    profile) with the path follower. ``lever_only``: no throttle and no service brake, the
-    endurance lever alone (R13 Type II-A). The run ends after ``length_m`` [m] along the road,
-    after ``duration_s`` [s] if given, or at ``runaway_kmh`` if given. The energy books open
-    after the first second."""
-
-    vehicle: str
-    payload: float
-    grade: float
-    speed_kmh: float
-    length_m: float
-    lever_only: bool = False
-    road_class: str | None = None
-    seed: int = 0
-    duration_s: float | None = None
-    runaway_kmh: float | None = None
-    hold_window_m: float = HOLD_WINDOW_M
-
-
-def descend(case: DescentCase) -> dict:
-    """Drive ``case``; the end state, the drums, the energy books, the speed every second."""
-    import pybullet as pb
-
-    from truckgym.envs.episode import episode_params
-    from truckgym.envs.vehicle.driver import PathFollower, SpeedController
-    from truckgym.envs.vehicle.ground import PlaneGround
-    from truckgym.envs.vehicle.params import G
-    from truckgym.envs.vehicle.vehicle import Controls, Vehicle
-
-    cfg = _config(case.vehicle, case.payload)
-    grade, v0 = float(case.grade), case.speed_kmh / 3.6  # [-], [m/s]
-    t0 = time.perf_counter()
-    cid = _client()
-    try:
-        if case.road_class is None:
-            ground, follower = PlaneGround(grade), None
-            start, yaw = np.zeros(3), 0.0
-        else:
-            from truckgym.envs.roads import Road, straight_grade
-
-            ground = Road.build(
-                straight_grade(
-                    case.length_m + 500.0, grade, case.road_class, lead_in=100.0, runout=0.0
-                ),
-                np.random.default_rng(case.seed),
-            )
-            follower = PathFollower(ground, cfg.driver)
-            start, yaw = ground.pose(150.0)
-        veh = Vehicle(cid, ground, config=cfg)
-        hz = round(1.0 / veh.dt)
-        k_drv = max(1, round(hz / episode_params().driver_rate))
-        dt_drv = k_drv * veh.dt
-        cruise = SpeedController(cfg.driver)
-        veh.reset(start, yaw, v0, pitch=math.atan(grade))
-        tandem_x = veh.truck.p.tandem_x  # [m] the path follower's reference, behind the front
-        books = EnergyBooks(veh, G)
-        dt = veh.dt
-        x0 = np.array(start, dtype=float)
-        n_max = round((3.0 * case.length_m / v0 + 60.0) * hz)
-        if case.duration_s is not None:
-            n_max = min(n_max, round(case.duration_s * hz))
-        window = min(case.hold_window_m, case.length_m / 6.0)
-        levers, tail, speeds, v_max, finite = [], [], [], 0.0, True
-        ctl, steer, s = None, 0.0, None
-        distance, outcome = 0.0, "end" if case.duration_s is not None else "timeout"
-        for i in range(n_max):
-            if i % k_drv == 0:
-                v = v0 if s is None else s.speed
-                if follower is not None and s is not None:
-                    d = tandem_x * math.cos(s.pitch)
-                    x = float(s.position[0]) + d * math.cos(s.yaw)
-                    y = float(s.position[1]) + d * math.sin(s.yaw)
-                    steer = follower.steer(x, y, s.yaw, v)
-                if case.lever_only:  # the endurance lever alone: the controller has no brake
-                    c = cruise.control(v0, v, dt_drv, grade=-grade, brake_capacity=1e-6)
-                    ctl = Controls(retarder=c.retarder, steer=steer, hold_gear=True)
-                else:
-                    c = cruise.control(v0, v, dt_drv, grade=-grade)
-                    ctl = Controls(c.throttle, c.brake, c.retarder, steer, hold_gear=True)
-                levers.append(ctl.retarder)
-            s = veh.step(ctl)
-            if i == hz - 1:
-                books.open(s)
-            elif i >= hz:
-                books.add(s)
-            if (i + 1) % hz == 0:
-                finite = finite and bool(np.all(np.isfinite(s.tires.fz)))
-                speeds.append(s.speed)
-            if not math.isfinite(s.speed):
-                outcome, finite = "numerical", False
-                break
-            distance += s.speed * dt  # [m] along the road from the start
-            v_max = max(v_max, s.speed)
-            if distance >= case.length_m - window:
-                tail.append(s.speed)
-            if case.runaway_kmh is not None and s.speed * 3.6 >= case.runaway_kmh:
-                outcome = "runaway"
-                break
-            if distance >= case.length_m:
-                outcome = "end"
-                break
-        e = books.close()
-        temps = veh.brakes.temperature
-        by_axle = {
-            ax.name: float(max(temps[2 * k], temps[2 * k + 1])) for k, ax in enumerate(cfg.axles)
-        }
-        return {
-            "vehicle": cfg.name,
-            "payload": cfg.payload,
-            "grade": grade,
-            "outcome": outcome,
-            "end_speed_kmh": s.speed * 3.6,
-            "max_speed_kmh": v_max * 3.6,
-            "mean_tail_speed_kmh": float(np.mean(tail)) * 3.6 if tail else math.nan,
-            "tail_speed_range_kmh": (min(tail) * 3.6, max(tail) * 3.6) if tail else None,
-            "distance_m": distance,
-            "time_s": s.time,
-            "mean_lever": float(np.mean(levers)),
-            "gear": s.gear,
-            "drum_by_axle_c": by_axle,
-            "drum_max_c": float(np.max(temps)),
-            "brake_failed": bool(s.brake_failed),
-            "energy": e,
-            "speeds": speeds,
-            "finite": finite,
-            "lateral_m": float(s.position[1] - x0[1]),
-            "wall_time_s": time.perf_counter() - t0,
-        }
-    finally:
-        pb.disconnect(physicsClientId=cid)
-
-
 @dataclass(frozen=True)
 class R13Case:
     """One simulated R13 run (picklable: the vehicle by name or TOML path)."""
@@ -364,14 +212,14 @@ def simulate(case: R13Case) -> dict:
 
 # ----------------------------------------------------------------------------- the table
 def _check_length(length_m) -> float:
-    try:
-        x = float(length_m)
-    except (TypeError, ValueError):
-        x = math.nan
+    """[m] a run length in ``LENGTH_RANGE`` (a bool is not a length)."""
     lo, hi = LENGTH_RANGE
-    if isinstance(length_m, bool) or not lo <= x <= hi:
-        raise ValueError(f"length_m must be a distance in [{lo:g}, {hi:g}] m, got {length_m!r}")
-    return x
+    try:
+        if not isinstance(length_m, bool):
+            return scalar_in_range("length_m", length_m, lo, hi)
+    except ValueError:
+        pass
+    raise ValueError(f"length_m must be a distance in [{lo:g}, {hi:g}] m, got {length_m!r}")
 
 
 def _vehicles(vehicles) -> tuple[str, ...]:
@@ -488,24 +336,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="preset names or vehicle TOMLs (default: every preset)",
     )
-    parser.add_argument(
-        "--payload",
-        type=float,
-        default=1.0,
-        help="fraction of the rated payload, 0-1.5 (default 1: R13's laden)",
-    )
-    parser.add_argument(
-        "--length-m",
-        type=float,
-        default=LENGTH_M,
-        help="test distance [m] (default R13's 6000; shorter for a quick look)",
-    )
+    for flag, default, what in (
+        ("--payload", 1.0, "fraction of the rated payload, 0-1.5 (default 1: R13's laden)"),
+        (
+            "--length-m",
+            LENGTH_M,
+            "test distance [m] (default R13's 6000; shorter for a quick look)",
+        ),
+    ):
+        parser.add_argument(flag, type=float, default=default, help=what)
     parser.add_argument("--out", default="out/r13", help="output directory (default out/r13)")
-    parser.add_argument(
-        "--jobs", type=int, default=None, help="local worker processes (default: the CPUs)"
-    )
-    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    parser.add_argument("--address", default=None, help="Ray cluster address")
+    add_backend_arguments(parser)
 
 
 def run(
@@ -566,6 +407,7 @@ def run(
 
 __all__ = [
     "COLUMNS",
+    "HOLD_WINDOW_M",
     "DescentCase",
     "EnergyBooks",
     "R13Case",

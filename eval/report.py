@@ -82,3 +82,15 @@ def out_dir(out) -> Path:
 
 
 __all__ = ["fmt", "md_table", "out_dir", "pyplot", "read_csv", "save", "write_csv"]
+
+
+def write_markdown(path: Path, lines: Sequence[str], figures: Mapping[str, Path] = ()) -> Path:
+    """Write a Markdown report: ``lines``, then a "Figures" section that embeds each figure
+    (saved beside the report, so it is linked by file name)."""
+    lines = list(lines)
+    if figures:
+        lines += ["## Figures", ""]
+        for name, fig in dict(figures).items():
+            lines += [f"![{name}]({Path(fig).name})", ""]
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from truckgym.envs.vehicle.config import PAPER_VEHICLE, VehicleConfig
+from truckgym.eval.arguments import add_run_arguments  # re-exported: the paper experiments' own
 from truckgym.eval.sweep import (
     MAX_SLOPE_PCT,
     SPEED_RANGE,
@@ -349,27 +350,9 @@ def record_run(case: DriveCase) -> DriveRecord:
     return rec.record(case, hz, reason, dict(run.info["vehicle"]))
 
 
-def add_run_arguments(parser) -> None:
-    """The paper experiments' shared command-line arguments: the truck (``--tire-model``,
-    ``--vehicle``, default the paper's kind, ``--payload``) and where the runs go (``--jobs``,
-    ``--backend``, ``--address``)."""
-    from truckgym.eval.backend import BACKENDS
-
-    parser.add_argument("--tire-model", default="lugre", help="tire model of the truck")
-    parser.add_argument(
-        "--vehicle",
-        default=PAPER_VEHICLE,
-        help="vehicle preset or TOML (default %(default)s, the paper's kind)",
-    )
-    parser.add_argument(
-        "--payload",
-        type=float,
-        default=1.0,
-        help="fraction of the rated payload, 0-1.5 (default 1)",
-    )
-    parser.add_argument("--jobs", type=int, default=None, help="local worker processes")
-    parser.add_argument("--backend", default="local", choices=BACKENDS, help="local or ray")
-    parser.add_argument("--address", default=None, help="Ray cluster address")
+#: the ISO 2631-1 seat values of a run (:func:`seat_values`): the frequency-weighted r.m.s.
+#: per axis [m/s^2], the vibration total value a_v [m/s^2], its level [dB] and comfort reaction
+SEAT_COLUMNS = ("a_w_x", "a_w_y", "a_w_z", "a_v", "l_aw_db", "comfort_label")
 
 
 def seat_values(rec: DriveRecord, mask: np.ndarray) -> dict:
@@ -422,6 +405,7 @@ def paper_sections(downhill_length: float | None = None) -> dict[str, tuple[floa
 
 __all__ = [
     "PAPER_WHEELS",
+    "SEAT_COLUMNS",
     "DriveCase",
     "DriveRecord",
     "RoadCase",

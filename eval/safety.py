@@ -44,8 +44,8 @@ from truckgym.eval.runs import (
 
 log = logging.getLogger(__name__)
 
-DEFAULT_SPEEDS = tuple(float(v) for v in range(20, 101, 10))  # [km/h]
-DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
+DEFAULT_SPEEDS = sw.DEFAULT_SPEEDS  # [km/h]
+DEFAULT_SLOPES = sw.DEFAULT_SLOPES  # [%]
 SLOPE_SPEED = 40.0  # [km/h] section 6.2's speed
 #: (key, label, unit, scale from SI to the unit)
 INDEXES = (
@@ -167,14 +167,7 @@ def run(
     speeds = sw.values(
         "speeds", DEFAULT_SPEEDS if speeds is None else speeds, *sw.SPEED_RANGE, unit="km/h"
     )
-    slopes = sw.values(
-        "slopes",
-        DEFAULT_SLOPES if slopes is None else slopes,
-        0.0,
-        sw.MAX_SLOPE_PCT,
-        lo_open=True,
-        unit="%",
-    )
+    slopes = sw.slope_values("slopes", DEFAULT_SLOPES if slopes is None else slopes)
     slope_speed = sw.values("slope_speed", [slope_speed], *sw.SPEED_RANGE, unit="km/h")[0]
     rc = sw.roughness("roughness_class", roughness_class)
     seed = sw.positive_int("seed", seed, 0)
@@ -358,11 +351,7 @@ def _report(path, rows, speeds, slopes, slope_speed, rc, tm, veh, wall, figs):
             rp.md_table([xname, "r.m.s. roll [deg]", "r.m.s. sideslip [deg]"], body),
             "",
         ]
-    L += ["## Figures", ""]
-    for k, p in figs.items():
-        L += [f"![{k}]({p.name})", ""]
-    path.write_text("\n".join(L) + "\n")
-    return path
+    return rp.write_markdown(path, L, figs)
 
 
 if __name__ == "__main__":

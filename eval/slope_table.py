@@ -21,20 +21,30 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 import time
-from collections import Counter
-from dataclasses import dataclass
-
-import numpy as np
 
 from truckgym.envs.validation import scalar_in_range
 from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval import report as rp
 from truckgym.eval import tables
+from truckgym.eval.arguments import (
+    add_paper_vehicle_arguments,
+    add_slopes_argument,
+    add_speeds_argument,
+)
 from truckgym.eval.backend import BACKENDS, run_tasks
-from truckgym.eval.criteria import COMPLETED, CRITERIA, binding, default_limits, judge
+from truckgym.eval.criteria import CRITERIA, binding
 from truckgym.eval.criteria_report import criteria_map, criteria_max_slopes
+from truckgym.eval.slope_cells import (  # the cells of the table: re-exported
+    CELL_COLUMNS,
+    CRITERIA_COLUMNS,
+    RUN_COLUMNS,
+    STOP_COLUMNS,
+    SWEEP_FIELDS,
+    CellRun,
+    aggregate,
+    run_cell,
+)
 from truckgym.eval.slope_report import (  # the rule is the slope table's: re-exported
     COMFORTABLE,
     derive_max_slopes,
@@ -43,12 +53,10 @@ from truckgym.eval.slope_report import (  # the rule is the slope table's: re-ex
     plot_max_slope,
     write_report,
 )
-from truckgym.eval.sweep import SweepConfig
+from truckgym.eval.sweep import DEFAULT_SLOPES, DEFAULT_SPEEDS, SweepConfig
 
 log = logging.getLogger(__name__)
 
-DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
-DEFAULT_SPEEDS = tuple(float(v) for v in range(20, 101, 10))  # [km/h]
 QUICK_SLOPES = (2.0, 4.0, 6.0, 8.0, 10.0)  # [%]
 QUICK_SPEEDS = (40.0, 60.0, 80.0, 100.0)  # [km/h]
 #: the quick run's companion table: a long downgrade at a fixed drop (slopes at equal energy)
@@ -56,336 +64,6 @@ QUICK_HEIGHT_DIFFERENCE = 300.0  # [m]
 QUICK_LONG_SLOPES = (4.0, 6.0, 8.0, 10.0)  # [%] (2 % at 300 m would be a 15 km descent)
 QUICK_LONG_SPEEDS = (40.0, 60.0, 80.0)  # [km/h] JTG's design speeds of mountain highways
 DEFAULT_COMFORT_LIMIT = "extremely uncomfortable"
-
-#: the emergency stop's columns (the stop criterion; NaN without a stop)
-STOP_COLUMNS = (
-    "stop_outcome",
-    "stop_initial_speed_kmh",
-    "stop_total_distance_m",
-    "sight_distance_m",
-    "stop_overrun_m",
-    "stop_mfdd",
-    "stop_drum_start_c",
-    "stop_fade_start",
-)
-#: per criterion: passed (every seed) and the margin (the worst seed's), limit - value
-CRITERIA_COLUMNS = tuple(f"{c}_{k}" for c in CRITERIA for k in ("ok", "margin"))
-#: columns of slope_table.csv (one row per cell)
-CELL_COLUMNS = (
-    "slope_pct",
-    "speed_kmh",
-    "outcome",
-    "reason",
-    "n_seeds",
-    "n_failed",
-    "failed_criteria",
-    *CRITERIA_COLUMNS,
-    "descent_length_m",
-    "a_w_x",
-    "a_w_y",
-    "a_w_z",
-    "a_v",
-    "l_aw_db",
-    "comfort_label",
-    "max_ltr",
-    "max_sideslip_deg",
-    "max_brake_temperature_c",
-    "brake_limit_distance_m",
-    "descent_driven_m",
-    "reduced_model_temperature_c",
-    *STOP_COLUMNS[1:],
-    "mean_downhill_speed_kmh",
-    "mean_speed_kmh",
-    "max_speed_kmh",
-    "sim_time_s",
-    "wall_time_s",
-    "cpu_time_s",
-    "roughness_class",
-    "adhesion",
-    "tire_model",
-    "vehicle",
-    "payload",
-)
-#: columns of slope_table_runs.csv (one row per run)
-RUN_COLUMNS = (
-    "slope_pct",
-    "speed_kmh",
-    "seed",
-    "outcome",
-    "reason",
-    "failed_criteria",
-    *CRITERIA_COLUMNS,
-    "end_station_m",
-    "descent_length_m",
-    "a_w_x",
-    "a_w_y",
-    "a_w_z",
-    "a_v",
-    "l_aw_db",
-    "comfort_label",
-    "max_ltr",
-    "max_sideslip_deg",
-    "max_brake_temperature_c",
-    "brake_limit_distance_m",
-    "descent_driven_m",
-    "reduced_model_temperature_c",
-    *STOP_COLUMNS,
-    "mean_downhill_speed_kmh",
-    "mean_speed_kmh",
-    "max_speed_kmh",
-    "sim_time_s",
-    "wall_time_s",
-    "cpu_time_s",
-)
-
-
-# ----------------------------------------------------------------------------- one run
-@dataclass(frozen=True)
-class CellRun:
-    """One run of a cell (picklable task for the backends)."""
-
-    slope_pct: float  # [%]
-    speed_kmh: float  # [km/h]
-    seed: int
-    roughness_class: str | None
-    adhesion: str | float
-    tire_model: str
-    control_hz: float  # [Hz]
-    physics_hz: float  # [Hz]
-    vehicle: str = PAPER_VEHICLE  # preset name or vehicle TOML path
-    payload: float = 1.0  # [-]
-    descent_length: float | None = None  # [m] None: the paper road's own
-    criteria: tuple[str, ...] = CRITERIA
-    anti_lock: bool = True
-    comfort_limit: float = 2.0  # [m/s^2] the rule's
-
-
-def run_cell(task: CellRun) -> dict:
-    """Drive one cell at constant speed; the run's row (``RUN_COLUMNS``)."""
-    from truckgym.agents.controllers import Cruise
-    from truckgym.envs.downhill import LongDownhillEnv
-    from truckgym.envs.roads import paper_road
-    from truckgym.envs.rollout import rollout
-
-    t0, c0 = time.perf_counter(), time.process_time()
-    v = task.speed_kmh
-    stop = "stop" in task.criteria
-    env = LongDownhillEnv(
-        slope=task.slope_pct / 100.0,
-        roughness_class=task.roughness_class,
-        adhesion=task.adhesion,
-        initial_speed_range=(v, v),
-        tire_model=task.tire_model,
-        control_hz=task.control_hz,
-        physics_hz=task.physics_hz,
-        action_mode="target_speed",
-        vehicle=task.vehicle,
-        payload=task.payload,
-        descent_length=task.descent_length,
-        anti_lock=task.anti_lock,
-        emergency_stop_at="bottom" if stop else None,
-        # the cell's speed plays the design speed (JTG's tables are per design speed)
-        emergency_stop_design_speed=min(max(v, 20.0), 120.0) if stop else None,
-    )
-    # [m] the env's road (LongDownhill builds this spec): twice its time at v plus 60 s
-    length = paper_road(
-        slope=task.slope_pct / 100.0,
-        road_class=task.roughness_class,
-        adhesion=task.adhesion,
-        downhill_length=task.descent_length,
-    ).length
-    max_time = 2.0 * length / (v / 3.6) + 60.0  # [s]
-    limit = default_limits().brake_temperature  # [C]
-    seen: dict = {"hot_station": math.nan}
-
-    def on_step(obs, reward, terminated, truncated, info):
-        # the values of the drive down, before the emergency stop's own step: the stop is
-        # judged by its own criterion (its braking is not ride comfort)
-        if info["termination"] == "emergency_stop":
-            return False
-        seen["info"] = info
-        d = info.get("descent")
-        hottest = float(info["metrics"]["max_brake_temperature"])  # [C] so far
-        if "top_temperature" not in seen and d and info["station"] >= d["start"]:
-            seen["top_temperature"] = hottest
-        if math.isnan(seen["hot_station"]) and hottest >= limit:
-            seen["hot_station"] = float(info["station"])
-        return False
-
-    try:
-        rec = rollout(
-            env,
-            Cruise(v),
-            on_step=on_step,
-            seed=task.seed,
-            max_steps=math.ceil(max_time * task.control_hz),
-        )
-    finally:
-        env.close()
-    reason = rec.reason
-    info = seen.get("info", rec.info)
-    m = info["metrics"]
-    a_v = float(m["a_v"])
-    down = m["mean_downhill_speed"]
-    descent = rec.info.get("descent") or {}
-    d0, d1 = descent.get("start", math.nan), descent.get("end", math.nan)
-    row = {
-        "slope_pct": task.slope_pct,
-        "speed_kmh": v,
-        "seed": task.seed,
-        "outcome": "completed" if reason in COMPLETED else "failed",
-        "reason": reason,
-        "end_station_m": float(rec.info["station"]),
-        "descent_length_m": d1 - d0,
-        "a_w_x": float(m["a_w"][0]),
-        "a_w_y": float(m["a_w"][1]),
-        "a_w_z": float(m["a_w"][2]),
-        "a_v": a_v,
-        "l_aw_db": _l_aw(a_v),
-        "comfort_label": m["comfort_label"],
-        "max_ltr": float(m["max_ltr"]),
-        "max_sideslip_deg": math.degrees(float(m["max_sideslip"])),
-        "max_brake_temperature_c": float(m["max_brake_temperature"]),
-        # [m] how far down the descent the hottest drum reached the brake limit (nan: never)
-        "brake_limit_distance_m": seen["hot_station"] - d0,
-        "mean_downhill_speed_kmh": math.nan if down is None else 3.6 * float(down),
-        "mean_speed_kmh": 3.6 * float(m["mean_speed"]),
-        "max_speed_kmh": 3.6 * float(m["max_speed"]),
-        "sim_time_s": float(rec.info["metrics"]["time"]),
-        **_stop_columns(rec.info.get("emergency_stop")),
-    }
-    # the reduced model (vehicle_descent_temperatures) over the same descent at the same speed,
-    # from the drums' temperature at its top: the heat balance the full run should agree with
-    driven = min(float(info["station"]), d1) - d0  # [m] down the descent before the stop
-    row["descent_driven_m"] = driven
-    row["reduced_model_temperature_c"] = math.nan
-    if driven > 0.0 and "top_temperature" in seen:
-        from truckgym.envs.vehicle.config import VehicleConfig
-        from truckgym.envs.vehicle.descent import vehicle_descent_temperatures
-
-        cfg = VehicleConfig.coerce(task.vehicle, task.payload)
-        t_red = vehicle_descent_temperatures(
-            cfg,
-            task.slope_pct / 100.0,
-            driven,
-            v / 3.6,
-            initial_temperature=seen["top_temperature"],
-        )
-        row["reduced_model_temperature_c"] = float(np.max(t_red))
-    verdicts = judge(row, task.criteria, task.comfort_limit)
-    for c in CRITERIA:
-        vd = verdicts.get(c)
-        row[f"{c}_ok"] = None if vd is None else vd.ok
-        row[f"{c}_margin"] = math.nan if vd is None else vd.margin
-    row["failed_criteria"] = ";".join(c for c, vd in verdicts.items() if not vd.ok)
-    row["wall_time_s"] = time.perf_counter() - t0
-    row["cpu_time_s"] = time.process_time() - c0  # this process's CPU time: load-independent
-    return row
-
-
-def _stop_columns(stop: dict | None) -> dict:
-    """The emergency stop's columns (NaN when no stop ran)."""
-    if not stop:
-        return {"stop_outcome": "", **dict.fromkeys(STOP_COLUMNS[1:], math.nan)}
-    return {
-        "stop_outcome": stop["outcome"],
-        "stop_initial_speed_kmh": 3.6 * stop["initial_speed"],
-        "stop_total_distance_m": stop["total_distance"],
-        "sight_distance_m": stop["sight_distance"],
-        "stop_overrun_m": -stop["margin"],
-        "stop_mfdd": stop["mfdd"],
-        "stop_drum_start_c": stop["drum_temperature_start"],
-        "stop_fade_start": stop["fade_start"],
-    }
-
-
-def _mean(rs: list[dict], key: str) -> float:
-    vals = [float(r[key]) for r in rs if not math.isnan(float(r[key]))]
-    return float(np.mean(vals)) if vals else math.nan
-
-
-def _l_aw(a_v: float) -> float:
-    from truckgym.envs.metrics.iso2631 import level_db
-
-    return float(level_db(a_v)) if a_v > 0.0 else -math.inf
-
-
-# ----------------------------------------------------------------------------- cells
-def aggregate(runs: list[dict], cfg: SweepConfig) -> list[dict]:
-    """One row per cell (``CELL_COLUMNS``): the mean of the seeds' seat values, the maxima of
-    the safety values, ``outcome`` completed only if every seed completed (``reason``: the most
-    common failure reason otherwise)."""
-    from truckgym.envs.metrics.iso2631 import comfort_label
-
-    by_cell: dict[tuple[float, float], list[dict]] = {}
-    for r in runs:
-        by_cell.setdefault((r["slope_pct"], r["speed_kmh"]), []).append(r)
-    rows = []
-    for s in cfg.slopes:
-        for v in cfg.speeds:
-            rs = by_cell[(s, v)]
-            fails = [r["reason"] for r in rs if r["outcome"] != "completed"]
-            a_v = float(np.mean([r["a_v"] for r in rs]))
-            down = [
-                r["mean_downhill_speed_kmh"]
-                for r in rs
-                if not math.isnan(r["mean_downhill_speed_kmh"])
-            ]
-            crit = {}
-            for c in CRITERIA:
-                oks = [r[f"{c}_ok"] for r in rs]
-                margins = [r[f"{c}_margin"] for r in rs if not math.isnan(r[f"{c}_margin"])]
-                crit[f"{c}_ok"] = None if oks[0] is None else all(oks)
-                crit[f"{c}_margin"] = min(margins) if margins else math.nan
-            failed = [c for c in CRITERIA if crit[f"{c}_ok"] is False]
-            hot = [
-                r["brake_limit_distance_m"]
-                for r in rs
-                if not math.isnan(r["brake_limit_distance_m"])
-            ]
-            rows.append(
-                {
-                    "slope_pct": s,
-                    "speed_kmh": v,
-                    "outcome": "failed" if fails else "completed",
-                    "reason": Counter(fails).most_common(1)[0][0] if fails else rs[0]["reason"],
-                    "n_seeds": len(rs),
-                    "n_failed": len(fails),
-                    "failed_criteria": ";".join(failed),
-                    **crit,
-                    "descent_length_m": float(np.mean([r["descent_length_m"] for r in rs])),
-                    "brake_limit_distance_m": min(hot) if hot else math.nan,
-                    **{
-                        k: _mean(rs, k)
-                        for k in (
-                            "descent_driven_m",
-                            "reduced_model_temperature_c",
-                            *STOP_COLUMNS[1:],
-                        )
-                    },
-                    "max_speed_kmh": max(r["max_speed_kmh"] for r in rs),
-                    "a_w_x": float(np.mean([r["a_w_x"] for r in rs])),
-                    "a_w_y": float(np.mean([r["a_w_y"] for r in rs])),
-                    "a_w_z": float(np.mean([r["a_w_z"] for r in rs])),
-                    "a_v": a_v,
-                    "l_aw_db": _l_aw(a_v),
-                    "comfort_label": comfort_label(a_v),
-                    "max_ltr": max(r["max_ltr"] for r in rs),
-                    "max_sideslip_deg": max(r["max_sideslip_deg"] for r in rs),
-                    "max_brake_temperature_c": max(r["max_brake_temperature_c"] for r in rs),
-                    "mean_downhill_speed_kmh": float(np.mean(down)) if down else math.nan,
-                    "mean_speed_kmh": float(np.mean([r["mean_speed_kmh"] for r in rs])),
-                    "sim_time_s": float(sum(r["sim_time_s"] for r in rs)),
-                    "wall_time_s": float(sum(r["wall_time_s"] for r in rs)),
-                    "cpu_time_s": float(sum(r["cpu_time_s"] for r in rs)),
-                    "roughness_class": cfg.roughness_class or "smooth",
-                    "adhesion": cfg.adhesion,
-                    "tire_model": cfg.tire_model,
-                    "vehicle": cfg.vehicle_config.name,
-                    "payload": cfg.payload,
-                }
-            )
-    return rows
 
 
 # ----------------------------------------------------------------------------- command
@@ -398,20 +76,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "and a 300 m long-downgrade table (about 4 min on 2 idle "
         "cores)",
     )
-    parser.add_argument(
-        "--slopes",
-        type=float,
-        nargs="+",
-        default=None,
-        help="descent slopes [%%] (default 2 3 ... 10)",
-    )
-    parser.add_argument(
-        "--speeds",
-        type=float,
-        nargs="+",
-        default=None,
-        help="constant speeds [km/h] (default 20 30 ... 100)",
-    )
+    add_slopes_argument(parser)
+    add_speeds_argument(parser)
     parser.add_argument(
         "--roughness-class", default="B", help="ISO 8608 class A-H or 'smooth' (default B)"
     )
@@ -426,17 +92,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="lugre",
         help="lugre, lugre_lumped, magic_formula or bullet (the last three are 10-20x slower)",
     )
-    parser.add_argument(
-        "--vehicle",
-        default=PAPER_VEHICLE,
-        help="vehicle preset or TOML (default %(default)s, the paper's kind)",
-    )
-    parser.add_argument(
-        "--payload",
-        type=float,
-        default=1.0,
-        help="fraction of the rated payload, 0-1.5 (default 1)",
-    )
+    add_paper_vehicle_arguments(parser)
     parser.add_argument("--seeds", type=int, default=1, help="runs per cell (road seeds)")
     parser.add_argument("--seed", type=int, default=0, help="first env seed")
     parser.add_argument(
@@ -597,22 +253,15 @@ def run(
 
 
 def _sweep(cfg: SweepConfig, rule, out_path, backend, jobs, address, label: str) -> dict:
+    common = {name: getattr(cfg, name) for name in SWEEP_FIELDS}
     tasks = [
         CellRun(
-            s,
-            v,
-            k,
-            cfg.roughness_class,
-            cfg.adhesion,
-            cfg.tire_model,
-            cfg.control_hz,
-            cfg.physics_hz,
-            cfg.vehicle,
-            cfg.payload,
-            cfg.descent_length_for(s),
-            cfg.criteria,
-            cfg.anti_lock,
-            rule.comfort_limit,
+            slope_pct=s,
+            speed_kmh=v,
+            seed=k,
+            descent_length=cfg.descent_length_for(s),
+            comfort_limit=rule.comfort_limit,
+            **common,
         )
         for v in cfg.speeds
         for s in cfg.slopes
@@ -705,7 +354,11 @@ def _sweep(cfg: SweepConfig, rule, out_path, backend, jobs, address, label: str)
 __all__ = [
     "CELL_COLUMNS",
     "COMFORTABLE",
+    "CRITERIA_COLUMNS",
+    "DEFAULT_SLOPES",
+    "DEFAULT_SPEEDS",
     "RUN_COLUMNS",
+    "STOP_COLUMNS",
     "CellRun",
     "aggregate",
     "derive_max_slopes",

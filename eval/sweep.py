@@ -14,6 +14,10 @@ from truckgym.envs.validation import PHYSICS_HZ_RANGE, rates, scalar_in_range
 from truckgym.envs.vehicle.config import PAPER_VEHICLE, VehicleConfig
 from truckgym.eval.criteria import CRITERIA, check_criteria
 
+#: the seed paper's grid (its Tables 2 and 4): the default slopes and speeds of the sweeps
+DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
+DEFAULT_SPEEDS = tuple(float(v) for v in range(20, 101, 10))  # [km/h]
+
 
 def values(
     name: str, v, lo: float, hi: float, *, lo_open: bool = False, unit: str = ""
@@ -35,6 +39,11 @@ def values(
     if len(set(out)) != len(out):
         raise ValueError(f"{name} must not repeat a value, got {list(v)!r}")
     return tuple(sorted(out))
+
+
+def slope_values(name: str, v) -> tuple[float, ...]:
+    """Descent slopes [%]: :func:`values` in (0, ``MAX_SLOPE_PCT``]."""
+    return values(name, v, 0.0, MAX_SLOPE_PCT, lo_open=True, unit="%")
 
 
 def positive_int(name: str, v, lo: int = 1) -> int:
@@ -94,7 +103,7 @@ def vehicle_text(config: VehicleConfig) -> str:
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SweepConfig:
     """One slope x speed sweep of constant-speed runs on the paper road (units in comments)."""
 
@@ -120,7 +129,7 @@ class SweepConfig:
         def put(k, v):
             object.__setattr__(self, k, v)
 
-        put("slopes", values("slopes", self.slopes, 0.0, MAX_SLOPE_PCT, lo_open=True, unit="%"))
+        put("slopes", slope_values("slopes", self.slopes))
         put("speeds", values("speeds", self.speeds, *SPEED_RANGE, unit="km/h"))
         put("roughness_class", roughness("roughness_class", self.roughness_class))
         put("adhesion", adhesion("adhesion", self.adhesion))
@@ -204,6 +213,8 @@ class SweepConfig:
 
 
 __all__ = [
+    "DEFAULT_SLOPES",
+    "DEFAULT_SPEEDS",
     "MAX_SLOPE_PCT",
     "SPEED_RANGE",
     "SweepConfig",
@@ -211,6 +222,7 @@ __all__ = [
     "positive_int",
     "rate",
     "roughness",
+    "slope_values",
     "tire_model",
     "values",
     "vehicle_config",

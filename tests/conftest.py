@@ -7,10 +7,14 @@ never frees a terrain mesh, so a process's peak is at least what all its tests l
 
 from __future__ import annotations
 
+import os
+import pickle
 import resource
 import sys
 
 import pytest
+from _pytest.reports import TestReport
+from _pytest.runner import runtestprotocol
 
 from truckgym._system import rss_mb
 
@@ -38,6 +42,58 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+def _run_forked(item, nextitem) -> list[TestReport]:
+    """``item``'s set-up, call and teardown reports, run in a forked child: what the test leaves
+    in memory (PyBullet's terrain meshes) goes when the child ends."""
+    config = item.config
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: run the protocol, send the reports, leave without clean-up
+        os.close(read)
+        status = 0
+        try:
+            reports = runtestprotocol(item, log=False, nextitem=nextitem)
+            data = [
+                config.hook.pytest_report_to_serializable(config=config, report=r) for r in reports
+            ]
+            with os.fdopen(write, "wb") as fh:
+                pickle.dump(data, fh)
+        except BaseException:  # whatever it is, the parent reports the failure
+            status = 1
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(status)
+    os.close(write)
+    with os.fdopen(read, "rb") as fh:
+        payload = fh.read()
+    _, wait_status = os.waitpid(pid, 0)
+    if payload:
+        return [
+            config.hook.pytest_report_from_serializable(config=config, data=d)
+            for d in pickle.loads(payload)
+        ]
+    reason = f"the forked child of this test ended with wait status {wait_status}, no report"
+    return [TestReport(item.nodeid, item.location, {}, "failed", reason, "call")]
+
+
+class _Isolated:
+    """Tests marked ``isolated`` run in a forked child (see :func:`_run_forked`)."""
+
+    @pytest.hookimpl(tryfirst=True)
+    def pytest_runtest_protocol(self, item, nextitem):
+        if item.get_closest_marker("isolated") is None or not hasattr(os, "fork"):
+            return None
+        item.ihook.pytest_runtest_logstart(nodeid=item.nodeid, location=item.location)
+        for report in _run_forked(item, nextitem):
+            item.ihook.pytest_runtest_logreport(report=report)
+        # this process's own fixtures (set up for earlier tests) end where the next test
+        # no longer needs them, as after any test
+        item.session._setupstate.teardown_exact(nextitem)
+        item.ihook.pytest_runtest_logfinish(nodeid=item.nodeid, location=item.location)
+        return True
 
 
 @pytest.hookimpl(hookwrapper=True)
@@ -78,6 +134,7 @@ def pytest_sessionfinish(session):
 
 
 def pytest_configure(config):
+    config.pluginmanager.register(_Isolated(), "truckgym-isolated")
     config._rss_peaks = {}
     config._rss_growth_all = []
     if config.pluginmanager.hasplugin("xdist"):

@@ -35,3 +35,75 @@ quick:
       grid:
         roughness_class: [C]
         adhesion: [wet_asphalt]
+
+# Long downgrades: the training distribution and the held-out evaluation suite of the
+# descent agents (docs/envs.md "Versions"). LongDownhill-v1: the `descent` action and
+# observation; the paper road with a descent of `height_difference / slope` (1720 m of road
+# besides it). Vehicles: the three presets; payloads 0.5-1.3 of the rated payload; grades
+# 3-10 %; height differences 150-600 m; dry and wet asphalt; ISO 8608 classes A-C; part of the
+# groups end with the emergency stop one JTG stopping sight distance before the bottom.
+# max_episode_steps: 1.6 steps per metre of the group's longest road (the registered limit's
+# 22 km/h mean at 10 Hz), rounded up. The held-out suite has other seeds and no combination
+# (vehicle, payload, slope, height difference, surface, class, stop) of the training suite.
+long_downgrade_train:
+  seed: 15000
+  groups:
+    # the physics grid: vehicle x payload x grade x height difference (81 scenarios)
+    - env: truckgym/LongDownhill-v1
+      kwargs: {adhesion: dry_asphalt, roughness_class: B, max_episode_steps: 35000}
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+        payload: [0.5, 1.0, 1.3]
+        slope: [0.03, 0.06, 0.10]
+        height_difference: [150, 300, 600]
+    # the surface: adhesion x roughness class at rated payload (24)
+    - env: truckgym/LongDownhill-v1
+      kwargs: {payload: 1.0, height_difference: 300, max_episode_steps: 15000}
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+        slope: [0.04, 0.08]
+        adhesion: [dry_asphalt, wet_asphalt]
+        roughness_class: [A, C]
+    # the emergency stop at the bottom (24)
+    - env: truckgym/LongDownhill-v1
+      kwargs:
+        emergency_stop_at: bottom
+        height_difference: 300
+        roughness_class: B
+        max_episode_steps: 12500
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+        payload: [0.5, 1.3]
+        slope: [0.05, 0.09]
+        adhesion: [dry_asphalt, wet_asphalt]
+
+long_downgrade_heldout:
+  seed: 25000
+  groups:
+    # payloads, grades and height differences between the training ones (36)
+    - env: truckgym/LongDownhill-v1
+      kwargs: {adhesion: dry_asphalt, roughness_class: B, max_episode_steps: 19000}
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+        payload: [0.7, 1.15]
+        slope: [0.045, 0.075, 0.09]
+        height_difference: [200, 450]
+    # wet asphalt on every class (18)
+    - env: truckgym/LongDownhill-v1
+      kwargs: {payload: 0.9, height_difference: 250, adhesion: wet_asphalt, max_episode_steps: 14500}
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+        slope: [0.035, 0.07]
+        roughness_class: [A, B, C]
+    # the emergency stop at the bottom, on a class-C road (24)
+    - env: truckgym/LongDownhill-v1
+      kwargs:
+        emergency_stop_at: bottom
+        height_difference: 400
+        roughness_class: C
+        max_episode_steps: 13500
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+        payload: [0.8, 1.2]
+        slope: [0.06, 0.10]
+        adhesion: [dry_asphalt, wet_asphalt]

@@ -28,6 +28,7 @@ numba is a dependency; :data:`AVAILABLE` stays for callers that ask.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -251,14 +252,32 @@ _SC, _XC, _YC, _ER, _EI, _KS, _KC, _HD, _JUMP = range(9)
 ) = range(13)
 
 
+class RoadTables(NamedTuple):
+    """The arrays :func:`contact_kernel` reads, packed from a road by :func:`tables`."""
+
+    samp: np.ndarray  # (n, 9) centreline samples: s, x, y, unit tangent, curvatures, heading, jump
+    hkeys: np.ndarray  # (h,) sorted 2 m cell keys, the last +inf
+    hidx: np.ndarray  # (h,) int64 the cells' centreline samples
+    seg_s0: np.ndarray  # (m,) [m] starts of the vertical/cross-slope segments
+    seg: np.ndarray  # (m, 5) their height, grade, vertical curve, cross slope and its rate
+    prof: np.ndarray  # (p, 4) roughness profiles: left value and step, right value and step
+    zones: np.ndarray  # (z, 5) adhesion zones: s range, d range, theta
+    el_s: np.ndarray  # (e,) [m] starts of the horizontal alignment's elements
+    el: np.ndarray  # (e, 5) the elements: start curvature, its rate, start point, heading
+    par: np.ndarray  # (13,) the scalars (the _P_ indices)
+
+
 @njit(cache=True, error_model="numpy")
-def contact_kernel(x, y, guess, samp, hkeys, hidx, seg_s0, seg, prof, zones, el_s, el, par):
-    """z, normal (n, 3), theta, first-guess samples and a status for points (x, y) (1-D).
+def contact_kernel(x, y, guess, t):
+    """z, normal (n, 3), theta, first-guess samples and a status for points (x, y) (1-D) on
+    the road of the :class:`RoadTables` ``t``.
 
     ``guess`` holds a first-guess sample per point or is empty (then the cell hash gives it).
     Status: 0 done; -1 a coordinate is not finite (nothing computed); m > 0: m points are off the
     hashed corridor (their guess is -1, nothing computed; call again with the guesses filled).
     """
+    samp, hkeys, hidx, seg_s0, seg = t.samp, t.hkeys, t.hidx, t.seg_s0, t.seg
+    prof, zones, el_s, el, par = t.prof, t.zones, t.el_s, t.el, t.par
     n = x.size
     z = np.empty(n)
     nrm = np.empty((n, 3))
@@ -358,7 +377,7 @@ def contact_kernel(x, y, guess, samp, hkeys, hidx, seg_s0, seg, prof, zones, el_
 _NO_GUESS = np.empty(0, np.int64)
 
 
-def _build_tables(road) -> tuple[np.ndarray, ...]:
+def _build_tables(road) -> RoadTables:
     n = road._sc.size
     jump = np.zeros(n) if road._near_jump is None else road._near_jump.astype(float)
     samp = np.column_stack(
@@ -403,10 +422,27 @@ def _build_tables(road) -> tuple[np.ndarray, ...]:
         el,
         par,
     )
-    return tuple(np.ascontiguousarray(a) for a in arrays)
+    return RoadTables(*(np.ascontiguousarray(a) for a in arrays))
 
 
-def tables(road) -> tuple[np.ndarray, ...]:
+def empty_tables() -> RoadTables:
+    """Stand-in tables of the right kinds (no road), for a compiled step on another ground."""
+    e1 = np.zeros(0)
+    return RoadTables(
+        np.zeros((0, 9)),
+        e1,
+        np.zeros(0, np.int64),
+        e1,
+        np.zeros((0, 5)),
+        np.zeros((0, 4)),
+        np.zeros((0, 5)),
+        e1,
+        np.zeros((0, 5)),
+        np.zeros(13),
+    )
+
+
+def tables(road) -> RoadTables:
     """The kernel's arrays for ``road`` (built on first use and cached on the road)."""
     t = road.__dict__.get("_fast_tables")
     if t is None:
@@ -425,14 +461,22 @@ def contact(road, x, y) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     xr, yr = x.ravel(), y.ravel()
     if not (xr.flags.writeable and yr.flags.writeable):  # one compiled signature is enough
         xr, yr = xr.copy(), yr.copy()
-    z, normal, theta, i0, status = contact_kernel(xr, yr, _NO_GUESS, *t)
+    z, normal, theta, i0, status = contact_kernel(xr, yr, _NO_GUESS, t)
     if status != 0:
         if status < 0:
             road._xy(x, y)  # raises the ValueError naming the argument
         miss = i0 < 0  # off the corridor: nearest centreline sample
         i0[miss] = road._tree.query(np.column_stack([xr[miss], yr[miss]]))[1]
-        z, normal, theta, _, _ = contact_kernel(xr, yr, i0, *t)
+        z, normal, theta, _, _ = contact_kernel(xr, yr, i0, t)
     return z.reshape(shape), normal.reshape(*shape, 3), theta.reshape(shape)
 
 
-__all__ = ["AVAILABLE", "contact", "contact_kernel", "fresnel", "tables"]
+__all__ = [
+    "AVAILABLE",
+    "RoadTables",
+    "contact",
+    "contact_kernel",
+    "empty_tables",
+    "fresnel",
+    "tables",
+]

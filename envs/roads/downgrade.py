@@ -51,7 +51,7 @@ from truckgym.envs.params import check_fields_finite, from_asset, unit
 from truckgym.envs.roads.alignment import MAX_GRADE, GradeSection, tangent
 from truckgym.envs.roads.design import DesignLimits
 from truckgym.envs.roads.spec import MAX_LENGTH, CrossSection, RoadSpec, RoughnessSpec
-from truckgym.envs.validation import scalar_in_range
+from truckgym.envs.validation import check_segment_pairs, scalar_in_range
 
 #: [m] height differences accepted: (0, 40 km at the 12 % steepest grade]
 HEIGHT_DIFFERENCE_RANGE = (0.0, 4800.0)
@@ -320,6 +320,14 @@ def downgrade_segments(spec: RoadSpec) -> Segments:
     return tuple((-s.grade, s.length) for s in spec.vertical[down[0] : down[-1] + 1])
 
 
+def _grade(value, name: str) -> float:
+    return scalar_in_range(name, value, -MAX_GRADE, MAX_GRADE)  # [-]
+
+
+def _length_m(value, name: str) -> float:
+    return scalar_in_range(name, value, 0.0, MAX_LENGTH, lo_open=True)  # [m]
+
+
 def gsrs_segments(road) -> Segments:
     """GSRS's ``((grade, length_mi), ...)`` of a road, top first, for
     :func:`truckgym.eval.gsrs.gsrs_profile_temperature` (which chains them): ``road`` a
@@ -328,17 +336,10 @@ def gsrs_segments(road) -> Segments:
     as the road library measures them; GSRS's along-the-road length is longer by
     sqrt(1 + grade^2), 0.1 % at 4.5 %."""
     segs = downgrade_segments(road) if isinstance(road, RoadSpec) else road
-    out = []
-    for i, seg in enumerate(segs):
-        try:
-            g, length = seg
-        except (TypeError, ValueError) as exc:
-            raise ValueError(
-                f"segments[{i}] must be a (grade, length_m) pair, got {seg!r}"
-            ) from exc
-        g = scalar_in_range(f"segments[{i}] grade", g, -MAX_GRADE, MAX_GRADE)
-        length = scalar_in_range(f"segments[{i}] length_m", length, 0.0, MAX_LENGTH, lo_open=True)
-        out.append((g, length / METRES_PER_MILE))
+    out = [
+        (g, x / METRES_PER_MILE)
+        for g, x in check_segment_pairs(segs, "length_m", _grade, _length_m)
+    ]
     if not out:
         raise ValueError("road has no descent: no GSRS segments")
     return tuple(out)
@@ -348,6 +349,7 @@ __all__ = [
     "HEIGHT_DIFFERENCE_RANGE",
     "METRES_PER_MILE",
     "DowngradeRules",
+    "check_segment_pairs",
     "downgrade_rules",
     "downgrade_segments",
     "gsrs_segments",

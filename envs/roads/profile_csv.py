@@ -30,9 +30,11 @@ import numpy as np
 
 from truckgym.envs.roads.alignment import Element, VerticalAlignment
 from truckgym.envs.roads.sampled import (
+    ImportOptions,
     assemble_spec,
     check_curvature,
     constant_value,
+    parse_number,
     vertical_from_grade_nodes,
     warn,
 )
@@ -75,15 +77,7 @@ def read_profile_csv(path) -> dict[str, np.ndarray]:
                 f"profile CSV {str(path)!r} row {r}: {len(row)} fields, the header has {len(head)}"
             )
         for c, v in zip(head, row, strict=True):
-            try:
-                x = float(v)
-            except ValueError:
-                raise ValueError(
-                    f"profile CSV {str(path)!r} row {r} column {c}: not a number: {v!r}"
-                ) from None
-            if not np.isfinite(x):
-                raise ValueError(f"profile CSV {str(path)!r} row {r} column {c}: must be finite")
-            out[c][r - 2] = x
+            out[c][r - 2] = parse_number(v, f"profile CSV {str(path)!r} row {r} column {c}:")
     return out
 
 
@@ -108,19 +102,11 @@ def _grades(s: np.ndarray, z: np.ndarray) -> np.ndarray:
     return g
 
 
-def profile_csv_spec(
-    path,
-    *,
-    road_class: str | None = "B",
-    surface="dry_asphalt",
-    zones=(),
-    design_speed: float | None = None,
-    cross_section: CrossSection | None = None,
-    name: str | None = None,
-) -> RoadSpec:
-    """The :class:`RoadSpec` of a design-profile table (module docstring). ``road_class``,
-    ``surface``, ``zones``, ``design_speed`` and ``cross_section`` as for
+def profile_csv_spec(path, **options) -> RoadSpec:
+    """The :class:`RoadSpec` of a design-profile table (module docstring). ``options``: the
+    keyword arguments of :class:`~truckgym.envs.roads.sampled.ImportOptions`, as for
     :func:`~truckgym.envs.roads.opendrive.opendrive_spec`."""
+    opt = ImportOptions(**options)
     t = read_profile_csv(path)
     where = f"profile CSV {str(path)!r}"
     st = t["station"]
@@ -186,23 +172,12 @@ def profile_csv_spec(
         pts.append((s[i] + r, e[i + 1] + (e[i + 2] - e[i + 1]) * r / (s[i + 2] - s[i + 1])))
         i += 2
     pts = np.array(pts)
-    base = CrossSection.default() if cross_section is None else cross_section
+    base = CrossSection.default() if opt.cross_section is None else opt.cross_section
     if "lane_width" in t:
         width = constant_value("lane width", t["lane_width"], where, 0.05)
         base = replace(base, lane_width=width)
-    title = name if name is not None else f"{Path(path).name}"
-    return assemble_spec(
-        elements,
-        (su, g),
-        pts,
-        base,
-        design_speed=design_speed,
-        road_class=road_class,
-        surface=surface,
-        zones=zones,
-        placement=None,
-        name=title,
-    )
+    title = opt.name if opt.name is not None else f"{Path(path).name}"
+    return assemble_spec(elements, (su, g), pts, base, opt, placement=None, name=title)
 
 
 __all__ = ["COLUMNS", "OPTIONAL", "profile_csv_spec", "read_profile_csv"]

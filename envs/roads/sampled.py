@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -225,6 +225,18 @@ def check_curvature(k: float, where: str) -> None:
         )
 
 
+def parse_number(text: str, where: str) -> float:
+    """The finite number ``text`` of a road file; otherwise ``ValueError`` starting with
+    ``where`` (the file and the element's attribute, or the row and column)."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise ValueError(f"{where} must be a number, got {text!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{where} must be finite, got {text!r}")
+    return x
+
+
 def constant_value(name: str, values, where: str, tol: float) -> float:
     """The mean of ``values``, warned about when they vary by more than ``tol``."""
     v = np.asarray(values, dtype=float)
@@ -256,22 +268,39 @@ def lane_cross_section(
     return replace(base, **kw)
 
 
+@dataclass(frozen=True, kw_only=True)
+class ImportOptions:
+    """What an imported road takes from the caller rather than from its file: the keyword
+    arguments of :func:`~truckgym.envs.roads.opendrive.opendrive_spec` and
+    :func:`~truckgym.envs.roads.profile_csv.profile_csv_spec`.
+
+    ``road_class`` (ISO 8608, or None: smooth), ``surface`` and ``zones`` as for
+    :class:`RoadSpec`; ``design_speed`` [km/h], default the highest JTG class whose limit radius
+    the alignment keeps; ``cross_section`` the shoulders, verges and verge condition (default
+    the package's section; the lane comes from the file where it has one); ``name`` the spec's
+    (default from the file)."""
+
+    road_class: str | None = "B"
+    surface: str | float = "dry_asphalt"
+    zones: tuple = ()
+    design_speed: float | None = None  # [km/h]
+    cross_section: CrossSection | None = None
+    name: str | None = None
+
+
 def assemble_spec(
     elements,
     grade_nodes,
     cross_slope_pts,
     cross_section: CrossSection,
+    options: ImportOptions,
     *,
-    design_speed,
-    road_class,
-    surface,
-    zones,
     placement: Placement | None,
     name: str,
     roughness: RoughnessSpec | None = None,
 ) -> RoadSpec:
     """The :class:`RoadSpec` of a horizontal alignment, grade nodes ``(s, g)`` and cross-slope
-    points ``(n, 2)``."""
+    points ``(n, 2)`` with the ``options``' road class, surface, zones and design speed."""
     length = float(sum(e.length for e in elements))
     s, g = np.asarray(grade_nodes[0], dtype=float), np.asarray(grade_nodes[1], dtype=float)
     s = s.copy()
@@ -285,15 +314,16 @@ def assemble_spec(
             f"cross slope {cs[bad[0], 1]:.4f} at station {cs[bad[0], 0]:.1f} m "
             f"exceeds the {MAX_CROSS_SLOPE:g} the model allows"
         )
-    rough = RoughnessSpec.default(road_class=road_class) if roughness is None else roughness
+    if roughness is None:
+        roughness = RoughnessSpec.default(road_class=options.road_class)
     return RoadSpec(
         horizontal=tuple(elements),
         vertical=sections,
-        design_speed=design_speed_for(elements, design_speed),
+        design_speed=design_speed_for(elements, options.design_speed),
         cross_section=cross_section,
-        roughness=rough,
-        surface=surface,
-        zones=tuple(zones),
+        roughness=roughness,
+        surface=options.surface,
+        zones=tuple(options.zones),
         vertical_curve_lengths=lv,
         name=name,
         cross_slope=tuple(map(tuple, cs)),
@@ -305,6 +335,7 @@ __all__ = [
     "CROSS_SLOPE_TOL",
     "GRADE_TOL",
     "PLAN_STEP",
+    "ImportOptions",
     "ImportWarning",
     "assemble_spec",
     "cross_slope_nodes",
@@ -313,6 +344,7 @@ __all__ = [
     "join_grade_nodes",
     "lane_cross_section",
     "merge_cross_slope",
+    "parse_number",
     "reverse_elements",
     "vertical_from_grade_nodes",
 ]

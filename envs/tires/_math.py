@@ -81,8 +81,8 @@ def fitted_weight(x):
 
 _N_SERIES = 20
 _SERIES_X = 1.0
-# Horner coefficients of sum_m c_m x**(m-1), highest power first, one column per n.
-_COEF = np.array(
+#: Horner coefficients of sum_m c_m x**(m-1), highest power first, one column per n.
+SERIES_COEF = np.array(
     [
         [(-1) ** (m + 1) / (math.factorial(m) * (n + m + 1)) for n in range(3)]
         for m in range(_N_SERIES, 0, -1)
@@ -102,7 +102,7 @@ def moments(y, xi, n):
     small = x < _SERIES_X
     xs = np.where(small, x, 0.0)
     poly = np.zeros(np.broadcast(xs, xi).shape)
-    for row in _COEF[:, n]:
+    for row in SERIES_COEF[:, n]:
         poly = poly * xs + row
     r_series = xi ** (n + 1) * xs * poly
     r_over_y_series = xi ** (n + 2) * poly
@@ -173,6 +173,15 @@ class MzMoment:
         self._xi = np.array([k[0] for k in keys])
         self._n = np.array([k[1] for k in keys])
         self._g = np.array([coef[k] for k in keys])
+
+    def terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The breakpoints b (float64), powers n (int64) and weights G[b, n] (float64) of the
+        sum, contiguous copies (what the compiled lumped step reads)."""
+        return (
+            np.ascontiguousarray(self._xi, dtype=np.float64),
+            np.ascontiguousarray(self._n, np.int64),
+            np.ascontiguousarray(self._g, dtype=np.float64),
+        )
 
     def __call__(self, y):
         r, r_over_y = moments(y, self._xi, self._n)

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from truckgym.envs.tires._math import (
+    SERIES_COEF,
     MzMoment,
     bernoulli_b,
     fitted_weight,
@@ -90,6 +91,16 @@ class _LuGreModel(TireModel):
         self._d1 = params.delta1[:, None]
         self._d2 = params.delta2[:, None]
 
+    def friction_tables(self):
+        """The friction and bristle constants of the compiled wheel steps
+        (:class:`truckgym.envs.tires._fast_wheel.LuGreTables`)."""
+        from truckgym.envs.tires._fast_wheel import LuGreTables
+
+        p = self.params
+        return LuGreTables(
+            p.mu_c, p.mu_s, float(p.v_s), float(p.alpha_s), p.delta0, p.delta1, p.delta2
+        )
+
     def reset(self, mask=None) -> None:
         """Relax the bristles of all tires, or of those where ``mask`` is true."""
         if mask is None:
@@ -138,24 +149,16 @@ class DistributedLuGre(_LuGreModel):
         """The constant arrays of the compiled wheel step
         (:class:`truckgym.envs.tires._fast.DistributedTables`)."""
         from truckgym.envs.tires._fast import DistributedTables
-        from truckgym.envs.tires._math import _COEF
 
-        p = self.params
         xi, k = self._mz_cols
         return DistributedTables(
-            p.mu_c,
-            p.mu_s,
-            float(p.v_s),
-            float(p.alpha_s),
-            p.delta0,
-            p.delta1,
-            p.delta2,
+            self.friction_tables(),
             np.ascontiguousarray(self._cell_lever),
             np.ascontiguousarray(xi, dtype=np.float64),
             np.ascontiguousarray(k, dtype=np.int64),
             np.ascontiguousarray(self._mz_coef),
             float(self._q0),
-            np.ascontiguousarray(_COEF),
+            np.ascontiguousarray(SERIES_COEF),
         )
 
     def linearize(self, dt, vrx, vry, omega_r, fz, patch_length, theta) -> Linearization:
@@ -271,24 +274,12 @@ class LumpedLuGre(_LuGreModel):
 
     def kernel_tables(self):
         """The constants of the compiled wheel step
-        (:class:`truckgym.envs.tires._fast.LumpedTables`)."""
-        from truckgym.envs.tires._fast import LumpedTables
-        from truckgym.envs.tires._math import _COEF
+        (:class:`truckgym.envs.tires._fast_lumped.LumpedTables`)."""
+        from truckgym.envs.tires._fast_lumped import LumpedTables
 
-        p, m = self.params, self._mz_moment
+        xi, n, g = self._mz_moment.terms()
         return LumpedTables(
-            p.mu_c,
-            p.mu_s,
-            float(p.v_s),
-            float(p.alpha_s),
-            p.delta0,
-            p.delta1,
-            p.delta2,
-            np.ascontiguousarray(m._xi, dtype=np.float64),
-            np.ascontiguousarray(m._n, np.int64),
-            np.ascontiguousarray(m._g, dtype=np.float64),
-            float(self._q0),
-            np.ascontiguousarray(_COEF),
+            self.friction_tables(), xi, n, g, float(self._q0), np.ascontiguousarray(SERIES_COEF)
         )
 
     def linearize(self, dt, vrx, vry, omega_r, fz, patch_length, theta) -> Linearization:

@@ -219,29 +219,12 @@ class WheelSet:
         from truckgym.envs.tires import _fast
 
         kind = self.kernel_kind
-        if kind == _fast.KIND_DISTRIBUTED:
-            _fast.distributed_wheel_step(
-                dt,
-                vx,
-                vy,
-                fz,
-                patch_length,
-                drive,
-                cap,
-                theta,
-                r,
-                inertia,
-                self.n_iter,
-                self.omega,
-                self.model.z,
-                *self.kernel_tables,
-                out,
-            )
-            return
         w = _fast.WheelInputs(
             float(dt), vx, vy, fz, patch_length, drive, cap, theta, r, inertia, self.n_iter
         )
-        if kind == _fast.KIND_LUMPED:
+        if kind == _fast.KIND_DISTRIBUTED:
+            _fast.distributed_wheel_step(w, self.omega, self.model.z, self.kernel_tables, out)
+        elif kind == _fast.KIND_LUMPED:
             _fast.lumped_wheel_step(w, self.omega, self.model.z, self.kernel_tables, out)
         else:
             from truckgym.envs.tires._fast_mf import mf_wheel_step

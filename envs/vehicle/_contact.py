@@ -15,6 +15,15 @@ from numba import njit
 
 
 @njit(cache=True)
+def quat_rotation(q, o, r):
+    """Rotation matrix of the quaternion q[o:o+4] (x, y, z, w) into r (3, 3)."""
+    x, y, z, w = q[o], q[o + 1], q[o + 2], q[o + 3]
+    r[0, 0], r[0, 1], r[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+    r[1, 0], r[1, 1], r[1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+    r[2, 0], r[2, 1], r[2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+
+
+@njit(cache=True)
 def wheel_contact(centre, quat, vel, zg, normal, r0, k_tire, c_tire, fz_nom, qa1, qa2, out):
     """Fill ``out`` (17, n), one row per quantity so that each is a contiguous (n,) array:
     contact point (rows 0-2), x_w (3-5), y_w (6-8), fz, patch, radius, vx, vy, deflection
@@ -120,28 +129,15 @@ def _bump_force(x_tab, f_tab, excess):
 
 
 @njit(cache=True)
-def suspension_forces(
-    q,
-    qd,
-    js,
-    ks,
-    pre,
-    travel,
-    jd,
-    cd,
-    deg_c,
-    deg_e,
-    w_damp,
-    dt,
-    x_tab,
-    f_tab,
-    pitch_index,
-    pitch_damping,
-    pitch_travel,
-    half_spread,
-):
+def suspension_forces(q, qd, t, dt):
     """Generalised joint forces of springs (preload, rate, bump stops), degressive dampers
-    (trapezoidal in time, see ``truck.py``) and the bogie's trunnion friction and end stops."""
+    (trapezoidal in time over ``dt`` [s], see ``suspension.py``) and the bogie's trunnion
+    friction and end stops, at joint positions ``q`` and rates ``qd``, for the constant tables
+    ``t`` (``suspension.SuspensionTables``)."""
+    js, ks, pre, travel, jd, cd = t.js, t.ks, t.pre, t.travel, t.jd, t.cd
+    deg_c, deg_e, w_damp, x_tab, f_tab = t.deg_c, t.deg_e, t.w_damp, t.x_tab, t.f_tab
+    pitch_index, pitch_damping = t.pitch_index, t.pitch_damping
+    pitch_travel, half_spread = t.pitch_travel, t.half_spread
     n_s = js.shape[0]
     n_q = q.shape[0]
     gen = np.zeros(n_q)

@@ -10,9 +10,10 @@ result, are the same bit for bit; a call from Python unboxes three buffers inste
 tables. The scratch arrays (``Workspace``) live in the float buffer too: :func:`views` gives
 Python the same memory as numpy views.
 
-Each table's fields have a fixed kind, written in :data:`SIGNATURE` in the order
-:func:`_unpack` reads them: ``f`` a float, ``i`` an integer, ``fN`` / ``iN`` an N-dimensional
-float64 / int64 array.
+:data:`FIELDS` gives the kind of each field of each table, in order: ``f`` a float, ``i`` an
+integer, ``fN`` / ``iN`` an N-dimensional float64 / int64 array, or a table class for a nested
+table; a table's fields take one row of the shape table each, depth first. The compiled reader
+(:func:`_unpack`) is generated from it, so that it cannot drift from the packer.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
-from truckgym.envs.tires._fast import DistributedTables, LumpedTables
+from truckgym.envs.roads._fast import RoadTables
+from truckgym.envs.tires._fast import DistributedTables, LuGreTables, LumpedTables
 from truckgym.envs.tires._fast_mf import MagicFormulaTables
 from truckgym.envs.vehicle._step import (
     CarrierTables,
@@ -33,19 +36,50 @@ from truckgym.envs.vehicle._step import (
 )
 from truckgym.envs.vehicle.suspension import SuspensionTables
 
-#: the kinds of the fields of each table, in the order the packed step reads them
-SIGNATURE = {
-    "ground": (GroundTables, "i f2 f1 i1 f1 f2 f2 f2 f1 f2 f1"),
-    "tire_kind": (None, "i"),
-    "tire": (DistributedTables, "f1 f1 f f f1 f1 f1 f1 f1 i1 f2 f f2"),
-    "lumped": (LumpedTables, "f1 f1 f f f1 f1 f1 f1 i1 f1 f f2"),
-    "mf": (MagicFormulaTables, "f1 f f f f f f"),
-    "par": (None, "f1"),
-    "offsets": (None, "f1"),
-    "susp": (SuspensionTables, "f2 f1 f1 f1 f2 f1 f1 f1 f2 f1 f1 i f f f"),
-    "carriers": (CarrierTables, "i1 f2 i f1 f1 f1 f1"),
-    "work": (Workspace, "f1 f1 f2 f2 f1"),
+#: the kinds of the fields of each table (module docstring)
+FIELDS = {
+    RoadTables: "f2 f1 i1 f1 f2 f2 f2 f1 f2 f1",
+    GroundTables: ("i", RoadTables, "f1"),
+    LuGreTables: "f1 f1 f f f1 f1 f1",
+    DistributedTables: (LuGreTables, "f1 f1 i1 f2 f f2"),
+    LumpedTables: (LuGreTables, "f1 i1 f1 f f2"),
+    MagicFormulaTables: "f1 f f f f f f",
+    TireTables: ("i", DistributedTables, LumpedTables, MagicFormulaTables),
+    SuspensionTables: "f2 f1 f1 f1 f2 f1 f1 f1 f2 f1 f1 i f f f",
+    CarrierTables: "i1 f2 i f1 f1 f1 f1",
+    Workspace: "f1 f1 f2 f2 f1",
 }
+#: the packed step's tables, in the order :func:`tire_step_packed` passes them on: a table
+#: class, or the kind of a single value
+SIGNATURE = {
+    "ground": GroundTables,
+    "tire": TireTables,
+    "par": "f1",
+    "offsets": "f1",
+    "susp": SuspensionTables,
+    "carriers": CarrierTables,
+    "work": Workspace,
+}
+
+
+def _field_kinds(cls) -> list:
+    """One entry per field of ``cls``: its kind, or the class of a nested table."""
+    out = []
+    for part in FIELDS[cls] if isinstance(FIELDS[cls], tuple) else (FIELDS[cls],):
+        out.extend(part.split() if isinstance(part, str) else [part])
+    if len(out) != len(cls._fields):
+        raise ImportError(f"FIELDS[{cls.__name__}] has {len(out)} kinds for {cls._fields}")
+    return out
+
+
+_KINDS = {cls: _field_kinds(cls) for cls in FIELDS}
+
+
+def _rows(entry) -> int:
+    """How many rows of the shape table a table (or a single value) takes."""
+    if isinstance(entry, str):
+        return 1
+    return sum(_rows(k) for k in _KINDS[entry])
 
 
 class Packed(NamedTuple):
@@ -56,15 +90,15 @@ class Packed(NamedTuple):
     spec: np.ndarray  # int64 (n_fields, 4): offset into its buffer, then up to 3 extents
 
 
-def _fields(name: str, value) -> list:
-    cls, sig = SIGNATURE[name]
-    kinds = sig.split()
-    values = [value] if cls is None else list(value)
-    if cls is not None and not isinstance(value, cls):
-        raise ValueError(f"{name} must be a {cls.__name__}, got {type(value).__name__}")
-    if len(values) != len(kinds):
-        raise ValueError(f"{name}: {len(values)} fields, the signature has {len(kinds)}")
-    return list(zip(kinds, values, strict=True))
+def _leaves(name: str, entry, value):
+    """(kind, value) of every field of ``value``, a table ``entry`` or one value, depth first."""
+    if isinstance(entry, str):
+        yield entry, value
+        return
+    if not isinstance(value, entry):
+        raise ValueError(f"{name} must be a {entry.__name__}, got {type(value).__name__}")
+    for kind, v in zip(_KINDS[entry], value, strict=True):
+        yield from _leaves(name, kind, v)
 
 
 def pack(**tables) -> Packed:
@@ -76,7 +110,7 @@ def pack(**tables) -> Packed:
     spec = []
     n_f = n_i = 0
     for name, value in tables.items():
-        for kind, v in _fields(name, value):
+        for kind, v in _leaves(name, SIGNATURE[name], value):
             dtype = np.float64 if kind[0] == "f" else np.int64
             a = np.asarray(v)
             ndim = int(kind[1:]) if len(kind) > 1 else 0
@@ -99,27 +133,31 @@ def pack(**tables) -> Packed:
     return Packed(fbuf, ibuf, np.array(spec, dtype=np.int64))
 
 
+def _view(packed: Packed, entry, k: int):
+    """The table (or single value) ``entry`` from row ``k`` of the shape table on."""
+    if not isinstance(entry, str):
+        fields = []
+        for kind in _KINDS[entry]:
+            fields.append(_view(packed, kind, k))
+            k += _rows(kind)
+        return entry(*fields)
+    o, *shape = packed.spec[k]
+    buf = packed.fbuf if entry[0] == "f" else packed.ibuf
+    ndim = int(entry[1:]) if len(entry) > 1 else 0
+    if ndim == 0:
+        return buf[o].item()
+    shape = tuple(int(s) for s in shape[:ndim])
+    return buf[o : o + int(np.prod(shape))].reshape(shape)
+
+
 def views(packed: Packed, name: str):
     """The table ``name`` as numpy views into the packed buffers (writes go to the buffers)."""
     k = 0
-    for key in SIGNATURE:
-        n = len(SIGNATURE[key][1].split())
+    for key, entry in SIGNATURE.items():
         if key == name:
-            break
-        k += n
-    cls, sig = SIGNATURE[name]
-    out = []
-    for kind in sig.split():
-        o, *shape = packed.spec[k]
-        buf = packed.fbuf if kind[0] == "f" else packed.ibuf
-        ndim = int(kind[1:]) if len(kind) > 1 else 0
-        if ndim == 0:
-            out.append(buf[o].item())
-        else:
-            shape = tuple(int(s) for s in shape[:ndim])
-            out.append(buf[o : o + int(np.prod(shape))].reshape(shape))
-        k += 1
-    return out[0] if cls is None else cls(*out)
+            return _view(packed, entry, k)
+        k += _rows(entry)
+    raise KeyError(name)
 
 
 @njit(cache=True)
@@ -144,140 +182,60 @@ def _a2(buf, sp, k):
     return buf[o : o + sp[k, 1] * sp[k, 2]].reshape((sp[k, 1], sp[k, 2]))
 
 
-def _starts() -> tuple[int, ...]:
-    """The index of each table's first field in the spec (order of :data:`SIGNATURE`)."""
-    out, k = [], 0
-    for _cls, sig in SIGNATURE.values():
-        out.append(k)
-        k += len(sig.split())
-    return tuple(out)
+#: the compiled read of one field of each kind, from row {k} of the shape table
+_READ = {
+    "f": "_fs(fb, sp, {k})",
+    "i": "_is(ib, sp, {k})",
+    "f1": "_a1(fb, sp, {k})",
+    "i1": "_a1(ib, sp, {k})",
+    "f2": "_a2(fb, sp, {k})",
+}
 
 
-# compile-time constants of _unpack
-(_GROUND, _KIND, _TIRE, _LUMPED, _MF, _PAR, _OFFSETS, _SUSP, _CARRIERS, _WORK) = _starts()
-if tuple(SIGNATURE) != (
-    "ground",
-    "tire_kind",
-    "tire",
-    "lumped",
-    "mf",
-    "par",
-    "offsets",
-    "susp",
-    "carriers",
-    "work",
-):
-    raise ImportError("_packed._unpack does not follow SIGNATURE")
+def _read_code(entry, k: int, names: dict) -> str:
+    """The expression that reads ``entry`` from row ``k`` on (the classes it names go into
+    ``names``)."""
+    if isinstance(entry, str):
+        return _READ[entry].format(k=k)
+    names[entry.__name__] = entry
+    args = []
+    for kind in _KINDS[entry]:
+        args.append(_read_code(kind, k, names))
+        k += _rows(kind)
+    return f"{entry.__name__}({', '.join(args)})"
+
+
+def _tables(fb, ib, sp):
+    """The tables of :data:`SIGNATURE` as views into the buffers; compiled code only (its
+    implementation is generated from :data:`FIELDS` when numba compiles a call)."""
+    raise NotImplementedError("_tables runs in compiled code only")
+
+
+@overload(_tables, inline="always")
+def _tables_compiled(fb, ib, sp):
+    names = {"_fs": _fs, "_is": _is, "_a1": _a1, "_a2": _a2}
+    reads, k = [], 0
+    for entry in SIGNATURE.values():
+        reads.append(_read_code(entry, k, names))
+        k += _rows(entry)
+    source = f"def impl(fb, ib, sp):\n    return ({', '.join(reads)},)\n"
+    exec(source, names)  # generated from FIELDS above: no outside input
+    return names["impl"]
 
 
 @njit(cache=True)
 def _unpack(fb, ib, sp):
     """The tables of :data:`SIGNATURE`, as views into the buffers (same order)."""
-    g = _GROUND
-    ground = GroundTables(
-        _is(ib, sp, g),
-        _a2(fb, sp, g + 1),
-        _a1(fb, sp, g + 2),
-        _a1(ib, sp, g + 3),
-        _a1(fb, sp, g + 4),
-        _a2(fb, sp, g + 5),
-        _a2(fb, sp, g + 6),
-        _a2(fb, sp, g + 7),
-        _a1(fb, sp, g + 8),
-        _a2(fb, sp, g + 9),
-        _a1(fb, sp, g + 10),
-    )
-    kind = _is(ib, sp, _KIND)
-    t = _TIRE
-    tire = DistributedTables(
-        _a1(fb, sp, t),
-        _a1(fb, sp, t + 1),
-        _fs(fb, sp, t + 2),
-        _fs(fb, sp, t + 3),
-        _a1(fb, sp, t + 4),
-        _a1(fb, sp, t + 5),
-        _a1(fb, sp, t + 6),
-        _a1(fb, sp, t + 7),
-        _a1(fb, sp, t + 8),
-        _a1(ib, sp, t + 9),
-        _a2(fb, sp, t + 10),
-        _fs(fb, sp, t + 11),
-        _a2(fb, sp, t + 12),
-    )
-    u = _LUMPED
-    lumped = LumpedTables(
-        _a1(fb, sp, u),
-        _a1(fb, sp, u + 1),
-        _fs(fb, sp, u + 2),
-        _fs(fb, sp, u + 3),
-        _a1(fb, sp, u + 4),
-        _a1(fb, sp, u + 5),
-        _a1(fb, sp, u + 6),
-        _a1(fb, sp, u + 7),
-        _a1(ib, sp, u + 8),
-        _a1(fb, sp, u + 9),
-        _fs(fb, sp, u + 10),
-        _a2(fb, sp, u + 11),
-    )
-    m = _MF
-    mf = MagicFormulaTables(
-        _a1(fb, sp, m),
-        _fs(fb, sp, m + 1),
-        _fs(fb, sp, m + 2),
-        _fs(fb, sp, m + 3),
-        _fs(fb, sp, m + 4),
-        _fs(fb, sp, m + 5),
-        _fs(fb, sp, m + 6),
-    )
-    par = _a1(fb, sp, _PAR)
-    offsets = _a1(fb, sp, _OFFSETS)
-    s = _SUSP
-    susp = SuspensionTables(
-        _a2(fb, sp, s),
-        _a1(fb, sp, s + 1),
-        _a1(fb, sp, s + 2),
-        _a1(fb, sp, s + 3),
-        _a2(fb, sp, s + 4),
-        _a1(fb, sp, s + 5),
-        _a1(fb, sp, s + 6),
-        _a1(fb, sp, s + 7),
-        _a2(fb, sp, s + 8),
-        _a1(fb, sp, s + 9),
-        _a1(fb, sp, s + 10),
-        _is(ib, sp, s + 11),
-        _fs(fb, sp, s + 12),
-        _fs(fb, sp, s + 13),
-        _fs(fb, sp, s + 14),
-    )
-    c = _CARRIERS
-    carriers = CarrierTables(
-        _a1(ib, sp, c),
-        _a2(fb, sp, c + 1),
-        _is(ib, sp, c + 2),
-        _a1(fb, sp, c + 3),
-        _a1(fb, sp, c + 4),
-        _a1(fb, sp, c + 5),
-        _a1(fb, sp, c + 6),
-    )
-    w = _WORK
-    work = Workspace(
-        _a1(fb, sp, w),
-        _a1(fb, sp, w + 1),
-        _a2(fb, sp, w + 2),
-        _a2(fb, sp, w + 3),
-        _a1(fb, sp, w + 4),
-    )
-    return ground, kind, tire, lumped, mf, par, offsets, susp, carriers, work
+    return _tables(fb, ib, sp)
 
 
 @njit(cache=True)
 def tire_step_packed(flat, steer_left, steer_right, io, n_iter, fb, ib, sp):
     """:func:`truckgym.envs.vehicle._step.tire_step` on the packed tables; its status."""
-    ground, kind, tire, lumped, mf, par, offsets, susp, carriers, work = _unpack(fb, ib, sp)
-    tires = TireTables(kind, tire, lumped, mf)
+    ground, tire, par, offsets, susp, carriers, work = _tables(fb, ib, sp)
     return tire_step(
-        flat, steer_left, steer_right, io, ground, tires, n_iter, par, offsets, susp, carriers, work
+        flat, steer_left, steer_right, io, ground, tire, n_iter, par, offsets, susp, carriers, work
     )
 
 
-__all__ = ["SIGNATURE", "Packed", "pack", "tire_step_packed", "views"]
+__all__ = ["FIELDS", "SIGNATURE", "Packed", "pack", "tire_step_packed", "views"]

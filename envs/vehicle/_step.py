@@ -22,7 +22,9 @@ in one call, from the states PyBullet returns to the forces it is given:
 The pieces are the same functions the step-by-step path calls (and that the tests compare with
 numpy references), so the fused call changes the order of nothing but the dispatch. The wheel
 state (spin, bristles) is only updated when the road query succeeded: a status other than 0
-means nothing was integrated and the caller takes the general path.
+means nothing was integrated and the caller takes the general path. The rows of the record
+it fills, and the kernel that reduces a step to the vehicle's body record, are ``_record.py``'s
+(importable from here too).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from truckgym.envs.roads._fast import contact_kernel
+from truckgym.envs.roads._fast import RoadTables, contact_kernel
 from truckgym.envs.tires._fast import (
     KIND_DISTRIBUTED,
     KIND_LUMPED,
@@ -46,36 +48,37 @@ from truckgym.envs.tires._fast_mf import MagicFormulaTables, mf_wheel_step
 from truckgym.envs.vehicle._contact import (
     envelope_average,
     envelope_points,
+    quat_rotation,
     suspension_forces,
     wheel_contact,
+)
+from truckgym.envs.vehicle._record import (  # noqa: F401 (the record's names, kept here)
+    N_RECORD,
+    R_ALPHA,
+    R_CX,
+    R_CY,
+    R_CZ,
+    R_FRICTION,
+    R_FX,
+    R_FY,
+    R_FZ,
+    R_HELD,
+    R_MZ,
+    R_OMEGA,
+    R_SLIP,
+    R_THETA,
+    R_VX,
+    R_VY,
+    S_CARRIERS,
+    chassis_record,
+    vehicle_record,
 )
 
 #: ground kinds of :func:`tire_step`
 GROUND_ROAD, GROUND_PLANE = 0, 1
-#: rows of the per-wheel record :func:`tire_step` fills
-(
-    R_FX,
-    R_FY,
-    R_FZ,
-    R_MZ,
-    R_OMEGA,
-    R_SLIP,
-    R_ALPHA,
-    R_FRICTION,
-    R_THETA,
-    R_VX,
-    R_VY,
-    R_CX,
-    R_CY,
-    R_CZ,
-    R_HELD,
-) = range(15)
-N_RECORD = 15
 #: entries of the float parameter vector
 (P_DT, P_R0, P_QA1, P_QA2, P_RR, P_W_STEER_L, P_W_STEER_R, P_SERVO_OMEGA, P_SERVO_ZETA) = range(9)
 N_PARAMS = 9
-#: where the wheel carriers start in ``Truck.state()`` (after the chassis' 13 values)
-S_CARRIERS = 13
 #: :func:`tire_step` status for bad wheel torques (the road query's statuses are -1 and > 0)
 STATUS_BAD_TORQUE = -2
 #: slip-ratio speed floor [m/s], as WheelSet (_V_SLIP_MIN)
@@ -100,15 +103,6 @@ def _plane(x, gpar):
     return z, nrm, th
 
 
-@njit(cache=True)
-def _rot(q, o, r):
-    """Rotation matrix of the quaternion q[o:o+4] (x, y, z, w) into r (3, 3)."""
-    x, y, z, w = q[o], q[o + 1], q[o + 2], q[o + 3]
-    r[0, 0], r[0, 1], r[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
-    r[1, 0], r[1, 1], r[1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
-    r[2, 0], r[2, 1], r[2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
-
-
 class WheelIO(NamedTuple):
     """Per-wheel inputs and the state the step advances (arrays of n, one per wheel)."""
 
@@ -123,19 +117,11 @@ class WheelIO(NamedTuple):
 
 
 class GroundTables(NamedTuple):
-    """The ground the step queries: ``kind`` GROUND_ROAD (the road's compiled tables,
+    """The ground the step queries: ``kind`` GROUND_ROAD (``road`` the road's compiled tables,
     :func:`truckgym.envs.roads._fast.tables`) or GROUND_PLANE (``gpar`` = grade, theta)."""
 
     kind: int
-    samp: np.ndarray
-    hkeys: np.ndarray
-    hidx: np.ndarray
-    seg_s0: np.ndarray
-    seg: np.ndarray
-    prof: np.ndarray
-    zones: np.ndarray
-    el_s: np.ndarray
-    el: np.ndarray
+    road: RoadTables
     gpar: np.ndarray
 
 
@@ -216,7 +202,7 @@ def tire_step(
     r = np.empty((3, 3))
     for i in range(n):
         c = carrier[i]
-        _rot(link[c], 3, r)
+        quat_rotation(link[c], 3, r)
         ax = r[0, 0] * offset[i, 0] + r[0, 1] * offset[i, 1] + r[0, 2] * offset[i, 2]
         ay = r[1, 0] * offset[i, 0] + r[1, 1] * offset[i, 1] + r[1, 2] * offset[i, 2]
         az = r[2, 0] * offset[i, 0] + r[2, 1] * offset[i, 1] + r[2, 2] * offset[i, 2]
@@ -231,22 +217,8 @@ def tire_step(
     if ground.kind == GROUND_PLANE:
         zs, ns, ths = _plane(xs, ground.gpar)
     else:
-        g = ground
-        zs, ns, ths, _, status = contact_kernel(
-            xs,
-            ys,
-            g.hidx[:0],
-            g.samp,
-            g.hkeys,
-            g.hidx,
-            g.seg_s0,
-            g.seg,
-            g.prof,
-            g.zones,
-            g.el_s,
-            g.el,
-            g.gpar,
-        )
+        road = ground.road
+        zs, ns, ths, _, status = contact_kernel(xs, ys, road.hidx[:0], road)
         if status != 0:
             return status
     zg = np.empty(n)
@@ -273,45 +245,15 @@ def tire_step(
     for i in range(n):
         cap[i] = brake[i] + rr * geom[9, i] * geom[11, i]  # [N m] brake + rolling resistance
     out = np.empty((5, n))
+    w = WheelInputs(
+        dt, geom[12], geom[13], geom[9], geom[10], drive, cap, tg, geom[11], inertia, n_iter
+    )
     if tire.kind == KIND_DISTRIBUTED:
-        t = tire.distributed
-        distributed_wheel_step(
-            dt,
-            geom[12],
-            geom[13],
-            geom[9],
-            geom[10],
-            drive,
-            cap,
-            tg,
-            geom[11],
-            inertia,
-            n_iter,
-            omega,
-            z,
-            t.mu_c,
-            t.mu_s,
-            t.v_s,
-            t.alpha_s,
-            t.delta0,
-            t.delta1,
-            t.delta2,
-            t.cell_lever,
-            t.mz_xi,
-            t.mz_k,
-            t.mz_coef,
-            t.q0,
-            t.coef,
-            out,
-        )
+        distributed_wheel_step(w, omega, z, tire.distributed, out)
+    elif tire.kind == KIND_LUMPED:
+        lumped_wheel_step(w, omega, z[:, :, 0], tire.lumped, out)
     else:
-        w = WheelInputs(
-            dt, geom[12], geom[13], geom[9], geom[10], drive, cap, tg, geom[11], inertia, n_iter
-        )
-        if tire.kind == KIND_LUMPED:
-            lumped_wheel_step(w, omega, z[:, :, 0], tire.lumped, out)
-        else:
-            mf_wheel_step(w, omega, tire.mf, out)
+        mf_wheel_step(w, omega, tire.mf, out)
     wrench[:, :] = 0.0
     counts = np.zeros(wrench.shape[0])
     for i in range(n):
@@ -353,27 +295,7 @@ def tire_step(
         wrench[c, 7] += mz * ny + rz * f0 - rx * f2
         wrench[c, 8] += mz * nz + rx * f1 - ry * f0
     m = carriers.n_susp
-    u = susp
-    g = suspension_forces(
-        q[:m],
-        qd[:m],
-        u.js,
-        u.ks,
-        u.pre,
-        u.travel,
-        u.jd,
-        u.cd,
-        u.deg_c,
-        u.deg_e,
-        u.w_damp,
-        dt,
-        u.x_tab,
-        u.f_tab,
-        u.pitch_index,
-        u.pitch_damping,
-        u.pitch_travel,
-        u.half_spread,
-    )
+    g = suspension_forces(q[:m], qd[:m], susp, dt)
     gen[:m] = g
     # the steering actuators hold the knuckles (wheels 0 and 1 on carriers 0 and 1) against
     # the tire's moment about the kingpin (the knuckle's z axis through the wheel centre)
@@ -381,7 +303,7 @@ def tire_step(
     targets = (steer_left, steer_right)
     w_steer = (par[P_W_STEER_L], par[P_W_STEER_R])
     for i in range(2):
-        _rot(link[carrier[i]], 3, r)
+        quat_rotation(link[carrier[i]], 3, r)
         rx, ry, rz = geom[0, i] - centre[i, 0], geom[1, i] - centre[i, 1], geom[2, i] - centre[i, 2]
         fx, fy, mz = out[0, i], out[1, i], out[2, i]
         f0 = fx * geom[3, i] + fy * geom[6, i]
@@ -416,133 +338,3 @@ def steer_servo(angle, rate, target, w, omega_s, zeta, dt):
     k = omega_s * omega_s / w  # [N m/rad]
     c = 2.0 * zeta * omega_s / w  # [N m s/rad]
     return -(k * (angle - target + dt * rate) + c * rate) / (1.0 + dt * w * (c + dt * k))
-
-
-#: entries of :func:`chassis_record`'s output vector; the axles' LTRs follow from C_LTR_AXLE
-(
-    C_X,
-    C_Y,
-    C_Z,
-    C_ROLL,
-    C_PITCH,
-    C_YAW,
-    C_SPEED,
-    C_AX,
-    C_AY,
-    C_YAW_RATE,
-    C_SIDESLIP,
-    C_SEAT_X,
-    C_SEAT_Y,
-    C_SEAT_Z,
-    C_LTR,
-    C_LTR_AXLE,
-) = range(16)
-
-
-def n_chassis(n_axles: int) -> int:
-    """Length of :func:`chassis_record`'s output for ``n_axles`` axles (two wheels each)."""
-    return C_LTR_AXLE + n_axles
-
-
-@njit(cache=True)
-def chassis_record(
-    b, cab, com_offset, seat_local, prev, dt, fz, brake, friction, omega, rr_r0, heat, power, out
-):
-    """The vehicle's per-step body record from the chassis and cab states.
-
-    ``b``, ``cab`` (13,): chassis and cab CG position [m], quaternion, velocity [m/s],
-    angular velocity [rad/s] (world), as ``Truck.state``. ``prev`` (7,): a flag (1 when it holds
-    the last step's velocities), the chassis CG and seat velocities [m/s] of the last step;
-    updated in place. ``fz`` (n,) [N] wheel loads, left and right of each axle in turn. Fills
-    ``out`` (``n_chassis(n // 2)``,): see the C_
-    indices; accelerations are finite differences of the velocities over ``dt`` (seat: in cab
-    axes, without gravity, as ISO 2631 wants the accelerometer's motion).
-
-    Brake heat: of the friction torque ``friction`` [N m] the wheel integrator applied (brake
-    capacity ``brake`` [N m] plus rolling resistance ``rr_r0`` f_r r0 F_z), the brake's share
-    times the spin ``omega`` [rad/s] is the drum's heat flow ``power`` [W]; ``heat`` [J]
-    accumulates ``power dt``.
-    """
-    for i in range(fz.shape[0]):
-        cap = brake[i] + rr_r0 * fz[i]
-        share = brake[i] / cap if cap > 0.0 else 0.0
-        power[i] = abs(friction[i] * omega[i]) * share
-        heat[i] += power[i] * dt
-    r = np.empty((3, 3))
-    rc = np.empty((3, 3))
-    _rot(b, 3, r)
-    _rot(cab, 3, rc)
-    for k in range(3):  # chassis reference point = CG - R c
-        out[C_X + k] = b[k] - (
-            r[k, 0] * com_offset[0] + r[k, 1] * com_offset[1] + r[k, 2] * com_offset[2]
-        )
-    qx, qy, qz, qw = b[3], b[4], b[5], b[6]
-    out[C_ROLL] = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
-    out[C_PITCH] = -np.arcsin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx))))  # nose up > 0
-    out[C_YAW] = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-    vx, vy, vz = b[7], b[8], b[9]
-    u = r[0, 0] * vx + r[1, 0] * vy + r[2, 0] * vz  # [m/s] chassis axes
-    v = r[0, 1] * vx + r[1, 1] * vy + r[2, 1] * vz
-    out[C_SPEED] = u
-    out[C_YAW_RATE] = r[0, 2] * b[10] + r[1, 2] * b[11] + r[2, 2] * b[12]
-    out[C_SIDESLIP] = np.arctan2(v, max(abs(u), 0.1))
-    arm = np.empty(3)
-    for k in range(3):
-        arm[k] = rc[k, 0] * seat_local[0] + rc[k, 1] * seat_local[1] + rc[k, 2] * seat_local[2]
-    wx, wy, wz = cab[10], cab[11], cab[12]
-    sx = cab[7] + wy * arm[2] - wz * arm[1]  # [m/s] seat: v + omega x arm
-    sy = cab[8] + wz * arm[0] - wx * arm[2]
-    sz = cab[9] + wx * arm[1] - wy * arm[0]
-    if prev[0] > 0.0:
-        dvx, dvy, dvz = (vx - prev[1]) / dt, (vy - prev[2]) / dt, (vz - prev[3]) / dt
-        out[C_AX] = r[0, 0] * dvx + r[1, 0] * dvy + r[2, 0] * dvz
-        out[C_AY] = r[0, 1] * dvx + r[1, 1] * dvy + r[2, 1] * dvz
-        dsx, dsy, dsz = (sx - prev[4]) / dt, (sy - prev[5]) / dt, (sz - prev[6]) / dt
-        for k in range(3):
-            out[C_SEAT_X + k] = rc[0, k] * dsx + rc[1, k] * dsy + rc[2, k] * dsz
-    else:
-        out[C_AX] = 0.0
-        out[C_AY] = 0.0
-        out[C_SEAT_X] = out[C_SEAT_Y] = out[C_SEAT_Z] = 0.0
-    prev[0] = 1.0
-    prev[1], prev[2], prev[3] = vx, vy, vz
-    prev[4], prev[5], prev[6] = sx, sy, sz
-    # (right - left) / (right + left), as truckgym.envs.metrics.safety (0 for a lifted axle)
-    sl = 0.0
-    sr = 0.0
-    for a in range(fz.shape[0] // 2):
-        left, right = fz[2 * a], fz[2 * a + 1]
-        sl += left
-        sr += right
-        out[C_LTR_AXLE + a] = (right - left) / (right + left) if right + left > 0.0 else 0.0
-    out[C_LTR] = (sr - sl) / (sr + sl) if sr + sl > 0.0 else 0.0
-
-
-#: the vehicle record's memory (:func:`vehicle_record`): where each part starts
-(M_COM, M_SEAT, M_PREV, M_DT, M_RR, M_HEAT) = (0, 3, 6, 13, 14, 15)
-
-
-@njit(cache=True)
-def vehicle_record(flat, s_cab, rec, brake, mem, power, out):
-    """:func:`chassis_record` from ``Truck.state()`` (``flat``, the cab from ``s_cab``), the
-    step's tire record ``rec`` (N_RECORD, n) and one memory vector ``mem``: the CG offset (3)
-    [m], seat point in the cab (3) [m], ``prev`` (7), dt [s], f_r r0 [m], the heat (n) [J]
-    (the M_ offsets). Seven arguments instead of fourteen: each array argument costs its
-    unboxing on every call from Python."""
-    n = rec.shape[1]
-    chassis_record(
-        flat[:S_CARRIERS],
-        flat[s_cab : s_cab + 13],
-        mem[M_COM : M_COM + 3],
-        mem[M_SEAT : M_SEAT + 3],
-        mem[M_PREV : M_PREV + 7],
-        mem[M_DT],
-        rec[R_FZ],
-        brake,
-        rec[R_FRICTION],
-        rec[R_OMEGA],
-        mem[M_RR],
-        mem[M_HEAT : M_HEAT + n],
-        power,
-        out,
-    )

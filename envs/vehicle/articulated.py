@@ -20,49 +20,15 @@ follow by the same statics.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from truckgym.envs.params import check_fields_finite, check_positive, from_asset, unit
-from truckgym.envs.vehicle.params import PAYLOAD_RANGE, G, TruckParams
+from truckgym.envs.vehicle.params import PAYLOAD_RANGE, ChassisParams, G, TruckParams
 
 #: fields shared with the rigid truck's TruckParams (the tractor's cab, axles, suspension)
-_SHARED = (
-    "axle_x",
-    "track",
-    "frame_mass",
-    "frame_inertia",
-    "frame_cg",
-    "cab_mass",
-    "cab_inertia",
-    "cab_cg",
-    "cab_mounts",
-    "cab_mount_stiffness",
-    "cab_mount_damping",
-    "cab_travel",
-    "seat",
-    "front_axle_mass",
-    "front_axle_inertia",
-    "knuckle_mass",
-    "rear_axle_mass",
-    "rear_axle_inertia",
-    "wheel_mass",
-    "wheel_inertia",
-    "front_spring",
-    "front_damper",
-    "rear_spring",
-    "rear_damper",
-    "suspension_travel",
-    "bump_stop",
-    "bogie_pitch_damping",
-    "bogie_pitch_travel",
-    "tire_vertical",
-    "contact_length",
-    "max_steer",
-    "steer_rate",
-    "steer_servo",
-)
+_SHARED = tuple(f.name for f in fields(ChassisParams))
 _VECTORS = {
     "design_loads": 3,
     "rear_track": 0,
@@ -85,45 +51,12 @@ def _tuple(obj, name: str, n: int) -> None:
     object.__setattr__(obj, name, v)
 
 
-@dataclass(frozen=True)
-class ArticulatedParams:
+@dataclass(frozen=True, kw_only=True)
+class ArticulatedParams(ChassisParams):
     """A 6x4 tractor (its fields as :class:`TruckParams`) and a tri-axle semitrailer."""
 
     design_loads: tuple = field(metadata=unit("kg", "steer axle, drive tandem, trailer axles"))
-    axle_x: tuple = field(metadata=unit("m"))
-    track: float = field(metadata=unit("m"))
     rear_track: float = field(metadata=unit("m"))
-    frame_mass: float = field(metadata=unit("kg"))
-    frame_inertia: tuple = field(metadata=unit("kg m^2"))
-    frame_cg: tuple = field(metadata=unit("m"))
-    cab_mass: float = field(metadata=unit("kg"))
-    cab_inertia: tuple = field(metadata=unit("kg m^2"))
-    cab_cg: tuple = field(metadata=unit("m"))
-    cab_mounts: tuple = field(metadata=unit("m"))
-    cab_mount_stiffness: float = field(metadata=unit("N/m"))
-    cab_mount_damping: float = field(metadata=unit("N s/m"))
-    cab_travel: float = field(metadata=unit("m"))
-    seat: tuple = field(metadata=unit("m"))
-    front_axle_mass: float = field(metadata=unit("kg"))
-    front_axle_inertia: tuple = field(metadata=unit("kg m^2"))
-    knuckle_mass: float = field(metadata=unit("kg"))
-    rear_axle_mass: float = field(metadata=unit("kg"))
-    rear_axle_inertia: tuple = field(metadata=unit("kg m^2"))
-    wheel_mass: float = field(metadata=unit("kg"))
-    wheel_inertia: tuple = field(metadata=unit("kg m^2"))
-    front_spring: tuple = field(metadata=unit("N/m, m"))
-    front_damper: tuple = field(metadata=unit("N s/m, m, s/m, s/m"))
-    rear_spring: tuple = field(metadata=unit("N/m, m"))
-    rear_damper: tuple = field(metadata=unit("N s/m, m, s/m, s/m"))
-    suspension_travel: float = field(metadata=unit("m"))
-    bump_stop: tuple = field(metadata=unit("m, N"))
-    bogie_pitch_damping: float = field(metadata=unit("N m s/rad"))
-    bogie_pitch_travel: float = field(metadata=unit("rad"))
-    tire_vertical: tuple = field(metadata=unit("N/m, N s/m"))
-    contact_length: tuple = field(metadata=unit("-"))
-    max_steer: float = field(metadata=unit("rad"))
-    steer_rate: float = field(metadata=unit("rad/s"))
-    steer_servo: tuple = field(metadata=unit("Hz, -"))
     fifth_wheel_height: float = field(metadata=unit("m"))
     trailer_body_mass: float = field(metadata=unit("kg"))
     trailer_body_cg: tuple = field(metadata=unit("m"))

@@ -35,6 +35,7 @@ import math
 from collections import deque
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -209,26 +210,39 @@ def thermal_step(temperature, power, speed, dt, params: BrakeParams, ambient=Non
     return t_new, convected, q_rad * dt
 
 
+class DrumConstants(NamedTuple):
+    """The constants of :func:`thermal_step` for one drum (from :class:`BrakeParams`)."""
+
+    heat_capacity: float  # [J/K] m c
+    h_still: float  # [W/(m^2 K)] convection at standstill
+    h_ref: float  # [W/(m^2 K)] forced convection at v_ref
+    v_ref: float  # [m/s]
+    n_exp: float  # [-] h ~ v^n
+    area: float  # [m^2] cooling area
+    emissivity: float  # [-]
+    t_amb: float  # [C] ambient air
+
+    @classmethod
+    def of(cls, p: BrakeParams) -> DrumConstants:
+        return cls(
+            p.heat_capacity,
+            p.convection_still,
+            p.convection_ref,
+            p.reference_speed,
+            p.convection_exponent,
+            p.cooling_area,
+            p.emissivity,
+            p.ambient_temperature,
+        )
+
+
 @njit(cache=True)
-def _thermal_kernel(
-    temp,
-    power,
-    speed,
-    dt,
-    c,
-    h_still,
-    h_ref,
-    v_ref,
-    n_exp,
-    area,
-    emissivity,
-    t_amb,
-    t_new,
-    convected,
-    radiated,
-):
-    """:func:`thermal_step` for one set of drums at one speed, in a loop (no array temporaries);
-    fills ``t_new`` [C], ``convected`` [J], ``radiated`` [J] (tested against it)."""
+def _thermal_kernel(temp, power, speed, dt, drum, out):
+    """:func:`thermal_step` for one set of drums at one speed, in a loop (no array temporaries),
+    with the :class:`DrumConstants` ``drum``; fills ``out`` = (T_new [C], convected [J],
+    radiated [J]) (tested against it)."""
+    c, h_still, h_ref, v_ref, n_exp, area, emissivity, t_amb = drum
+    t_new, convected, radiated = out
     h_a = (h_still + h_ref * (abs(speed) / v_ref) ** n_exp) * area  # [W/K]
     ta = t_amb + _KELVIN
     ta4 = ta * ta * ta * ta
@@ -267,6 +281,7 @@ class BrakeSystem:
         self._park = np.where(park, p.park_torque, 0.0)  # [N m]
         self._fade_t = np.asarray(p.fade_temperatures)
         self._fade_f = np.asarray(p.fade_factors)
+        self._drum = DrumConstants.of(p)
         self.reset()
 
     def reset(self, temperature=None) -> None:
@@ -323,43 +338,31 @@ class BrakeSystem:
             service = np.maximum(service, self._park)
         return service * self._fade
 
-    def absorb(self, dt: float, friction_power, vehicle_speed: float) -> None:
+    def absorb(
+        self, dt: float, friction_power, vehicle_speed: float, *, check: bool = True
+    ) -> None:
         """Heat the drums with ``friction_power`` (n,) [W] >= 0 for ``dt`` [s] and cool them
-        at ``vehicle_speed`` [m/s]; updates fade and the failure flag."""
-        if not 0.0 < dt <= 1.0:
-            scalar_in_range("dt", dt, 0.0, 1.0, lo_open=True)
-        if not -60.0 <= vehicle_speed <= 60.0:
-            scalar_in_range("vehicle_speed", vehicle_speed, -60.0, 60.0)
-        pw = finite_array("friction_power", friction_power, nonnegative=True)
-        if pw.shape != (self.n,):
-            raise ValueError(f"friction_power must have shape ({self.n},), got {pw.shape}")
-        self._absorb(float(dt), np.ascontiguousarray(pw, dtype=np.float64), float(vehicle_speed))
-
-    def _absorb(self, dt: float, pw: np.ndarray, vehicle_speed: float) -> None:
-        """:meth:`absorb` on checked inputs (the vehicle's hot path): the compiled
-        :func:`thermal_step` for every drum."""
-        p = self.params
+        at ``vehicle_speed`` [m/s]; updates fade and the failure flag. ``check=False`` (the
+        vehicle's hot path) skips the input checks: ``dt`` and ``vehicle_speed`` must then be
+        floats in range, ``friction_power`` a float64 (n,) array >= 0."""
+        if check:
+            if not 0.0 < dt <= 1.0:
+                scalar_in_range("dt", dt, 0.0, 1.0, lo_open=True)
+            if not -60.0 <= vehicle_speed <= 60.0:
+                scalar_in_range("vehicle_speed", vehicle_speed, -60.0, 60.0)
+            pw = finite_array("friction_power", friction_power, nonnegative=True)
+            if pw.shape != (self.n,):
+                raise ValueError(f"friction_power must have shape ({self.n},), got {pw.shape}")
+            dt = float(dt)
+            friction_power = np.ascontiguousarray(pw, dtype=np.float64)
+            vehicle_speed = float(vehicle_speed)
         n = self.n
         t_new, conv, rad = np.empty(n), np.empty(n), np.empty(n)
         _thermal_kernel(
-            self._temp,
-            pw,
-            vehicle_speed,
-            dt,
-            p.heat_capacity,
-            p.convection_still,
-            p.convection_ref,
-            p.reference_speed,
-            p.convection_exponent,
-            p.cooling_area,
-            p.emissivity,
-            p.ambient_temperature,
-            t_new,
-            conv,
-            rad,
+            self._temp, friction_power, vehicle_speed, dt, self._drum, (t_new, conv, rad)
         )
         self._temp = t_new
-        self._heat_in += pw * dt
+        self._heat_in += friction_power * dt
         self._convected += conv
         self._radiated += rad
         self._fade = np.interp(t_new, self._fade_t, self._fade_f)

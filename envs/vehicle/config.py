@@ -63,7 +63,7 @@ from truckgym.envs.tires import WheelParams
 from truckgym.envs.vehicle.articulated import ArticulatedParams
 from truckgym.envs.vehicle.brakes import BrakeParams
 from truckgym.envs.vehicle.driveline import RPM, DrivelineParams
-from truckgym.envs.vehicle.driver import DriverParams
+from truckgym.envs.vehicle.driver_params import DriverParams
 from truckgym.envs.vehicle.endurance import EnduranceBrake
 from truckgym.envs.vehicle.params import G, TruckParams
 from truckgym.envs.vehicle.resistance import RoadLoadParams
@@ -123,7 +123,7 @@ class AxleConfig:
         return 2 if self.tires == "single" else 4
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class VehicleConfig:
     """A validated vehicle: its parts, its axles and its payload fraction.
 

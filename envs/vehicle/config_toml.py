@@ -26,7 +26,7 @@ from truckgym.envs.vehicle.config import (
     VehicleConfig,
 )
 from truckgym.envs.vehicle.driveline import DrivelineParams
-from truckgym.envs.vehicle.driver import DESIGN_FIELDS, DriverParams
+from truckgym.envs.vehicle.driver_params import DESIGN_FIELDS, DriverParams
 from truckgym.envs.vehicle.endurance import ENDURANCE_KINDS
 from truckgym.envs.vehicle.params import PAYLOAD_RANGE
 from truckgym.envs.vehicle.resistance import RoadLoadParams

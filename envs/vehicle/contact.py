@@ -10,7 +10,10 @@ road corridor: the general backend then takes the step):
   Formula) on a road or a plane;
 * :class:`GeneralContact` -- our tires on any ground with a ``contact(x, y)`` query and any
   tire model, step by step (the compiled wheel set where it has one, else numpy);
-* :class:`BulletContact` -- the baseline: Bullet's own contact friction on cylinder wheels.
+* :class:`BulletContact` -- the baseline: Bullet's own contact friction on cylinder wheels
+  (``contact_bullet.py``).
+
+The record they return is ``tire_record.py``'s :class:`TireRecord`.
 
 Arguments: ``drive`` [N m] signed drive torque and ``brake`` [N m] friction capacity per wheel,
 ``extra_inertia`` [kg m^2] per wheel or None, ``left``, ``right`` [rad] the knuckle targets.
@@ -31,7 +34,7 @@ from truckgym.envs.tires._fast import (
     empty_lumped,
 )
 from truckgym.envs.tires._fast_mf import empty_tables as empty_mf
-from truckgym.envs.vehicle import _step
+from truckgym.envs.vehicle import _record, _step
 from truckgym.envs.vehicle._contact import (
     envelope_average,
     envelope_points,
@@ -39,71 +42,17 @@ from truckgym.envs.vehicle._contact import (
     wheel_contact,
 )
 from truckgym.envs.vehicle._packed import pack, tire_step_packed, views
+from truckgym.envs.vehicle.contact_bullet import BulletContact
 from truckgym.envs.vehicle.ground import PlaneGround
 from truckgym.envs.vehicle.steering import servo_torques
+from truckgym.envs.vehicle.tire_record import TireRecord, check_torques, rotation_matrix
 
-#: the packed table (``_packed.SIGNATURE``) of each compiled tire model
-_TIRE_TABLE = {KIND_DISTRIBUTED: "tire", KIND_LUMPED: "lumped", KIND_MAGIC_FORMULA: "mf"}
-
-
-def rotation_matrix(q) -> np.ndarray:
-    """Rotation matrix of a PyBullet quaternion (x, y, z, w), without a client round trip."""
-    x, y, z, w = q
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def _row(k: int, doc: str) -> property:
-    return property(lambda self: self.record[k], doc=doc)
-
-
-class TireRecord:
-    """What one physics step produced at the tires: a read-only record (``_step.N_RECORD``,
-    n) over the wheels (order of ``VehicleConfig.wheels``), one row per quantity, read
-    through the properties below. One record array per step and views into it: a step costs
-    no per-field copies."""
-
-    __slots__ = ("drive_torque", "record", "time")
-
-    def __init__(self, time: float, record: np.ndarray, drive_torque: np.ndarray):
-        self.time = time  # [s]
-        record.setflags(write=False)  # (half the cost of record.flags.writeable = False)
-        self.record = record
-        self.drive_torque = drive_torque  # [N m] applied to each wheel (driveline, signed)
-
-    fx = _row(_step.R_FX, "[N] longitudinal tire force, wheel frame")
-    fy = _row(_step.R_FY, "[N] lateral tire force")
-    fz = _row(_step.R_FZ, "[N] normal load")
-    mz = _row(_step.R_MZ, "[N m] aligning torque")
-    omega = _row(_step.R_OMEGA, "[rad/s] wheel spin")
-    slip_ratio = _row(_step.R_SLIP, "[-] (omega r - v_x) / max(|v_x|, 0.1 m/s)")
-    slip_angle = _row(_step.R_ALPHA, "[rad] atan2(v_y, |v_x|)")
-    friction_torque = _row(_step.R_FRICTION, "[N m] brake + rolling resistance torque applied")
-    theta = _row(_step.R_THETA, "[-] adhesion under each wheel")
-    vx = _row(_step.R_VX, "[m/s] hub velocity along the wheel heading (road plane)")
-    vy = _row(_step.R_VY, "[m/s] hub velocity to the left (road plane)")
-
-    @property
-    def contact(self) -> np.ndarray:
-        """(n, 3) [m] contact points, world."""
-        return self.record[_step.R_CX : _step.R_CZ + 1].T
-
-    @property
-    def locked(self) -> np.ndarray:
-        """Wheels held still by their brakes this step."""
-        return self.record[_step.R_HELD] > 0.5
-
-
-def check_torques(drive: np.ndarray, brake: np.ndarray) -> None:
-    if not (math.isfinite(drive.sum()) and math.isfinite(brake.sum())):
-        raise ValueError("drive_torque and brake_torque must be finite")
-    if brake.min() < 0:
-        raise ValueError(f"brake_torque must be >= 0 (a friction capacity), got {brake}")
+#: the compiled tire models' stand-in tables, by kind, in the order of ``_step.TireTables``
+_STAND_INS = {
+    KIND_DISTRIBUTED: empty_distributed,
+    KIND_LUMPED: empty_lumped,
+    KIND_MAGIC_FORMULA: empty_mf,
+}
 
 
 _F64 = np.dtype(np.float64)
@@ -175,19 +124,18 @@ class FusedContact:
         self.links = links
         # the step's inputs are copied into these, so the kernel always sees the same types
         self._io = (np.zeros(n), np.zeros(n), np.zeros(n))  # drive, brake, extra inertia
-        # the constant tables and the scratch arrays in two flat buffers (_packed.py): a call
-        # unboxes three arrays instead of some fifty
         # the tire model's tables, stand-ins of the same kinds for the other models
         kind = self._kind = ws.kernel_kind
-        tires = {"tire": empty_distributed(), "lumped": empty_lumped(), "mf": empty_mf()}
-        tires[_TIRE_TABLE[kind]] = ws.kernel_tables
+        tires = [stand_in() for stand_in in _STAND_INS.values()]
+        tires[kind] = ws.kernel_tables
         #: the tire model's kernel and tables, as the step sees them
-        self.tire_tables = _step.TireTables(kind, tires["tire"], tires["lumped"], tires["mf"])
+        self.tire_tables = _step.TireTables(kind, *tires)
         self._z_none = np.zeros((2, n, 0))  # the Magic Formula has no bristles
+        # the constant tables and the scratch arrays in two flat buffers (_packed.py): a call
+        # unboxes three arrays instead of some fifty
         self._packed = packed = pack(
             ground=ground,
-            tire_kind=kind,
-            **tires,
+            tire=self.tire_tables,
             par=par,
             offsets=t.envelope_offsets,
             susp=t.suspension.tables,
@@ -210,28 +158,18 @@ class FusedContact:
         from truckgym.envs.roads import Road
 
         ws = truck.wheels
-        if ws is None or ws.backend != "numba" or ws.kernel_kind not in _TIRE_TABLE:
+        if ws is None or ws.backend != "numba" or ws.kernel_kind not in _STAND_INS:
             return None
         ground = truck.ground
         if isinstance(ground, Road):
             from truckgym.envs.roads._fast import tables
 
-            g = _step.GroundTables(_step.GROUND_ROAD, *tables(ground))
+            g = _step.GroundTables(_step.GROUND_ROAD, tables(ground), np.zeros(2))
         elif isinstance(ground, PlaneGround):
-            empty2, empty1 = np.zeros((0, 9)), np.zeros(0)
-            g = _step.GroundTables(
-                _step.GROUND_PLANE,
-                empty2,
-                empty1,
-                np.zeros(0, np.int64),
-                empty1,
-                np.zeros((0, 5)),
-                np.zeros((0, 4)),
-                np.zeros((0, 5)),
-                empty1,
-                np.zeros((0, 5)),
-                np.array([ground.grade, ground.theta]),
-            )
+            from truckgym.envs.roads._fast import empty_tables
+
+            plane = np.array([ground.grade, ground.theta])
+            g = _step.GroundTables(_step.GROUND_PLANE, empty_tables(), plane)
         else:
             return None
         return cls(truck, g)
@@ -252,7 +190,7 @@ class FusedContact:
         flat = t.state()
         buf = self._io
         ws = t.wheels
-        rec = np.empty((_step.N_RECORD, self._n))
+        rec = np.empty((_record.N_RECORD, self._n))
         io = _step.WheelIO(
             _own(drive, buf[0]),
             _own(brake, buf[1]),
@@ -327,7 +265,7 @@ class GeneralContact:
         """The front tires' moments [N m] about their kingpins (knuckle z axes through the
         wheel centres), from the wrenches of the last ``_apply_tires``."""
         out = []
-        s0 = _step.S_CARRIERS
+        s0 = _record.S_CARRIERS
         for i in range(2):
             c = flat[s0 + 13 * i : s0 + 13 * (i + 1)]
             axis = rotation_matrix(c[3:7])[:, 2]
@@ -410,13 +348,13 @@ class GeneralContact:
             pb.applyExternalForce(body, link, forces[k], points[k], world, physicsClientId=cid)
             pb.applyExternalTorque(body, link, torques[k], world, physicsClientId=cid)
         t.spin_angle[:] = (t.spin_angle + omega * t.dt) % (2 * np.pi)
-        rec = np.empty((_step.N_RECORD, n))
-        rec[_step.R_FX], rec[_step.R_FY], rec[_step.R_FZ], rec[_step.R_MZ] = fx, fy, fz, mz
-        rec[_step.R_OMEGA], rec[_step.R_SLIP], rec[_step.R_ALPHA] = omega, slip, slip_angle
-        rec[_step.R_FRICTION], rec[_step.R_THETA] = friction, theta
-        rec[_step.R_VX], rec[_step.R_VY] = geom[12], geom[13]
-        rec[_step.R_CX : _step.R_CZ + 1] = geom[0:3]
-        rec[_step.R_HELD] = held
+        rec = np.empty((_record.N_RECORD, n))
+        rec[_record.R_FX], rec[_record.R_FY], rec[_record.R_FZ], rec[_record.R_MZ] = fx, fy, fz, mz
+        rec[_record.R_OMEGA], rec[_record.R_SLIP], rec[_record.R_ALPHA] = omega, slip, slip_angle
+        rec[_record.R_FRICTION], rec[_record.R_THETA] = friction, theta
+        rec[_record.R_VX], rec[_record.R_VY] = geom[12], geom[13]
+        rec[_record.R_CX : _record.R_CZ + 1] = geom[0:3]
+        rec[_record.R_HELD] = held
         return TireRecord(t.time + t.dt, rec, drive)
 
     def _enveloped_road(self, centre: np.ndarray, quat: np.ndarray):
@@ -445,75 +383,11 @@ class GeneralContact:
         return zg, ng, tg
 
 
-class BulletContact:
-    """Baseline: Bullet's friction and compliant contact on cylinder wheels; drive and brake
-    act on the spin joints (the kingpin moments are not known before Bullet's step)."""
-
-    def __init__(self, truck):
-        self.truck = t = truck
-        for k, link in enumerate(t.index.wheel_idx):
-            pb.changeDynamics(
-                t.body,
-                link,
-                lateralFriction=0.8,  # mu of dry asphalt for the truck tire (Pac2002 PDX1 0.78)
-                rollingFriction=t.wheel.rolling_resistance * t.r0,
-                spinningFriction=0.0,
-                contactStiffness=float(t.k_wheel[k]),
-                contactDamping=float(t.c_wheel[k]),
-                physicsClientId=t.cid,
-            )
-
-    def step(self, drive, brake, extra_inertia, left, right) -> TireRecord:
-        t = self.truck
-        check_torques(drive, brake)
-        flat = t.state()
-        q, qd = flat[t.s_q : t.s_qd], flat[t.s_qd :]
-        out = self._bullet_tires(drive, brake)
-        n_s = len(t.layout.suspension_joints)
-        omega_s, zeta = 2.0 * math.pi * t.p.steer_servo[0], t.p.steer_servo[1]
-        servo = servo_torques(q, qd, n_s, left, right, t.w_steer, omega_s, zeta, t.dt)
-        gen = [*t.suspension.forces(q[:n_s], qd[:n_s]).tolist(), servo[0], servo[1]]
-        pb.setJointMotorControlArray(
-            t.body, t.index.joint_idx, pb.TORQUE_CONTROL, forces=gen, physicsClientId=t.cid
-        )
-        return out
-
-    def _bullet_tires(self, drive, brake) -> TireRecord:
-        t = self.truck
-        cid, body = t.cid, t.body
-        n = t.layout.n_wheels
-        spin = pb.getJointStates(body, t.index.spin_idx, physicsClientId=cid)
-        omega = np.array([s[1] for s in spin])
-        # brake: a velocity motor towards zero spin with the brake's friction capacity
-        cap = brake + t.wheel.rolling_resistance * t.design_wheel_load * t.r0
-        pb.setJointMotorControlArray(
-            body,
-            t.index.spin_idx,
-            pb.VELOCITY_CONTROL,
-            targetVelocities=[0.0] * n,
-            forces=cap.tolist(),
-            physicsClientId=cid,
-        )
-        states = pb.getLinkStates(
-            body, t.index.wheel_idx, computeForwardKinematics=1, physicsClientId=cid
-        )
-        for k in range(n):
-            if drive[k] != 0.0:
-                rot = rotation_matrix(states[k][1])
-                pb.applyExternalTorque(
-                    body,
-                    t.index.wheel_idx[k],
-                    (drive[k] * rot[:, 1]).tolist(),
-                    pb.WORLD_FRAME,
-                    physicsClientId=cid,
-                )
-        rec = np.zeros((_step.N_RECORD, n))  # Bullet's contact: only loads and spin are known
-        wheel_idx = t.index.wheel_idx
-        for pt in pb.getContactPoints(bodyA=body, physicsClientId=cid):
-            if pt[3] in wheel_idx:
-                rec[_step.R_FZ, wheel_idx.index(pt[3])] += pt[9]
-        rec[_step.R_OMEGA], rec[_step.R_FRICTION], rec[_step.R_THETA] = omega, cap, 1.0
-        return TireRecord(t.time + t.dt, rec, drive)
-
-
-__all__ = ["BulletContact", "FusedContact", "GeneralContact", "TireRecord", "rotation_matrix"]
+__all__ = [
+    "BulletContact",
+    "FusedContact",
+    "GeneralContact",
+    "TireRecord",
+    "check_torques",
+    "rotation_matrix",
+]

@@ -12,7 +12,7 @@ from truckgym.envs.params import check_fields_finite, from_asset, unit
 _TABLES = ("engine_speed_points", "full_load_torque", "motoring_torque")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class DrivelineParams:
     """Engine, gearbox, axle, shift schedule and retarder (assets/vehicle/driveline.toml)."""
 

@@ -59,11 +59,13 @@ _SHAPES = {
 }
 
 
-@dataclass(frozen=True)
-class TruckParams:
-    """Masses [kg], geometry [m], suspension rates of the 6x4 truck (see truck.toml)."""
+@dataclass(frozen=True, kw_only=True)
+class ChassisParams:
+    """The fields a rigid truck and a tractor share: frame, cab, axles, wheels, suspension and
+    steering (units per field). :class:`TruckParams` and
+    :class:`~truckgym.envs.vehicle.articulated.ArticulatedParams` add their axle-group loads
+    and payload."""
 
-    axle_loads: tuple = field(metadata=unit("kg"))
     axle_x: tuple = field(metadata=unit("m"))
     track: float = field(metadata=unit("m"))
     frame_mass: float = field(metadata=unit("kg"))
@@ -97,6 +99,13 @@ class TruckParams:
     max_steer: float = field(metadata=unit("rad"))
     steer_rate: float = field(metadata=unit("rad/s"))
     steer_servo: tuple = field(metadata=unit("Hz, -"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class TruckParams(ChassisParams):
+    """Masses [kg], geometry [m], suspension rates of the 6x4 truck (see truck.toml)."""
+
+    axle_loads: tuple = field(metadata=unit("kg"))
     payload_box: tuple = field(metadata=unit("m"))
     payload_height: float = field(metadata=unit("m"))
     #: fraction of the rated payload (not in truck.toml: a vehicle config sets it)

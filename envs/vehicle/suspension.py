@@ -147,27 +147,7 @@ class Suspension:
 
     def forces(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Joint forces [N or N m] at joint positions ``q`` and rates ``qd`` (compiled)."""
-        t = self.tables
-        return suspension_forces(
-            q,
-            qd,
-            t.js,
-            t.ks,
-            t.pre,
-            t.travel,
-            t.jd,
-            t.cd,
-            t.deg_c,
-            t.deg_e,
-            t.w_damp,
-            self.dt,
-            t.x_tab,
-            t.f_tab,
-            t.pitch_index,
-            t.pitch_damping,
-            t.pitch_travel,
-            t.half_spread,
-        )
+        return suspension_forces(q, qd, self.tables, self.dt)
 
     def reference(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """The same law in numpy (the test oracle of the compiled kernel)."""

@@ -26,8 +26,6 @@ three ways through a step are the backends of ``contact.py``; the suspension's j
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pybullet as pb
 
@@ -39,7 +37,8 @@ from truckgym.envs.tires import (
     tire_model_names,
 )
 from truckgym.envs.validation import finite_array, scalar_in_range
-from truckgym.envs.vehicle import _step
+from truckgym.envs.vehicle import _record
+from truckgym.envs.vehicle.body_index import BodyIndex
 from truckgym.envs.vehicle.contact import (
     BulletContact,
     FusedContact,
@@ -47,7 +46,7 @@ from truckgym.envs.vehicle.contact import (
     TireRecord,
     rotation_matrix,
 )
-from truckgym.envs.vehicle.layout import RIGID_6X4, Layout, layout
+from truckgym.envs.vehicle.layout import RIGID_6X4, layout
 from truckgym.envs.vehicle.params import G, TruckParams
 from truckgym.envs.vehicle.steering import Steering
 from truckgym.envs.vehicle.suspension import Suspension, assemble, lever_loads, supports
@@ -61,60 +60,12 @@ DRIVEN = np.array([False, False, True, True, True, True])  # 6x4: the tandem dri
 TruckStep = TireRecord  # the record of one step (kept name)
 _ORIGIN = (0.0, 0.0, 0.0)
 #: where the wheel carriers start in :meth:`Truck.state` (after the chassis' 13 values)
-S_CARRIERS = _step.S_CARRIERS
+S_CARRIERS = _record.S_CARRIERS
 _ENVELOPE_POINTS = 5  # road samples averaged under each patch (see contact.GeneralContact)
 #: Default physics rate [Hz], chosen by the time-step study in docs/vehicle.md: the coarsest
 #: step for which halving it changes braking distance, the seat's a_v on a class-B road and the
 #: peak quasi-static LTR in the S-curve by less than 2 % (0.1 %, 1.1 %, 1.3 %).
 DEFAULT_PHYSICS_HZ = 240
-
-
-@dataclass(frozen=True)
-class BodyIndex:
-    """PyBullet indices of the layout's links and joints in one loaded body."""
-
-    links: dict  # name -> link index (the chassis is -1)
-    joints: dict  # name -> joint index
-    wheel_idx: list  # per wheel
-    carrier_idx: list  # per wheel: its carrier link
-    susp_idx: list  # suspension joints, layout order
-    steer_idx: list  # (left, right) knuckles
-    spin_idx: list  # per wheel
-
-    @property
-    def joint_idx(self) -> list:
-        """The joints the truck applies forces to: suspension, then steering."""
-        return self.susp_idx + self.steer_idx
-
-    @property
-    def carrier_links(self) -> list:
-        """The distinct carrier links in the order their wheels first appear."""
-        return list(dict.fromkeys(self.carrier_idx))
-
-    @classmethod
-    def of(cls, body: int, cid: int, lay: Layout, path: str) -> BodyIndex:
-        links = {"chassis": -1}
-        joints = {}
-        for j in range(pb.getNumJoints(body, physicsClientId=cid)):
-            info = pb.getJointInfo(body, j, physicsClientId=cid)
-            joints[info[1].decode()] = j
-            links[info[12].decode()] = j
-        need_links = ("chassis", "cab", *lay.wheel_links, *lay.carrier_links)
-        need_joints = (*lay.joints, *lay.spin_joints)
-        missing = [n for n in need_links if n not in links]
-        missing += [n for n in need_joints if n not in joints]
-        if missing:
-            pb.removeBody(body, physicsClientId=cid)
-            raise ValueError(f"URDF {path} lacks required links/joints: {missing}")
-        return cls(
-            links=links,
-            joints=joints,
-            wheel_idx=[links[n] for n in lay.wheel_links],
-            carrier_idx=[links[n] for n in lay.carriers],
-            susp_idx=[joints[n] for n in lay.suspension_joints],
-            steer_idx=[joints[n] for n in lay.steer_joints],
-            spin_idx=[joints[n] for n in lay.spin_joints],
-        )
 
 
 class Truck:

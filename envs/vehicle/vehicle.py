@@ -13,8 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from truckgym.envs.validation import scalar_in_range
-from truckgym.envs.vehicle import _step
-from truckgym.envs.vehicle._step import (
+from truckgym.envs.vehicle._record import (
     C_AX,
     C_AY,
     C_LTR,
@@ -29,6 +28,12 @@ from truckgym.envs.vehicle._step import (
     C_YAW,
     C_YAW_RATE,
     C_Z,
+    M_COM,
+    M_DT,
+    M_HEAT,
+    M_PREV,
+    M_RR,
+    M_SEAT,
     n_chassis,
     vehicle_record,
 )
@@ -37,12 +42,7 @@ from truckgym.envs.vehicle.brakes import BrakeSystem
 from truckgym.envs.vehicle.config import VehicleConfig, default_config
 from truckgym.envs.vehicle.driveline import Driveline
 from truckgym.envs.vehicle.resistance import RoadLoadParams
-from truckgym.envs.vehicle.truck import (
-    DEFAULT_PHYSICS_HZ,
-    Truck,
-    TruckStep,
-    rotation_matrix,
-)
+from truckgym.envs.vehicle.truck import Truck, TruckStep, rotation_matrix
 
 
 @dataclass(frozen=True)
@@ -102,15 +102,17 @@ class Vehicle:
     ``config`` is the vehicle (:class:`~truckgym.envs.vehicle.config.VehicleConfig`; default
     the environments' default preset at rated payload); ``truck``, ``driveline``, ``brakes`` and
     ``road_loads`` replace single parts (tests). ``anti_lock``: ABS on the service brakes
-    (:meth:`set_anti_lock`; default off, so that full-pedal stops lock wheels as before)."""
+    (:meth:`set_anti_lock`; default off, so that full-pedal stops lock wheels as before).
+    ``truck_kwargs`` go to the :class:`~truckgym.envs.vehicle.truck.Truck` built when no
+    ``truck`` is given: ``tire_model`` (default ``"lugre"``), ``dt`` [s] (default
+    1 / ``DEFAULT_PHYSICS_HZ``) and the others of its keywords; ``params``, ``wheel`` and
+    ``layout_name`` default to the config's."""
 
     def __init__(
         self,
         client_id: int,
         ground,
         *,
-        tire_model: str = "lugre",
-        dt: float = 1.0 / DEFAULT_PHYSICS_HZ,
         config: VehicleConfig | None = None,
         truck: Truck | None = None,
         driveline: Driveline | None = None,
@@ -125,7 +127,7 @@ class Vehicle:
         truck_kwargs.setdefault("params", c.body)
         truck_kwargs.setdefault("wheel", c.wheel)
         truck_kwargs.setdefault("layout_name", c.layout)
-        self.truck = truck or Truck(client_id, ground, tire_model=tire_model, dt=dt, **truck_kwargs)
+        self.truck = truck or Truck(client_id, ground, **truck_kwargs)
         self.dt = self.truck.dt
         self.cid = self.truck.cid
         radius = float(
@@ -137,17 +139,17 @@ class Vehicle:
         self.brakes = brakes or BrakeSystem(c.brakes, c.brake_torques, c.parking_wheels)
         self.road_loads = road_loads or c.road_loads
         n = len(c.wheels)
-        # the record kernel's memory (_step.vehicle_record): CG offset, seat, last velocities,
+        # the record kernel's memory (_record.vehicle_record): CG offset, seat, last velocities,
         # dt, f_r r0, and the brake heat; the named views below share it
-        self._mem = mem = np.zeros(_step.M_HEAT + n)
-        self._com_offset = mem[_step.M_COM : _step.M_COM + 3]
+        self._mem = mem = np.zeros(M_HEAT + n)
+        self._com_offset = mem[M_COM : M_COM + 3]
         self._com_offset[:] = self.truck.base_com_offset
-        self._seat_local = mem[_step.M_SEAT : _step.M_SEAT + 3]  # [m] set at reset
-        mem[_step.M_DT] = self.dt
-        mem[_step.M_RR] = self.truck.wheel.rolling_resistance * self.truck.r0  # [m] f_r r0
+        self._seat_local = mem[M_SEAT : M_SEAT + 3]  # [m] set at reset
+        mem[M_DT] = self.dt
+        mem[M_RR] = self.truck.wheel.rolling_resistance * self.truck.r0  # [m] f_r r0
         rl = self.road_loads
         self._drag_coefficient = 0.5 * rl.air_density * rl.drag_area  # [kg/m], resistance.py
-        self._prev = mem[_step.M_PREV : _step.M_PREV + 7]  # the last step (flag, velocities)
+        self._prev = mem[M_PREV : M_PREV + 7]  # the last step (flag, velocities)
         self._speed = None  # [m/s] forward speed of the CG after the last step
         n = len(c.wheels)
         driven = [ax.driven for ax in c.axles for _ in range(2)]
@@ -161,7 +163,7 @@ class Vehicle:
         self._zero = np.zeros(n)
         self._zero.flags.writeable = False
         self._n_chassis = n_chassis(n // 2)
-        self._heat = mem[_step.M_HEAT :]  # [J] brake heat not yet given to the thermal model
+        self._heat = mem[M_HEAT:]  # [J] brake heat not yet given to the thermal model
         self._heat_speed = 0.0  # [m] distance over the same interval
         self._heat_time = 0.0  # [s]
         self.set_anti_lock(anti_lock)
@@ -224,7 +226,7 @@ class Vehicle:
         power = self._heat / t  # [W] >= 0 by construction (|friction torque x spin| x share)
         if not math.isfinite(float(power.sum())):
             raise ValueError(f"brake heat must be finite, got {power}")  # physics left its range
-        self.brakes._absorb(t, power, speed)
+        self.brakes.absorb(t, power, speed, check=False)
         self._read_drums()
         self._heat[:] = 0.0
         self._heat_speed = 0.0

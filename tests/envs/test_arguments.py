@@ -56,6 +56,23 @@ def test_bad_arguments_raise_through_gymnasium_make_and_for_every_env(roads):
 
 
 @pytest.mark.parametrize(
+    ("env", "kwargs"),
+    [
+        (RandomHighwayEnv, {"descent_length": 3000.0}),
+        (RandomHighwayEnv, {"height_difference": 300.0}),
+        (CustomRoadEnv, {"roughness_class": "C"}),
+        (CustomRoadEnv, {"slope_range": (0.02, 0.04)}),
+    ],
+)
+def test_another_envs_road_argument_is_refused_not_ignored(roads, env, kwargs):
+    """A road argument that this env's road does not take would otherwise be dropped in
+    silence: a sweep that sets it would believe it ran what it asked for."""
+    args = (roads.straight(600.0),) if env is CustomRoadEnv else ()
+    with pytest.raises(ValueError, match=rf"unknown argument\(s\) \['{next(iter(kwargs))}'\]"):
+        env(*args, **kwargs)
+
+
+@pytest.mark.parametrize(
     ("action", "message"),
     [
         (np.zeros(3), r"action must have shape \(2,\)"),

@@ -11,16 +11,19 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from truckgym.envs.registration import ENVIRONMENTS
+from truckgym.envs.registration import ENVIRONMENTS, VERSIONS
 from truckgym.envs.render import display_available
+from truckgym.envs.spec import ACTION_MODES
 
 IDS = sorted(ENVIRONMENTS)
+#: (id, action mode): every mode on the -v0 ids, the -v1 ids with their own default
+CASES = [(i, m) for i in IDS for m in ACTION_MODES] + [(i, None) for i in sorted(VERSIONS)]
 
 
-@pytest.mark.parametrize("action_mode", ["pedal", "target_speed"])
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize(("env_id", "action_mode"), CASES)
 def test_gymnasium_check_env_passes_without_warnings(make, env_id, action_mode):
-    env = make(gym.make, env_id, action_mode=action_mode)
+    kwargs = {} if action_mode is None else {"action_mode": action_mode}
+    env = make(gym.make, env_id, **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         # The render check makes the env once per declared render mode; "human" opens the
@@ -29,7 +32,7 @@ def test_gymnasium_check_env_passes_without_warnings(make, env_id, action_mode):
         check_env(env.unwrapped, skip_render_check=not display_available())
 
 
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", [*IDS, *sorted(VERSIONS)])
 def test_sb3_check_env_passes_without_warnings(make, env_id):
     env = make(gym.make, env_id)
     with warnings.catch_warnings():

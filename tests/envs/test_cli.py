@@ -29,6 +29,7 @@ def test_bench_vec_env_runs():
     assert res["vec2_steps_per_s"] > 0.0
 
 
+@pytest.mark.isolated  # PyBullet keeps every terrain mesh: in a fork they go with it
 def test_record_writes_a_gif(tmp_path):
     path = record.run(out=str(tmp_path / "ep.gif"), steps=8, every=4, policy="coast")
     with Image.open(path) as im:

@@ -73,6 +73,7 @@ def test_cold_level_stop_from_60_kmh(vehicle_on):
     assert r["margin"] == pytest.approx(r["sight_distance"] - r["total_distance"])
 
 
+@pytest.mark.isolated  # PyBullet keeps every terrain mesh: in a fork they go with it
 def test_the_stopping_distance_rises_with_drum_temperature_once_fade_starts(vehicle_on):
     """Fade starts at 260 C (assets/vehicle/brakes.toml): below it the distance barely moves,
     above it it grows with every step of temperature."""
@@ -147,15 +148,21 @@ def test_abs_keeps_the_truck_in_lane_at_mu_03_and_without_it_the_wheels_lock(mak
         assert info["reward_terms"]["emergency_stop"] == 0.0  # the failure term pays
 
 
-def test_the_env_option_stops_at_the_bottom_and_ends_the_episode(make, roads):
+def _bottom_stop_env(make, roads, **kwargs):
+    """A 6 % straight descent, 50 km/h, ABS on, the emergency stop at the bottom."""
     spec = roads.straight(400.0, road_class=None, slope=0.06)
-    env = make(
+    return make(
         CustomRoadEnv,
         spec,
         initial_speed_range=(50, 50),
         anti_lock=True,
         emergency_stop_at="bottom",
+        **kwargs,
     )
+
+
+def test_the_env_option_stops_at_the_bottom_and_ends_the_episode(make, roads):
+    env = _bottom_stop_env(make, roads)
     _, info0 = env.reset(seed=0)
     assert info0["emergency_stop"] is None
     reward, term, info = _episode(env)
@@ -173,15 +180,7 @@ def test_the_env_option_stops_at_the_bottom_and_ends_the_episode(make, roads):
 def test_the_stop_can_be_judged_by_another_design_speed(make, roads):
     """``emergency_stop_design_speed``: the evaluator judges a cell's stop by the cell's speed
     as the design speed (the road's own is 80 km/h here)."""
-    spec = roads.straight(400.0, road_class=None, slope=0.06)
-    env = make(
-        CustomRoadEnv,
-        spec,
-        initial_speed_range=(50, 50),
-        anti_lock=True,
-        emergency_stop_at="bottom",
-        emergency_stop_design_speed=55.0,
-    )
+    env = _bottom_stop_env(make, roads, emergency_stop_design_speed=55.0)
     env.reset(seed=0)
     _, _, info = _episode(env)
     r = info["emergency_stop"]
@@ -191,7 +190,7 @@ def test_the_stop_can_be_judged_by_another_design_speed(make, roads):
     bottom = info["descent"]["end"] - sd.distance(60, info["descent"]["grade"])
     assert bottom <= r["station"] < bottom + 5.0
     with pytest.raises(ValueError, match="emergency_stop_design_speed"):
-        CustomRoadEnv(spec, emergency_stop_design_speed=150.0)
+        CustomRoadEnv(env.unwrapped.road.spec, emergency_stop_design_speed=150.0)
 
 
 def test_the_reward_term_charges_the_overrun_once():

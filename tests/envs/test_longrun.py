@@ -8,11 +8,11 @@ import pytest
 
 from truckgym.envs.episode import REASONS
 from truckgym.envs.observation import N_FEATURES
-from truckgym.envs.registration import ENVIRONMENTS
+from truckgym.envs.registration import registered_ids
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+@pytest.mark.parametrize("env_id", registered_ids())
 def test_a_1000_step_random_rollout_is_finite(make, env_id):
     env = make(
         gym.make,

@@ -29,13 +29,17 @@ DOCS = Path(__file__).resolve().parents[2] / "docs" / "envs.md"
 def test_layout_is_documented_feature_by_feature():
     obs = Observation(12)
     assert len(obs.names) == len(set(obs.names)) == obs.space.shape[0] == 36
+    # the "descent" set appends to the standard one: one table documents both
+    ext = Observation(12, "descent")
+    assert ext.names[:36] == obs.names and len(set(ext.names)) == ext.space.shape[0] == 43
     rows = re.findall(r"^\| (\d+) \| `(\w+)` \| ([^|]+) \|", DOCS.read_text(), flags=re.M)
     documented = [(int(i), name, unit.strip()) for i, name, unit in rows]
-    assert documented == [(i, f.name, f.unit) for i, f in enumerate(obs.features)]
+    assert documented == [(i, f.name, f.unit) for i, f in enumerate(ext.features)]
 
 
-def test_soft_limits_are_identity_inside_monotone_outside_and_never_leave_the_box():
-    obs = Observation(12)
+@pytest.mark.parametrize("observation", ["standard", "descent"])
+def test_soft_limits_are_identity_inside_monotone_outside_and_never_leave_the_box(observation):
+    obs = Observation(12, observation)
     soft = [i for i, f in enumerate(obs.features) if f.soft]
     assert soft  # speed, accelerations, temperatures, powers, offsets, comfort, distance
     base = np.array([min(max(0.0, f.linear_low), f.linear_high) for f in obs.features])

@@ -10,7 +10,13 @@ import gymnasium as gym
 
 import truckgym
 from truckgym.envs.downhill import LongDownhillEnv, RandomHighwayEnv
-from truckgym.envs.registration import ENVIRONMENTS, register_envs
+from truckgym.envs.registration import (
+    ENVIRONMENTS,
+    V1_DEFAULTS,
+    VERSIONS,
+    register_envs,
+    registered_ids,
+)
 
 
 def test_ids_are_registered_with_string_entry_points_and_time_limits():
@@ -20,14 +26,25 @@ def test_ids_are_registered_with_string_entry_points_and_time_limits():
         assert isinstance(spec.entry_point, str) and spec.entry_point == entry_point
         assert spec.max_episode_steps == steps
         assert spec.namespace == "truckgym" and spec.version == 0
+    for env_id, (entry_point, steps, kwargs) in VERSIONS.items():
+        spec = gym.spec(env_id)
+        assert spec.entry_point == entry_point and spec.max_episode_steps == steps
+        assert spec.version == 1 and spec.kwargs == kwargs == V1_DEFAULTS
     register_envs()  # idempotent: no "already registered" error or warning
-    assert {"truckgym/LongDownhill-v0", "truckgym/RandomHighway-v0"} <= set(gym.registry)
+    assert set(registered_ids()) <= set(gym.registry)
+    assert registered_ids() == (
+        "truckgym/LongDownhill-v0",
+        "truckgym/RandomHighway-v0",
+        "truckgym/LongDownhill-v1",
+        "truckgym/RandomHighway-v1",
+    )
 
 
 def test_import_truckgym_registers_without_importing_pybullet():
     code = (
         "import sys, truckgym, gymnasium as gym\n"
         "assert 'truckgym/LongDownhill-v0' in gym.registry\n"
+        "assert 'truckgym/LongDownhill-v1' in gym.registry\n"
         "heavy = [m for m in ('pybullet', 'numba', 'truckgym.envs.vehicle', 'truckgym.envs.roads')"
         " if m in sys.modules]\n"
         "assert not heavy, heavy\n"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pybullet as pb
+import pytest
 
 from truckgym.envs.downhill import CustomRoadEnv, LongDownhillEnv
 
@@ -19,6 +20,7 @@ def test_the_road_and_truck_are_reused_while_the_scenario_is_unchanged(make):
     assert pb.getNumBodies(physicsClientId=env.client_id) == 1  # no terrain with our tires
 
 
+@pytest.mark.isolated  # PyBullet keeps every terrain mesh: in a fork they go with it
 def test_a_new_scenario_rebuilds_the_road_and_leaks_no_bodies(make):
     # a frame needs the visual terrain, so every rebuild replaces its tiles (at the first
     # render of the new road). Few rebuilds: PyBullet keeps the memory of every mesh it was
@@ -38,6 +40,7 @@ def test_a_new_scenario_rebuilds_the_road_and_leaks_no_bodies(make):
     assert counts[0] > 1 and len(set(counts)) == 1, counts  # the same bodies every time
 
 
+@pytest.mark.isolated  # PyBullet keeps every terrain mesh: in a fork they go with it
 def test_bullet_tires_get_a_collision_terrain_that_is_replaced_too(make):
     env = make(LongDownhillEnv, tire_model="bullet", slope_range=(0.03, 0.09))
     env.reset(seed=0)

@@ -28,12 +28,17 @@ def test_default_vehicle_is_reported_in_info(make):
     assert info["vehicle"]["name"] == "rigid_6x4_retarder" and "config" not in info["vehicle"]
 
 
-def test_exhaust_truck_overloaded_passes_the_checkers(make):
-    env = make(LongDownhillEnv, vehicle="rigid_6x4_exhaust", payload=1.2)
+def _check(env) -> None:
+    """Gymnasium's and SB3's env checkers, every warning an error."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env, skip_render_check=True)
         sb3_check_env(env, warn=True)
+
+
+def test_exhaust_truck_overloaded_passes_the_checkers(make):
+    env = make(LongDownhillEnv, vehicle="rigid_6x4_exhaust", payload=1.2)
+    _check(env)
     _, info = env.reset(seed=1)
     cfg = VehicleConfig.from_preset("rigid_6x4_exhaust", 1.2)
     assert info["vehicle"]["gross_mass"] == pytest.approx(cfg.gross_mass)
@@ -122,13 +127,10 @@ def test_bad_vehicle_arguments_name_the_field(kwargs, match):
 
 
 def test_the_tractor_semitrailer_overloaded_passes_the_checkers(make):
-    """The issue's done-when: the 49 t combination at payload 1.2 through both checkers, and the
+    """The 49 t combination at payload 1.2 through both checkers, and the
     observation's size the rigid truck's (per-axle-group features)."""
     env = make(LongDownhillEnv, vehicle="tractor_semitrailer_6axle", payload=1.2)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env, skip_render_check=True)
-        sb3_check_env(env, warn=True)
+    _check(env)
     obs, info = env.reset(seed=0)
     assert obs.shape == make(LongDownhillEnv).observation_space.shape
     v = info["vehicle"]

@@ -274,3 +274,12 @@ def test_grade_and_length_heat_the_drums_and_the_lumped_model_follows(tmp_path):
         # one lumped brake with our power, capacity and conductance is our drums' mean
         assert abs(r["dt_residual_f"]) < 5.0
         assert r["p_brake_kw"] > 0.0
+
+
+def test_the_parts_names_are_re_exported():
+    from truckgym.eval import gsrs_compare_mechanisms, gsrs_compare_report, gsrs_compare_sim
+
+    assert gc.simulate is gsrs_compare_sim.simulate and gc.held is gsrs_compare_sim.held
+    assert gc.mechanisms is gsrs_compare_mechanisms.mechanisms
+    assert gc.write_outputs is gsrs_compare_report.write_outputs
+    assert gc.COLUMNS is gsrs_compare_report.COLUMNS and gc.TERMS is gsrs_compare_mechanisms.TERMS

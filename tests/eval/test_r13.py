@@ -172,3 +172,10 @@ def test_the_full_6_km_runs(tmp_path):
         assert r["iia_energy_sum"] == pytest.approx(1.0, abs=0.01), r
         assert abs(r["ii_mean_speed_kmh"] - 30.0) < 1.0  # Type II at its 30 km/h
         assert r["ii_drum_max_c"] < 455.0  # no brake failure
+
+
+def test_the_descent_is_the_cruise_descent_re_exported():
+    from truckgym.eval import cruise_descent
+
+    assert r13.descend is cruise_descent.descend and r13.DescentCase is cruise_descent.DescentCase
+    assert r13.HOLD_WINDOW_M == cruise_descent.HOLD_WINDOW_M == 1000.0

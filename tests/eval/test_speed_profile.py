@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from truckgym.eval import speed_profile as sp
+from truckgym.eval.speed_profile import geo
 
 
 # ----------------------------------------------------------------------------- sign rules
@@ -141,7 +142,7 @@ def _forward_tmerc(lon, lat, lon0, k0=0.9996, x0=500000.0):
     phi, dl = np.radians(lat), np.radians(lon - lon0)
     n = a / np.sqrt(1 - e2 * np.sin(phi) ** 2)
     t, c, aa = np.tan(phi) ** 2, ep2 * np.cos(phi) ** 2, dl * np.cos(phi)
-    m = sp._meridian(phi, a, e2)
+    m = geo._meridian(phi, a, e2)
     x = (
         k0
         * n
@@ -171,7 +172,7 @@ def test_inverse_transverse_mercator_round_trip():
     # on the central meridian the northing is k0 times the meridian arc
     _, lat3 = fn(np.array([500000.0]), np.array([4000000.0]))
     f = 1 / 298.257223563
-    arc = sp._meridian(np.radians(lat3[0]), 6378137.0, f * (2 - f))
+    arc = geo._meridian(np.radians(lat3[0]), 6378137.0, f * (2 - f))
     assert abs(0.9996 * arc - 4000000.0) < 1e-3
     assert sp.geo_transform("")[0] is None
     assert "lcc" in sp.geo_transform("+proj=lcc +lat_1=30")[1]

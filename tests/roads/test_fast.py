@@ -141,7 +141,7 @@ def test_kernel_equals_the_numpy_path(roads, name):
     _, _, i, _ = road._locate(x, y)
     if _jumps(road).size:
         assert road._near_jump[i].sum() > 100
-    status = _fast.contact_kernel(x, y, _fast._NO_GUESS, *_fast.tables(road))[-1]
+    status = _fast.contact_kernel(x, y, _fast._NO_GUESS, _fast.tables(road))[-1]
     assert status > 100
     assert np.any(t0 == road._theta_verge)
     if road.spec.zones:

@@ -70,7 +70,7 @@ def test_a_repeated_station_is_a_curvature_jump(tmp_path):
         ),
         (
             "station,elevation,curvature,superelevation\n0,1,0,0\n10,x,0,0\n",
-            r"row 3 column elevation: not a number",
+            r"row 3 column elevation: must be a number",
         ),
         (
             "station,elevation,curvature,superelevation\n0,1,0,0\n10,1,0,0\n5,1,0,0\n",

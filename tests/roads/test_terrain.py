@@ -46,6 +46,7 @@ def test_rays_agree_with_height_on_the_carriageway(client):
 
 
 @pytest.mark.slow
+@pytest.mark.isolated  # PyBullet keeps every terrain mesh: in a fork they go with it
 @pytest.mark.parametrize("road_class", ["C", "D"])
 def test_rays_agree_on_a_5km_road(client, road_class):
     rng = np.random.default_rng(4)
@@ -56,6 +57,7 @@ def test_rays_agree_on_a_5km_road(client, road_class):
     assert np.max(np.abs(err)) < 2e-3
 
 
+@pytest.mark.isolated  # PyBullet keeps every terrain mesh: in a fork they go with it
 def test_a_box_comes_to_rest_on_the_surface(client):
     road = Road.build(paper_road(slope=0.0, road_class="B"), np.random.default_rng(0))
     load_terrain(road, client, visual=False)
@@ -81,6 +83,7 @@ def test_a_box_comes_to_rest_on_the_surface(client):
     assert abs(float(s) - 250.0) < 0.2
 
 
+@pytest.mark.isolated  # PyBullet keeps every terrain mesh: in a fork they go with it
 def test_adhesion_zones_are_coloured(client):
     spec = paper_road(road_class="B", zones=(AdhesionZone(300.0, 420.0, "ice"),))
     road = Road.build(spec, np.random.default_rng(0))

@@ -122,7 +122,7 @@ def circle_road(radius, turn="left"):
 # ----------------------------------------------------------------------------- parameters
 def test_asset_loads_with_units_and_sources():
     from truckgym.assets import load_toml
-    from truckgym.envs.vehicle.driver import DERIVED_FIELDS, DESIGN_FIELDS
+    from truckgym.envs.vehicle.driver_params import DERIVED_FIELDS, DESIGN_FIELDS
 
     doc = load_toml("vehicle/driver.toml")
     # the design model of the truck (mass, wheelbase, capacities) is the vehicle config's

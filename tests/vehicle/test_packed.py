@@ -35,10 +35,7 @@ def _named(f, t):
     assert tt[1 + tt.kind] is t.wheels.kernel_tables  # the model's own; stand-ins for the others
     return (
         f.ground,
-        tt.kind,
-        tt.distributed,
-        tt.lumped,
-        tt.mf,
+        tt,
         f.par,
         t.envelope_offsets,
         t.suspension.tables,
@@ -47,17 +44,32 @@ def _named(f, t):
     )
 
 
+def _leaves(value):
+    """The fields of a (nested) table, depth first."""
+    if hasattr(value, "_fields"):
+        for v in value:
+            yield from _leaves(v)
+    else:
+        yield value
+
+
 def test_every_field_comes_back_with_its_value_shape_and_type(vehicle):
     f, t = vehicle.truck.fused, vehicle.truck
     back = _unpacked(*f._packed)
     for name, orig, got in zip(_packed.SIGNATURE, _named(f, t), back, strict=True):
-        fields_o = [orig] if not hasattr(orig, "_fields") else list(orig)
-        fields_g = [got] if not hasattr(orig, "_fields") else list(got)
+        assert type(orig) is type(got) or not hasattr(orig, "_fields"), name
+        fields_o, fields_g = list(_leaves(orig)), list(_leaves(got))
         assert len(fields_o) == len(fields_g), name
         for k, (a, b) in enumerate(zip(fields_o, fields_g, strict=True)):
             a, b = np.asarray(a), np.asarray(b)
             assert a.shape == b.shape and a.dtype == b.dtype, (name, k, a.shape, b.shape)
             np.testing.assert_array_equal(a, b, err_msg=f"{name} field {k}")
+    named = dict(zip(_packed.SIGNATURE, _named(f, t), strict=True))
+    for name in ("ground", "tire", "susp", "work"):  # the Python views: the same tables
+        view = _packed.views(f._packed, name)
+        assert type(view) is type(named[name])
+        for a, b in zip(_leaves(view), _leaves(named[name]), strict=True):
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
 
 
 def test_the_work_views_share_the_kernels_memory(vehicle):
@@ -88,7 +100,7 @@ def test_the_packed_step_equals_the_named_step_bit_for_bit(vehicle):
             named = _named(f, t)
             work = _step.Workspace(*(np.zeros_like(a) for a in named[-1]))
             status = _step.tire_step(
-                flat, 0.01, 0.012, io, f.ground, f.tire_tables, ws.n_iter, *named[5:-1], work
+                flat, 0.01, 0.012, io, f.ground, f.tire_tables, ws.n_iter, *named[2:-1], work
             )
             gen = work.gen.copy()
         assert status == 0
