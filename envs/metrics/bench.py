@@ -13,6 +13,7 @@ import numpy as np
 from scipy import signal as _signal
 
 from truckgym.envs.metrics import iso2631, safety, weighting
+from truckgym.envs.vehicle.params import G
 
 log = logging.getLogger(__name__)
 
@@ -42,7 +43,7 @@ def run(fs: float = 240.0, seconds: float = 20.0, repeat: int = 5, seed: int = 0
     repeat = max(int(repeat), 1)
     rng = np.random.default_rng(seed)
     acc = rng.normal(0.0, 0.5, size=(3, n))  # [m/s^2] seat accelerations
-    acc[2] += 9.81
+    acc[2] += G  # [m/s^2] a seat signal includes gravity
     rows = acc.T.tolist()
     out: dict[str, float] = {"fs": fs, "samples": float(n)}
 

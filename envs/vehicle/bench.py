@@ -21,6 +21,8 @@ import time
 import numpy as np
 import pybullet as pb
 
+from truckgym.envs.vehicle.params import G
+
 log = logging.getLogger(__name__)
 
 
@@ -105,7 +107,7 @@ def run(
             for case in cases:
                 cid = pb.connect(pb.DIRECT)
                 clients.append(cid)
-                pb.setGravity(0, 0, -9.81, physicsClientId=cid)
+                pb.setGravity(0, 0, -G, physicsClientId=cid)
                 load_terrain(road, cid, visual=False)
                 model = case if case in ALL_TIRE_MODELS else "lugre"
                 # the body as the Vehicle builds it, for every case

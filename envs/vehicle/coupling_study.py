@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
+from truckgym.envs.vehicle.params import G
+
 log = logging.getLogger(__name__)
 
 
@@ -86,7 +88,7 @@ def run(steps: int = 2400, hz: float = 240.0) -> dict:
     for case in ("joint", "constraint"):
         cid = pb.connect(pb.DIRECT)
         try:
-            pb.setGravity(0, 0, -9.81, physicsClientId=cid)
+            pb.setGravity(0, 0, -G, physicsClientId=cid)
             pb.setTimeStep(1.0 / hz, physicsClientId=cid)
             plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid)
             pb.createMultiBody(0, plane, physicsClientId=cid)

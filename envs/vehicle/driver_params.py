@@ -10,9 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from truckgym.envs.params import check_fields_finite, from_asset, unit
-
-#: standard gravity [m/s^2] (CGPM 1901)
-G = 9.80665
+from truckgym.envs.vehicle.params import G
 
 #: the design capacities a vehicle config gives its driver (its [driver] table)
 DESIGN_FIELDS = ("drive_force_max", "drive_power_max", "retarder_force_max", "brake_force_max")

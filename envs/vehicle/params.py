@@ -19,7 +19,9 @@ import numpy as np
 
 from truckgym.envs.params import check_fields_finite, check_positive, from_asset, unit
 
-G = 9.81  # [m/s^2] standard gravity, as used in the design axle loads
+#: [m/s^2] standard gravity (CGPM 1901, ISO 80000-3): the one value of g in the package, for
+#: the multibody world, the road loads, the driver and the evaluator's models
+G = 9.80665
 #: payload fraction range [-]: empty to 50 % overloaded (seen on Chinese long downgrades)
 PAYLOAD_RANGE = (0.0, 1.5)
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from truckgym.envs.params import check_fields_finite, from_asset, unit
 from truckgym.envs.validation import finite_array, scalar_in_range
+from truckgym.envs.vehicle.params import G
 
 __all__ = [
     "MAX_GRADE",
@@ -45,7 +46,8 @@ class RoadLoadParams:
     drag_coefficient: float = field(metadata=unit("-", "aerodynamic drag coefficient C_d"))
     frontal_area: float = field(metadata=unit("m^2", "frontal area A"))
     air_density: float = field(metadata=unit("kg/m^3", "air density rho"))
-    gravity: float = field(metadata=unit("m/s^2", "gravitational acceleration g"))
+    #: [m/s^2] g; the package's standard gravity unless a study sets another
+    gravity: float = field(default=G, metadata=unit("m/s^2", "gravitational acceleration g"))
 
     def __post_init__(self) -> None:
         check_fields_finite(self)

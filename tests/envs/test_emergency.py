@@ -18,6 +18,7 @@ from truckgym.envs.reward import emergency_stop as stop_term
 from truckgym.envs.roads.alignment import GradeSection, arc, clothoid, tangent
 from truckgym.envs.roads.spec import CrossSection, RoadSpec, RoughnessSpec
 from truckgym.envs.vehicle.ground import PlaneGround
+from truckgym.envs.vehicle.params import G
 from truckgym.envs.vehicle.vehicle import Vehicle
 
 #: peak mu 0.3 in the project's adhesion convention (theta = mu / 0.85, surfaces.toml)
@@ -47,7 +48,7 @@ def vehicle_on():
     def _make(grade=0.0, temperature=20.0, theta=1.0, anti_lock=True):
         cid = pb.connect(pb.DIRECT)
         clients.append(cid)
-        pb.setGravity(0, 0, -9.81, physicsClientId=cid)
+        pb.setGravity(0, 0, -G, physicsClientId=cid)
         veh = Vehicle(cid, PlaneGround(grade, theta), anti_lock=anti_lock)
         veh.reset(
             [0.0, 0.0, 0.0], 0.0, 60 / 3.6, pitch=math.atan(grade), brake_temperature=temperature

@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from truckgym.envs.metrics import safety
-
-G = 9.81  # [m/s^2]
+from truckgym.envs.vehicle.params import G
 
 
 def test_ltr_closed_forms_and_sign():

@@ -7,8 +7,9 @@ import pytest
 from scipy.optimize import brentq
 
 from truckgym.envs.tires import WheelSet, make_tire_model, mf_forces, steady_state_forces
+from truckgym.envs.vehicle.params import G
 
-FZ, L, G = 35000.0, 0.239, 9.81  # [N], [m], [m/s^2]
+FZ, L = 35000.0, 0.239  # [N], [m]
 
 
 def quarter_car(

@@ -18,9 +18,11 @@ def test_asset_loads_with_units_and_sources():
     from truckgym.assets import load_toml
 
     doc = load_toml("vehicle/resistance.toml")
-    assert set(doc["params"]) == {f.name for f in dataclasses.fields(RoadLoadParams)}
+    # every field but g, whose one home is the package's standard gravity
+    assert set(doc["params"]) == {f.name for f in dataclasses.fields(RoadLoadParams)} - {"gravity"}
     assert all(e["unit"] and e["source"] for e in doc["params"].values())
     p = RoadLoadParams.from_asset()
+    assert p.gravity == G == 9.80665
     # The VECTO Class 9 rigid truck CdA that the split was chosen to match.
     assert p.drag_area == pytest.approx(5.2, rel=1e-12)
 
