@@ -245,14 +245,14 @@ def run(
     # --- the drives: the controller and the cross-check, in parallel
     max_time = 2.0 * spec.length / (p.min_sign_speed / 3.6) + 60.0  # [s]
     base = DriveTask(
-        spec,
-        controller,
-        vehicle,
-        float(payload),
-        seed,
-        anti_lock,
-        min(p.initial_speed, cap),
-        tire_model,
+        spec=spec,
+        controller=controller,
+        vehicle=vehicle,
+        payload=float(payload),
+        seed=seed,
+        anti_lock=anti_lock,
+        initial_speed=min(p.initial_speed, cap),
+        tire_model=tire_model,
         max_time=max_time,
     )
     tasks = [replace(base, label="controller")]
