@@ -17,7 +17,7 @@ from truckgym.envs.params import (
 from truckgym.envs.validation import THETA_RANGE
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class LuGreParams:
     """The 13 LuGre tire parameters of the seed paper (section 4.1) plus the Stribeck exponent.
 

@@ -77,7 +77,7 @@ def _c_to_f(t_c):
     return t_c * 1.8 + 32.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class BrakeParams:
     """Service/parking brake, fade and drum thermal parameters (assets/vehicle/brakes.toml)."""
 

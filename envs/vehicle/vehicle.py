@@ -63,7 +63,7 @@ class Controls:
         scalar_in_range("Controls.steer", self.steer, -1.2, 1.2)
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, kw_only=True)
 class VehicleState:
     """The per-step record (SI units; wheel arrays in the order of ``VehicleConfig.wheels``).
 
