@@ -50,7 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--timesteps",
         type=int,
         default=None,
-        help="total env steps (default: the config's n_timesteps)",
+        help="total agent steps, env steps / action repeat (default: the config's n_timesteps)",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the model and the envs")
     parser.add_argument("--n-envs", type=int, default=None, help="parallel envs (processes)")
@@ -70,7 +70,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="*",
         default=None,
         metavar="KEY=VALUE",
-        help="env arguments: key=value items or one YAML/JSON mapping",
+        help="env arguments (and gymnasium.make's max_episode_steps): key=value items or one "
+        "YAML/JSON mapping",
     )
     add_vehicle_arguments(
         parser,
@@ -78,10 +79,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "default)",
         payload_help="fraction of the rated payload, 0-1.5 (default: the config's, else 1)",
     )
-    parser.add_argument("--eval-freq", type=int, default=None, help="env steps between evals")
+    parser.add_argument("--eval-freq", type=int, default=None, help="agent steps between evals")
     parser.add_argument("--eval-episodes", type=int, default=None, help="episodes per eval")
     parser.add_argument(
-        "--checkpoint-freq", type=int, default=None, help="env steps between checkpoints (0: none)"
+        "--checkpoint-freq",
+        type=int,
+        default=None,
+        help="agent steps between checkpoints (0: none)",
     )
     parser.add_argument(
         "--vec-env",

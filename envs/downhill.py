@@ -52,7 +52,14 @@ class LongDownhillEnv(TruckEnv):
     height difference compares slopes at equal potential energy. Giving both it and
     ``descent_length`` is a ``ValueError``; both None is the paper road.
 
-    Keyword arguments: ``slope`` [-], ``descent_length``, ``height_difference``, the other
+    ``height_difference_range`` [m]: (low, high) in (0, 4800], a drop drawn uniformly every
+    episode (from ``np_random``, after the slope and the surface); every descent it can give,
+    low / steepest slope to high / shallowest, must be in [500, 40000] m (``ValueError`` naming
+    it otherwise). Not with ``descent_length`` or ``height_difference``. For a training
+    distribution of drops and grades; the time limit must then cover the longest descent.
+
+    Keyword arguments: ``slope`` [-], ``descent_length``, ``height_difference``,
+    ``height_difference_range``, the other
     fields of :class:`~truckgym.envs.scenario.ScenarioParams` (``roughness_class``,
     ``adhesion``, ``slope_range``, ``roughness_classes``, ``adhesion_choices``,
     ``initial_speed_range``, ``brake_temperature_range``) and those of
@@ -64,16 +71,18 @@ class LongDownhillEnv(TruckEnv):
         slope: float = 0.06,
         descent_length: float | None = None,
         height_difference: float | None = None,
+        height_difference_range: tuple[float, float] | None = None,
         **kwargs,
     ) -> None:
         scen, options = _scenario(kwargs, (*_SURFACE, "slope_range", *_START), slope=slope)
-        source = LongDownhill(scen, descent_length, height_difference)
+        source = LongDownhill(scen, descent_length, height_difference, height_difference_range)
         super().__init__(source, scen, **options)
         EzPickle.__init__(
             self,
             slope=slope,
             descent_length=descent_length,
             height_difference=height_difference,
+            height_difference_range=height_difference_range,
             **kwargs,
         )
 

@@ -1,8 +1,9 @@
 """The emergency stop inside a :class:`~truckgym.envs.truck_env.TruckEnv` episode.
 
 :class:`EnvEmergencyStop` is a base of ``TruckEnv``: where the ``emergency_stop_at`` option
-brakes on a road (:meth:`~EnvEmergencyStop._resolve_stop`), the stop run from the env's current
-state with its driver steering and its rollover and lane-departure limits
+brakes on a road (:meth:`~EnvEmergencyStop._resolve_stop`; in a share of the episodes with
+``emergency_stop_probability``, :meth:`~EnvEmergencyStop._draw_stop`), the stop run from the
+env's current state with its driver steering and its rollover and lane-departure limits
 (:meth:`~EnvEmergencyStop._run_emergency_stop`, also what
 :func:`truckgym.envs.emergency.emergency_stop` calls on an env), the control step continued by
 the stop (:meth:`~EnvEmergencyStop._emergency_step`) and the drive to a station before a stop
@@ -38,6 +39,15 @@ class EnvEmergencyStop:
         sd = sight_distance()
         cls = sd.design_class(self._stop_speed or road.spec.design_speed)
         return max(d["start"], d["end"] - min(sd.distance(cls, d["grade"]), d["end"]))
+
+    def _draw_stop(self, rng) -> None:
+        """With ``emergency_stop_probability``: whether this episode runs the emergency stop,
+        drawn from ``rng`` (one uniform number, after every other draw of the reset, so that
+        without the option no draw changes); an episode without it has no stop station."""
+        share = self._stop_share
+        if share is not None:
+            on = float(rng.random()) < share
+            self._stop_station = self._resolve_stop(self.road) if on else None
 
     def _run_emergency_stop(self, *, design_speed=None, params=None):
         """The emergency stop from the current state with the built-in driver steering

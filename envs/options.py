@@ -50,7 +50,9 @@ class EnvOptions:
     (``None`` resolved: ``"descent"`` with ``action_mode="descent"``, else ``"standard"``),
     ``n_sub`` physics steps per control step, ``weights`` the :class:`RewardWeights`,
     ``stop_at`` / ``stop_speed`` the emergency stop's station [m] (or ``"bottom"``) and JTG
-    design speed [km/h], ``vehicles`` the :class:`~truckgym.envs.vehicle_draw.VehicleDraw`."""
+    design speed [km/h], ``stop_probability`` the share of episodes that run it (None: every
+    episode; given, ``emergency_stop_at`` None means ``"bottom"``), ``vehicles`` the
+    :class:`~truckgym.envs.vehicle_draw.VehicleDraw`."""
 
     tire_model: str = "lugre"
     control_hz: float = DEFAULT_CONTROL_HZ  # [Hz]
@@ -66,11 +68,13 @@ class EnvOptions:
     anti_lock: bool = False
     emergency_stop_at: float | str | None = None  # [m] or "bottom"
     emergency_stop_design_speed: float | None = None  # [km/h]
+    emergency_stop_probability: float | None = None  # [-] share of episodes with the stop
     # resolved (not arguments)
     n_sub: int = field(init=False)
     weights: RewardWeights = field(init=False)
     stop_at: float | str | None = field(init=False)
     stop_speed: float | None = field(init=False)
+    stop_probability: float | None = field(init=False)
     vehicles: VehicleDraw = field(init=False)
 
     @classmethod
@@ -88,7 +92,12 @@ class EnvOptions:
 
         if not isinstance(self.anti_lock, bool):
             raise ValueError(f"anti_lock must be True or False, got {self.anti_lock!r}")
-        put("stop_at", stop_option(self.emergency_stop_at))
+        share = self.emergency_stop_probability
+        if share is not None:
+            share = scalar_in_range("emergency_stop_probability", share, 0.0, 1.0)
+        put("stop_probability", share)
+        at = self.emergency_stop_at
+        put("stop_at", stop_option("bottom" if at is None and share is not None else at))
         # [km/h] the JTG class the stop is judged by (None: the road's design speed)
         speed = self.emergency_stop_design_speed
         put(

@@ -7,7 +7,8 @@ the argument and its allowed range). A *road source* turns them into a
 * :class:`LongDownhill` - the seed paper's road (lead-in, S-curve, exit, long downhill, run-out,
   :func:`~truckgym.envs.roads.presets.paper_road`) with the descent's ``slope``, the ISO 8608
   ``roughness_class`` and the surface ``adhesion``; the descent ``descent_length`` long, or
-  ``height_difference / slope`` (a fixed drop);
+  ``height_difference / slope`` (a fixed drop, or one drawn per episode from
+  ``height_difference_range``);
 * :class:`RandomHighway` - :func:`~truckgym.envs.roads.presets.random_highway` alignments within
   the JTG limits, a new one every episode; ``slope`` (optional) caps |grade|;
 * :class:`JtgDowngrade` - a JTG-conforming multi-segment long downgrade
@@ -16,9 +17,9 @@ the argument and its allowed range). A *road source* turns them into a
 * :class:`FixedRoad` - a road the caller specifies in full.
 
 With a ``*_range`` / ``*_choices`` argument the quantity is drawn every episode (uniform over
-the interval / the choices, in the order slope, roughness class, adhesion); otherwise the fixed
-value is used. :func:`draw_initial_state` draws the initial speed and brake temperature. Nothing
-here touches numpy's global random state.
+the interval / the choices, in the order slope, roughness class, adhesion, then LongDownhill's
+height difference); otherwise the fixed value is used. :func:`draw_initial_state` draws the
+initial speed and brake temperature. Nothing here touches numpy's global random state.
 """
 
 from __future__ import annotations
@@ -189,10 +190,30 @@ def _height_difference(value, params: ScenarioParams) -> float:
     return h
 
 
+def _height_difference_range(value, params: ScenarioParams) -> tuple[float, float]:
+    """``height_difference_range`` [m], a (low, high) pair in (0, 4800], checked so that every
+    drawn descent ``height_difference / slope`` is in :data:`DESCENT_LENGTH_RANGE` (the lowest
+    drop at the steepest slope, the highest at the shallowest)."""
+    name = "height_difference_range"
+    h_lo, h_hi = _pair(name, value, *HEIGHT_DIFFERENCE_RANGE, lo_open=True)
+    g_lo, g_hi = (params.slope,) * 2 if params.slope_range is None else params.slope_range
+    lo, hi = DESCENT_LENGTH_RANGE
+    shortest, longest = h_lo / g_hi, h_hi / g_lo  # [m]
+    if shortest < lo or longest > hi:
+        raise ValueError(
+            f"{name} / slope must give descents in [{lo:g}, {hi:g}] m (the descent_length "
+            f"range), got {name}={value!r} with slopes {g_lo:g}-{g_hi:g}: "
+            f"{shortest:.6g}-{longest:.6g} m"
+        )
+    return h_lo, h_hi
+
+
 class LongDownhill:
     """The seed paper's road with the scenario's slope, roughness class and adhesion; the
     descent's length is ``descent_length``, or ``height_difference / slope`` (the same drop at
-    every slope, so a slope table at fixed height difference compares slopes at equal energy)."""
+    every slope, so a slope table at fixed height difference compares slopes at equal energy),
+    or ``height_difference_range`` [m]: a drop drawn uniformly every episode (after the
+    surface), the descent ``drop / slope`` long."""
 
     name = "paper road"
 
@@ -201,6 +222,7 @@ class LongDownhill:
         params: ScenarioParams,
         descent_length: float | None = None,
         height_difference: float | None = None,
+        height_difference_range: tuple[float, float] | None = None,
     ):
         if params.slope is None and params.slope_range is None:
             raise ValueError("slope must be a grade in (0, 0.12] for LongDownhill, got None")
@@ -209,6 +231,13 @@ class LongDownhill:
                 "give descent_length or height_difference, not both (descent_length = "
                 f"height_difference / slope), got descent_length={descent_length!r} and "
                 f"height_difference={height_difference!r}"
+            )
+        fixed = height_difference if descent_length is None else descent_length
+        if height_difference_range is not None and fixed is not None:
+            raise ValueError(
+                "give height_difference_range or a fixed descent_length / height_difference, "
+                f"not both, got height_difference_range={height_difference_range!r}, "
+                f"descent_length={descent_length!r}, height_difference={height_difference!r}"
             )
         self.params = params
         # [m] None: the paper road's own (2000 m, assets/roads/paper_road.toml)
@@ -221,9 +250,15 @@ class LongDownhill:
         self.height_difference = (
             None if height_difference is None else _height_difference(height_difference, params)
         )
+        # [m] (low, high): the drop drawn per episode instead
+        self.height_difference_range = (
+            None
+            if height_difference_range is None
+            else _height_difference_range(height_difference_range, params)
+        )
         self._fixed = (
             None
-            if params.randomised
+            if params.randomised or self.height_difference_range is not None
             else self._spec(params.slope, params.roughness_class, params.adhesion)
         )
 
@@ -234,18 +269,20 @@ class LongDownhill:
             return self.descent_length
         return self.height_difference / slope
 
-    def _spec(self, slope, road_class, adhesion) -> RoadSpec:
+    def _spec(self, slope, road_class, adhesion, height=None) -> RoadSpec:
         return paper_road(
             slope=slope,
             road_class=road_class,
             adhesion=adhesion,
-            downhill_length=self.length_for(slope),
+            downhill_length=self.length_for(slope) if height is None else height / slope,
         )
 
     def draw(self, rng: np.random.Generator) -> RoadSpec:
         if self._fixed is not None:
             return self._fixed
-        return self._spec(*self.params.draw_surface(rng))
+        surface = self.params.draw_surface(rng)
+        h = self.height_difference_range
+        return self._spec(*surface, None if h is None else float(rng.uniform(*h)))
 
 
 class RandomHighway:

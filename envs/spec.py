@@ -11,7 +11,7 @@ the steepest grade a road can have (:data:`truckgym.envs.roads.alignment.MAX_GRA
 The modes: ``pedal`` (throttle or service brake, endurance-brake lever), ``target_speed`` (a
 speed for the built-in cruise controller) and ``descent`` (that speed, the endurance-brake lever
 as a floor on the controller's level, and a gear request: :func:`descent_action`,
-:func:`hold_gear` for what the driveline makes of the request).
+:func:`hold_gear` and :func:`downshift` for what the driveline makes of the request).
 """
 
 from __future__ import annotations
@@ -82,19 +82,36 @@ def gear_request(value: float) -> str:
     return "down" if value < lo else ("hold" if value < hi else "auto")
 
 
+def _check_request(request: str) -> None:
+    if request not in GEAR_REQUESTS:
+        raise ValueError(f"request must be one of {GEAR_REQUESTS}, got {request!r}")
+
+
 def hold_gear(request: str) -> bool:
     """The driveline's ``hold_gear`` flag (``Controls.hold_gear``) for a gear ``request``.
 
-    The driveline offers one gear input, ``hold_gear``: its engine-brake mode, with no upshift
-    below the overspeed limit and a downshift (skipping gears if needed) whenever the engine
-    falls below ``engine_brake_min_speed``, into the lowest gear that keeps it at or below
-    ``engine_brake_max_speed``: a downshift happens only when the engine speed allows it. Both
-    ``"down"`` and ``"hold"`` engage it (there is no request for one gear down at any engine
-    speed yet, so the two bands act alike); ``"auto"`` leaves the shift schedule to itself
-    (which enters the same mode while the throttle is 0 and the endurance brake is on)."""
-    if request not in GEAR_REQUESTS:
-        raise ValueError(f"request must be one of {GEAR_REQUESTS}, got {request!r}")
+    ``hold_gear`` is the driveline's engine-brake mode: no upshift below the overspeed limit
+    (2500 rpm) and a downshift (skipping gears if needed) whenever the engine falls below
+    ``engine_brake_min_speed`` (1600 rpm), into the lowest gear that keeps it at or below
+    ``engine_brake_max_speed`` (2100 rpm). ``"hold"`` and ``"down"`` engage it (``"down"`` adds
+    :func:`downshift`); ``"auto"`` leaves the shift schedule to itself (which enters the same
+    mode while the throttle is 0 and the endurance brake is on)."""
+    _check_request(request)
     return request != "auto"
+
+
+def downshift(request: str) -> bool:
+    """The driveline's one-gear-down flag (``Controls.downshift``) for a gear ``request``: true
+    for ``"down"`` only.
+
+    A level request: while it is given, the driveline (in its engine-brake mode, as
+    :func:`hold_gear`) shifts one gear down whenever no shift is in progress, its
+    ``min_shift_interval`` (2 s; 6 s after an upshift) has passed and the lower gear keeps the
+    engine at or below the overspeed limit (2500 rpm); otherwise the gear stays. Held, it so
+    walks down one gear per interval to the lowest gear the engine can take at that speed: the
+    most engine braking."""
+    _check_request(request)
+    return request == "down"
 
 
 class DescentAction(NamedTuple):
@@ -150,6 +167,7 @@ __all__ = [
     "decode_action",
     "descent_action",
     "descent_action_of",
+    "downshift",
     "gear_request",
     "hold_gear",
     "pedal_levels",

@@ -37,6 +37,7 @@ from truckgym.envs.spec import (
     ACTION_SHAPES,
     decode_action,
     descent_action,
+    downshift,
     hold_gear,
     pedal_levels,
     target_speed,
@@ -81,10 +82,11 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
     on the level the cruise controller applies (it blends retarder first on its own; the lever
     keeps the endurance brake at least that far on, and the controller's integrator takes up
     the extra braking); ``a[2]`` the gear request in three bands: [-1, -1/3) one gear down,
-    [-1/3, 1/3) hold, [1/3, 1] automatic. Down and hold engage the driveline's hold-gear mode
-    (no upshift below 2500 rpm; a downshift whenever the engine falls below 1600 rpm, to the
-    lowest gear keeping it at or below 2100 rpm), so a downshift happens only where the engine
-    speed allows; the driveline has no one-gear-down request yet, so the two act alike.
+    [-1/3, 1/3) hold, [1/3, 1] automatic. Hold engages the driveline's hold-gear mode (no
+    upshift below 2500 rpm; a downshift whenever the engine falls below 1600 rpm, to the
+    lowest gear keeping it at or below 2100 rpm). Down adds one gear down to it, a level
+    request: while held, one more gear every 2 s (the shift interval) as long as the lower gear
+    keeps the engine at or below 2500 rpm, else the gear stays (``spec.downshift``).
     Actions are held for the control step. A wrong shape, NaN, inf or a value outside [-1, 1]
     raises ``ValueError``.
 
@@ -159,8 +161,10 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
     ``info["metrics"]`` carries the
     episode metrics so far on every step, so the last step has them however the episode ended.
     ``emergency_stop_at="bottom"`` brakes one JTG truck stopping sight distance before the end of
-    the longest descent; ABS (``anti_lock``) is off by default because without it full-pedal
-    stops lock wheels, and on by default it would change the default runs (``docs/envs.md``).
+    the longest descent; with ``emergency_stop_probability`` only that share of the episodes
+    has it (drawn at reset, the key is always there). ABS (``anti_lock``) is off by default
+    because without it full-pedal stops lock wheels, and on by default it would change the
+    default runs (``docs/envs.md``).
 
     ## Arguments
     | argument | default | meaning |
@@ -168,6 +172,7 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
     | ``slope`` | 0.06; None (RandomHighway) | descent grade in (0, 0.12]; RandomHighway: cap |
     | ``descent_length`` | None (2000 m) | LongDownhill only: the descent [m], in [500, 40000] |
     | ``height_difference`` | None | LongDownhill only: drop [m] in (0, 4800]; length H / slope |
+    | ``height_difference_range`` | None | LongDownhill only: (lo, hi) drop [m] drawn per episode |
     | ``roughness_class`` | "B" | ISO 8608 class A-H, or None (smooth) |
     | ``adhesion`` | "dry_asphalt" | surface condition name or theta in (0, 1.2] |
     | ``slope_range`` | None | (lo, hi): slope drawn uniformly every episode |
@@ -188,6 +193,7 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
     | ``anti_lock`` | False | ABS on the service brakes (``envs/vehicle/abs.py``; opt-in) |
     | ``emergency_stop_at`` | None | station [m] or "bottom": an emergency stop ends the episode |
     | ``emergency_stop_design_speed`` | None | [km/h] 20-120: the stop's JTG class (None: road's) |
+    | ``emergency_stop_probability`` | None | [0, 1] share of episodes with it ("bottom" if unset) |
 
     Unknown arguments and out-of-range values raise ``ValueError`` naming the argument. The
     scenario's arguments (road and initial state) are the fields of
@@ -219,7 +225,9 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
     * v1: the same classes and time limits, new defaults: ``action_mode="descent"`` (target
       speed, endurance-brake lever, gear request), ``observation="descent"`` (43 features: the
       vehicle's mass, endurance-brake capacity and power-to-weight, the remaining descent, the
-      brake fade) and ``vehicle="rigid_6x4_exhaust"``. v0 keeps its behaviour bit for bit.
+      brake fade) and ``vehicle="rigid_6x4_exhaust"``; the gear request's "down" band shifts
+      one gear down where the engine allows it ("hold" only holds). v0 keeps its behaviour bit
+      for bit.
     """
 
     metadata: ClassVar[dict] = {
@@ -238,6 +246,7 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
             opt.stop_speed,
             opt.anti_lock,
         )
+        self._stop_share = opt.stop_probability  # [-] None: the stop in every episode
         self._weights, self._fleet = opt.weights, opt.vehicles
         # the subclasses record their own arguments instead (they are what pickling rebuilds)
         EzPickle.__init__(self, source, scenario, **options)
@@ -298,6 +307,7 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
             self._load_road(spec, road_seed)
         else:
             self._ensure_terrain()  # a new vehicle empties the client
+        self._draw_stop(rng)  # draws only with emergency_stop_probability
         road, tables, s0 = self.road, self._tables, self._ep.start_station
         pos, yaw = road.pose(s0)
         pitch = math.atan(-tables.grade_at(s0))  # [rad] nose down positive on a descent
@@ -352,10 +362,10 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
         """The template of a control step: decode the action, :meth:`_simulate` the physics
         sub-steps into a :class:`~truckgym.envs.step.StepSummary`, and let the small consumers
         read it: the episode's metrics, the observation, the termination, the reward, the info."""
-        last, target, lever, hold = self._last, None, 0.0, False
+        last, target, lever, hold, down = self._last, None, 0.0, False, False
         if self.action_mode == "descent":
             target, lever, gear = descent_action(action)  # [m/s], [-], request
-            hold = hold_gear(gear)
+            hold, down = hold_gear(gear), downshift(gear)
         else:
             a0, a1 = decode_action(action, self.action_space.shape)
             if self.action_mode == "target_speed":
@@ -366,7 +376,7 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
             throttle, brake, retarder = self._driver.pedals(
                 target, last.state.speed, last.station, lever
             )
-        s = self._simulate(throttle, brake, retarder, target, lever=lever, hold=hold)
+        s = self._simulate(throttle, brake, retarder, target, lever=lever, hold=hold, down=down)
         if self._stop_station is not None and not s.numerical and (s.station >= self._stop_station):
             s = self._emergency_step(s)
         ep, obs = self._episode, None
@@ -399,16 +409,18 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
         *,
         lever: float = 0.0,
         hold: bool = False,
+        down: bool = False,
     ) -> StepSummary:
         """Run the control step's physics sub-steps from the pedal levels (with a ``target``
         [m/s], the cruise controller replans them at every driver tick, its endurance-brake
-        level never below ``lever``) with the driveline's ``hold`` gear flag, and reduce them.
+        level never below ``lever``) with the driveline's ``hold`` gear and ``down`` (one gear
+        down) flags, and reduce them.
         ``on_substep`` sees every sub-step's state as it is made."""
         veh_step, drv, hook = self.vehicle.step, self._driver, self.on_substep
         states, n, ticks = self._states, self._n_sub, self._ticks
         vlim = self._ep.numerical_speed_limit  # [m/s]
         steer, m, numerical, offset, in_hook = self._steer, 0, False, 0.0, False
-        controls = Controls(throttle, brake, retarder, steer, hold_gear=hold)
+        controls = Controls(throttle, brake, retarder, steer, hold_gear=hold, downshift=down)
         try:
             for i in range(n):
                 s = veh_step(controls)
@@ -428,7 +440,9 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
                     if m < n:
                         if target is not None:
                             throttle, brake, retarder = drv.pedals(target, v, drv.station, lever)
-                        controls = Controls(throttle, brake, retarder, steer, hold_gear=hold)
+                        controls = Controls(
+                            throttle, brake, retarder, steer, hold_gear=hold, downshift=down
+                        )
         except ValueError as exc:  # a vehicle layer refused a non-finite or out-of-range state
             if in_hook:
                 raise

@@ -28,6 +28,13 @@ Model (docs/vehicle_driveline.md has the equations, values and validation number
   gearbox downshifts (skipping gears if needed) to keep the engine between
   ``engine_brake_min_speed`` and ``engine_brake_max_speed``: the long-downgrade driver's low
   gear;
+* one-gear-down request (``downshift``, a level: it acts while it is given): it engages the
+  hold-gear mode and, when that mode itself keeps the gear, shifts one gear down provided no
+  shift is in progress, ``min_shift_interval`` (and after an upshift ``reversal_delay``) has
+  passed and the lower gear's kinematic engine speed is at or below ``overspeed_limit``;
+  otherwise the gear stays. Held, it takes one more gear every ``min_shift_interval`` until the
+  next gear would overspeed the engine (a gear taken near the limit is given back by the
+  overspeed upshift if the truck then gains speed);
 * endurance brake, commanded by one lever in [0, 1]. A retarder on the prop shaft (after the
   gearbox, so it keeps braking during shifts): T_r = f min(T_max, T_max (omega_p /
   omega_knee)^2, P_max / omega_p), omega_p = omega_w i_0, f the chamber fill following the
@@ -295,12 +302,17 @@ class Driveline:
         wheel_omega: float,
         vehicle_speed: float,
         hold_gear: bool = False,
+        *,
+        downshift: bool = False,
     ) -> DrivelineState:
         """Advance the shift logic and retarder by ``dt`` [s]; torques for this step.
 
         ``wheel_omega`` [rad/s] is the mean spin of the driven wheels (sets the engine speed
         when the clutch is closed and the retarder speed); ``vehicle_speed`` [m/s] drives the
-        shift schedule. Returns :class:`DrivelineState` (torques per driven wheel).
+        shift schedule. ``hold_gear``: the hold-gear / engine-brake mode; ``downshift``: that
+        mode plus one gear down where the engine speed allows it (a level request: one gear per
+        ``min_shift_interval`` while given, never above ``overspeed_limit``; the module
+        docstring). Returns :class:`DrivelineState` (torques per driven wheel).
         """
         # Cheap inline checks (NaN fails every comparison); the helper only builds the message.
         if not 0.0 < dt <= 1.0:
@@ -329,9 +341,12 @@ class Driveline:
         # Shift schedule (only when no shift is in progress).
         self._since_shift += dt
         if self._shift_left <= 0.0:
-            retarding = hold_gear or (throttle == 0.0 and retarder > 0.0)
+            retarding = hold_gear or downshift or (throttle == 0.0 and retarder > 0.0)
             w_ref = max(vehicle_speed, 0.0) / self.wheel_radius
             target, emergency = self._target_gear(w_ref, retarding)
+            g = self._gear
+            if downshift and target == g > 1 and w_ref * self._ratios[g - 2] <= self._w_over:
+                target = g - 1  # the requested gear down: the engine can take it
             if target != self._gear and self._since_shift >= p.min_shift_interval:
                 direction = 1 if target > self._gear else -1
                 if (

@@ -56,6 +56,7 @@ class Controls:
     park: bool = False  # spring brakes on the tandem
     hold_gear: bool = False  # keep a low gear for engine braking on a descent
     neutral: bool = False  # clutch open (coast-down tests)
+    downshift: bool = False  # hold_gear plus one gear down where the engine speed allows
 
     def __post_init__(self) -> None:
         for name in ("throttle", "brake", "retarder"):
@@ -258,6 +259,7 @@ class Vehicle:
                 float(w_drive),
                 speed,
                 hold_gear=controls.hold_gear,
+                downshift=controls.downshift,
             )
             sel, n = self._driven_sel, self._zero.shape[0]
             drive = np.zeros(n)  # [N m] on the driven wheels

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+from importlib import resources
 
 import pytest
 import yaml
@@ -11,21 +12,68 @@ from truckgym.agents import config
 from truckgym.agents.config import ALGOS, TrainConfig, parse_overrides, resolve_config
 from truckgym.agents.train import algo_class, algo_kwargs
 from truckgym.assets import asset
-from truckgym.envs.registration import ENVIRONMENTS
+from truckgym.envs.registration import ENVIRONMENTS, VERSIONS, registered_ids
+
+#: the packaged (algorithm, env id) pairs: every algorithm on the -v0 ids; PPO and SAC, the
+#: long-downgrade reference policies, on LongDownhill-v1
+PACKAGED = [(a, e) for e in sorted(ENVIRONMENTS) for a in ALGOS] + [
+    (a, "truckgym/LongDownhill-v1") for a in ("ppo", "sac")
+]
 
 
-@pytest.mark.parametrize("env", sorted(ENVIRONMENTS))
-@pytest.mark.parametrize("algo", ALGOS)
+def test_every_packaged_file_is_named_by_a_registered_id():
+    folder = resources.files("truckgym.assets").joinpath(config.HYPERPARAMS_DIR)
+    files = sorted(p.name for p in folder.iterdir() if p.name.endswith(".yaml"))
+    names = {config.env_name(e): e for e in registered_ids()}
+    found = [(f.split("_", 1)[0], names.get(f.split("_", 1)[1][: -len(".yaml")])) for f in files]
+    assert None not in {e for _, e in found}, files  # no file for an id that is not registered
+    assert sorted(found) == sorted(PACKAGED)
+
+
+@pytest.mark.parametrize(("algo", "env"), PACKAGED)
 def test_a_packaged_file_per_algo_and_env_in_the_zoo_format(algo, env):
     doc = yaml.safe_load(asset(config.hyperparams_file(algo, env)).read_text())
     assert set(doc) == {env, "truckgym"}
     cfg = resolve_config(algo, env)
     assert cfg.algo == algo and cfg.env == env and cfg.timesteps > 0
-    assert cfg.env_kwargs["action_mode"] == "target_speed"
+    v1 = env in VERSIONS
+    assert cfg.env_kwargs["action_mode"] == ("descent" if v1 else "target_speed")
     assert cfg.normalize is not None and cfg.normalize["norm_obs"] is True
     # every remaining key is a constructor argument of the SB3 class (what the zoo passes on)
     params = set(inspect.signature(algo_class(algo).__init__).parameters)
     assert set(algo_kwargs(cfg, 1)) <= params
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_the_v1_files_describe_the_long_downgrade_training_distribution(algo):
+    """One env whose resets draw the scenario: the vehicles, payloads, grades, drops, surfaces
+    and road classes of the long-downgrade suites, the stop on part of the episodes, and a
+    time limit for the longest road (600 m at 3 %) at the suites' 22 km/h mean."""
+    import gymnasium as gym
+
+    cfg = resolve_config(algo, "truckgym/LongDownhill-v1")
+    ekw = cfg.env_kwargs
+    assert set(ekw["vehicle_choices"]) == {
+        "rigid_6x4_exhaust",
+        "rigid_6x4_retarder",
+        "tractor_semitrailer_6axle",
+    }
+    assert ekw["payload_range"] == [0.5, 1.3] and ekw["slope_range"] == [0.03, 0.10]
+    assert ekw["height_difference_range"] == [150, 600]
+    assert set(ekw["adhesion_choices"]) == {"dry_asphalt", "wet_asphalt"}
+    assert ekw["roughness_classes"] == ["A", "B", "C"]
+    assert 0.2 <= ekw["emergency_stop_probability"] <= 0.4
+    longest = 1720.0 + 600.0 / 0.03  # [m] the paper road besides the descent, the descent
+    assert ekw["max_episode_steps"] >= 1.6 * longest  # 22 km/h at 10 Hz
+    assert cfg.action_repeat == 10
+    # gymnasium.make takes them as they are (what truckgym train's workers do)
+    env = gym.make(cfg.env, **ekw)
+    try:
+        assert env.spec.max_episode_steps == ekw["max_episode_steps"]
+        _, info = env.reset(seed=0)
+        assert info["vehicle"]["name"] in ekw["vehicle_choices"] and "emergency_stop" in info
+    finally:
+        env.close()
 
 
 def test_command_line_overrides_win():

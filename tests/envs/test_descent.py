@@ -44,6 +44,7 @@ def test_the_gear_request_has_three_bands(a2, band):
     a = spec.descent_action(np.array([0.0, -1.0, a2]))
     assert a.gear == band == spec.gear_request(a2)
     assert spec.hold_gear(band) is (band != "auto")
+    assert spec.downshift(band) is (band == "down")
 
 
 def test_the_descent_action_decodes_speed_and_lever_and_encodes_back():
@@ -129,9 +130,10 @@ def test_the_lever_is_a_floor_on_the_applied_endurance_brake(make):
 def test_the_gear_request_changes_the_engine_braking(make):
     """Measured, not assumed: down a straight 6 % from 50 km/h with a target of 80 km/h and the
     lever off, ``"auto"`` upshifts (gear 11, then 12 at 1900 rpm) and gains speed, ``"hold"``
-    and ``"down"`` drop to gear 10 at once (the engine fell below 1600 rpm in 11) and stay
-    there near 2200 rpm: the engine brakes harder, the truck gains less speed (docs/envs.md:
-    68.0 against 57.4 km/h after 12 s)."""
+    drops to gear 10 at once (the engine fell below 1600 rpm in 11) and stays there near
+    2200 rpm, ``"down"`` takes gear 10 too and gear 9 once the engine can take it (2-3 s
+    later, near 2300 rpm): each brakes harder (docs/envs.md: 68.0, 57.4 and 47.5 km/h after
+    12 s)."""
     road = straight_grade(1500.0, 0.06, "B", "dry_asphalt", runout=200.0)
     ix = {n: feature_index(n) for n in ("speed", "gear", "engine_speed")}
     end = {}
@@ -145,11 +147,35 @@ def test_the_gear_request_changes_the_engine_braking(make):
         )
         obs, _ = _drive(env, [spec.descent_action_of(80.0, 0.0, gear)] * 120)
         end[gear] = {k: obs[:, i] for k, i in ix.items()}
-    auto, hold = end["auto"], end["hold"]
-    assert np.array_equal(end["down"]["speed"], hold["speed"])  # one driveline mode today
+    auto, hold, down = end["auto"], end["hold"], end["down"]
     assert hold["gear"].max() < auto["gear"][-1]  # a lower gear throughout
     assert hold["engine_speed"][-60:].mean() > auto["engine_speed"][-60:].mean() + 300.0
     assert hold["speed"][-1] * 3.6 < auto["speed"][-1] * 3.6 - 5.0  # more engine braking
+    assert down["gear"][-1] == hold["gear"][-1] - 1 and np.all(down["gear"] <= hold["gear"])
+    assert np.all(np.diff(down["gear"]) >= -1)  # one gear at a time
+    assert down["speed"][-1] * 3.6 < hold["speed"][-1] * 3.6 - 5.0
+
+
+def test_down_takes_a_lower_gear_than_hold_on_the_long_downhill(make):
+    """``truckgym/LongDownhill-v1`` on 7 %, held at 60 km/h with the exhaust brake on: the
+    truck rolls the lead-in in ``"hold"`` (gear 11, about 1800 rpm); on the descent ``"hold"``
+    keeps gear 11, and ``"down"`` then takes gear 10 within a step (about 2250 rpm) and no
+    further (gear 9 would turn the engine near 2900 rpm, above the 2500 rpm limit)."""
+    env = make(gym.make, "truckgym/LongDownhill-v1", slope=0.07, initial_speed_range=(60.0, 60.0))
+    ix = {n: feature_index(n) for n in ("speed", "gear", "engine_speed")}
+    _, info = env.reset(seed=0)
+    while info["station"] < info["descent"]["start"]:
+        *_, term, _, info = env.step(spec.descent_action_of(60.0, 1.0, "hold"))
+        assert not term
+    runs = {}
+    for gear in ("hold", "down"):  # 6 s each
+        rows = [env.step(spec.descent_action_of(60.0, 1.0, gear))[0] for _ in range(60)]
+        runs[gear] = {k: np.array([r[i] for r in rows]) for k, i in ix.items()}
+    hold, down = runs["hold"], runs["down"]
+    assert np.all(hold["gear"] == 11) and np.all(down["gear"] == 10)
+    assert np.all(np.abs(hold["speed"] * 3.6 - 60.0) < 4.0)  # at 60 km/h
+    assert np.all(np.abs(down["speed"] * 3.6 - 60.0) < 4.0)
+    assert down["engine_speed"][10:].min() > hold["engine_speed"].max() + 300.0
 
 
 # ------------------------------------------------------------------------------ the features

@@ -210,6 +210,89 @@ def test_hold_gear_upshifts_only_above_the_overspeed_limit():
     assert s.gear == 10 and s.engine_speed / RPM <= P.overspeed_limit
 
 
+def _request_log(d, v, seconds, dt=0.05, **flags):
+    """Gears (after every step) and shift start times [s] at a steady speed ``v`` [m/s]."""
+    gears, times, last = [], [], d.gear
+    for k in range(round(seconds / dt)):
+        s = d.step(dt, 0.0, 0.0, v / R, v, **flags)
+        if s.gear != last:
+            times.append(k * dt)
+        last = s.gear
+        gears.append(s.gear)
+    return np.array(gears), np.array(times)
+
+
+def test_downshift_request_lowers_the_gear_by_exactly_one():
+    # gear 11 at 1800 rpm: inside the engine-brake window, so hold_gear keeps it; the request
+    # takes gear 10 (2250 rpm) at once, and gear 9 (2880 rpm) would overspeed: it stays
+    v = omega_for(11, 1800.0) * R
+    held, down = Driveline(), Driveline()
+    held.reset(v, gear=11)
+    down.reset(v, gear=11)
+    g_held, _ = _request_log(held, v, 10.0, hold_gear=True)
+    s = down.step(0.05, 0.0, 0.0, v / R, v, downshift=True)
+    assert s.gear == 10 and s.shifting and s.wheel_torque == 0.0  # the clutch opens
+    g_down, _ = _request_log(down, v, 10.0, downshift=True)
+    assert np.all(g_held == 11) and np.all(g_down == 10)
+    assert down.step(0.05, 0.0, 0.0, v / R, v, hold_gear=True).engine_speed / RPM == pytest.approx(
+        1800.0 * P.gear_ratios[9] / P.gear_ratios[10]
+    )
+    # the request implies the hold-gear mode: with it no upshift below the overspeed limit
+    # (the free schedule upshifts at 1900 rpm), with the schedule alone a 2250 rpm gear 10
+    # goes back up
+    free = Driveline()
+    free.reset(v, gear=10)
+    g_free, _ = _request_log(free, v, 10.0)
+    assert g_free[-1] == 11
+
+
+def test_downshift_request_refuses_a_gear_that_would_overspeed_the_engine():
+    # gear 11 at 2050 rpm: gear 10 would turn the engine at 2560 rpm > the 2500 rpm limit
+    rpm = 1.01 * P.overspeed_limit * P.gear_ratios[10] / P.gear_ratios[9]
+    v = omega_for(11, rpm) * R
+    d = Driveline()
+    d.reset(v, gear=11)
+    gears, times = _request_log(d, v, 10.0, downshift=True)
+    assert np.all(gears == 11) and times.size == 0
+    # just below the limit it is taken
+    v = omega_for(11, 0.99 * rpm) * R
+    d.reset(v, gear=11)
+    gears, _ = _request_log(d, v, 1.0, downshift=True)
+    assert gears[-1] == 10
+    # and in first gear there is none lower
+    v = omega_for(1, 1500.0) * R
+    d.reset(v, gear=1)
+    gears, _ = _request_log(d, v, 5.0, downshift=True)
+    assert np.all(gears == 1)
+
+
+def test_a_held_downshift_request_takes_one_gear_per_min_shift_interval():
+    # a wide overspeed limit lets the engine take several gears: the held request walks down
+    # one gear per min_shift_interval (2 s) and stops where the next gear would overspeed
+    params = dataclasses.replace(P, overspeed_limit=4000.0)
+    v = omega_for(11, 1700.0) * R
+    d = Driveline(params)
+    d.reset(v, gear=11)
+    dt = 0.05
+    gears, times = _request_log(d, v, 12.0, dt=dt, downshift=True)
+    expected = [10, 9, 8]  # 8: 3500 rpm; 7 would be 4520 rpm
+    assert sorted(set(gears), reverse=True) == expected
+    assert np.all(np.diff(gears) >= -1)  # one gear at a time
+    assert np.diff(times) == pytest.approx([params.min_shift_interval] * 2, abs=dt + 1e-9)
+    # no shift while one is in progress: a shift_time longer than the step keeps the gear
+    d.reset(v, gear=11)
+    s = [d.step(dt, 0.0, 0.0, v / R, v, downshift=True) for _ in range(3)]
+    assert [x.gear for x in s] == [10, 10, 10] and all(x.shifting for x in s)
+    # after an upshift the request waits the reversal delay as every downshift does
+    up = omega_for(10, 1950.0) * R
+    d.reset(up, gear=10)
+    while d.gear == 10:
+        d.step(dt, 0.5, 0.0, up / R, up)  # the free schedule upshifts above 1900 rpm
+    v = omega_for(11, 1700.0) * R
+    gears, times = _request_log(d, v, 10.0, dt=dt, downshift=True)
+    assert times[0] == pytest.approx(params.reversal_delay, abs=dt + 1e-9)
+
+
 def test_engine_braking_and_retarder_are_negative_and_bounded():
     d = Driveline()
     i0, eta0 = P.final_drive_ratio, P.final_drive_efficiency
