@@ -53,6 +53,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="total agent steps, env steps / action repeat (default: the config's n_timesteps)",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the model and the envs")
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        nargs="+",
+        default=None,
+        help="train each of these seeds into OUT/seed_<k>, in parallel through --jobs / "
+        "--backend (replaces --seed; agents/train_seeds.py)",
+    )
     parser.add_argument("--n-envs", type=int, default=None, help="parallel envs (processes)")
     parser.add_argument("--out", default="out/train", help="output directory")
     parser.add_argument(
@@ -105,6 +113,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-progress", dest="progress", action="store_false", help="no progress bar"
     )
+    from truckgym.eval.arguments import add_backend_arguments  # the sweeps' backend
+
+    add_backend_arguments(parser)
 
 
 def algo_class(algo: str):
@@ -238,13 +249,44 @@ def run(
     progress: bool = True,
     vehicle: str | None = None,
     payload: float | None = None,
+    seeds=None,
+    jobs: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
     **options,
 ) -> dict:
     """Train and save; returns a summary dict (paths, timesteps, wall time, steps/s, the last
     evaluation). ``options`` are the keywords of :func:`~truckgym.agents.config.resolve_config`
     (``config``, ``timesteps``, ``seed``, ``n_envs``, ``hyperparams``, ``env_kwargs``,
     ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``, ``vec_env``, ``action_repeat``; None or
-    not given: the hyperparameter file's value)."""
+    not given: the hyperparameter file's value).
+
+    ``seeds`` (a list) trains each seed into ``out/seed_<k>`` instead, through the backend
+    (``jobs``, ``backend``, ``address``): :func:`truckgym.agents.train_seeds.run_seeds`, whose
+    result (the per-seed table) is returned."""
+    if seeds is not None:
+        from truckgym.agents.train_seeds import run_seeds
+
+        options.pop("seed", None)  # --seed's default; the seeds replace it
+        return run_seeds(
+            seeds,
+            out=out,
+            resume=resume,
+            jobs=jobs,
+            backend=backend,
+            address=address,
+            algo=algo,
+            env=env,
+            progress=progress,
+            vehicle=vehicle,
+            payload=payload,
+            **options,
+        )
+    if jobs is not None or backend != "local" or address is not None:
+        raise ValueError(
+            "jobs, backend and address go with seeds (several training runs), got "
+            f"jobs={jobs!r}, backend={backend!r}, address={address!r} without seeds"
+        )
     import torch
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import VecNormalize

@@ -198,10 +198,21 @@ def test_the_cell_names_the_criterion_that_fails(one_cell):
 
 
 @pytest.mark.slow
-def test_quick_end_to_end_through_the_cli(tmp_path):
-    """The README's main job: the paper road and the 300 m long downgrade, each judged by every
-    criterion; failures occur and each names its criterion; at a fixed speed the hottest drum
-    rises with grade at the fixed height difference."""
+def test_quick_end_to_end_through_the_cli(tmp_path, monkeypatch):
+    """The README's main job, ``slope-table --quick``, through the CLI: the paper road and the
+    300 m long downgrade, each judged by every criterion; failures occur and each names its
+    criterion; at a fixed speed the hottest drum rises with grade at the fixed height
+    difference.
+
+    On sub-grids of the quick grids (the corners of the paper road's, three grades of the long
+    downgrade's at 60 km/h): the same code path, a seventh of the simulated driving (the whole
+    quick grid is about 400 CPU seconds, a third of the suite's budget; its figures are in
+    docs/eval.md). The grids are read when the run starts, so patching them here changes only
+    which cells run."""
+    monkeypatch.setattr(st, "QUICK_SLOPES", (2.0, 10.0))
+    monkeypatch.setattr(st, "QUICK_SPEEDS", (60.0, 100.0))
+    monkeypatch.setattr(st, "QUICK_LONG_SLOPES", (6.0, 8.0, 10.0))
+    monkeypatch.setattr(st, "QUICK_LONG_SPEEDS", (60.0,))
     out = tmp_path / "quick"
     assert cli.main(["slope-table", "--quick", "--out", str(out), "--jobs", "2", "-q"]) == 0
     for sub, slopes, speeds in (
@@ -232,7 +243,7 @@ def test_quick_end_to_end_through_the_cli(tmp_path):
             "runs_csv": out / "long-downgrade" / "slope_table_runs.csv",
             "figures": {},
         },
-        12,
+        len(st.QUICK_LONG_SLOPES) * len(st.QUICK_LONG_SPEEDS),
     )
     assert any(r["failed_criteria"] for r in long_rows)  # the grade matters
     for v in st.QUICK_LONG_SPEEDS:
