@@ -2,142 +2,83 @@
 
 ``truckgym benchmark --controllers cruise:60,jtg,gsrs,ppo --suite standard --out DIR`` drives
 every controller through every scenario of the suite (``assets/agents/suites.yaml``, or a YAML
-file of the same shape): the same env arguments and reset seed for all, so they meet the same
-road, roughness profile and initial speed. Episodes run in parallel over ``--jobs`` processes,
-with a progress bar. Written to ``DIR``:
+file of the same shape; :mod:`truckgym.agents.suites`): the same env arguments and reset seed
+for all, so they meet the same road, roughness profile and initial speed. Episodes run in
+parallel over ``--jobs`` processes, with a progress bar. Written to ``DIR``:
 
-* ``episodes.csv`` - one row per (controller, scenario): return, end reason, travel time, mean
-  speed, seat a_w (z) and a_v, max axle LTR, max sideslip, max brake temperature, ...;
+* ``episodes.csv`` - one row per (controller, run, scenario): return, end reason, travel time,
+  mean speed, seat a_w (z) and a_v, max axle LTR, max sideslip, max brake temperature, ...;
+  then the run (seed) of a learnt controller, whether the hottest drum passed the 260 C limit,
+  the emergency stop's overrun and margin [m], the oracle's speed;
 * ``summary.csv`` and ``summary.md`` - one row per controller, the same numbers formatted the
   same way: completion rate, mean return, mean speed, travel time (completed episodes), cab
   a_w and a_v, max LTR, max brake temperature, failures by reason and time-limit truncations;
+  then the runs, the IQM of the return over runs x scenarios with its 95 % stratified-bootstrap
+  interval (:mod:`truckgym.agents.statistics`, rliable), the finished rate (the road's end or
+  the emergency stop), brake-limit violations, brake failures, emergency stops and overruns;
+* ``seeds.csv`` (and a table in ``summary.md``) - per run of a controller with several seeds;
+* ``oracle.csv`` - with ``oracle``: every cruise episode of its search (scenario, speed, return);
 * ``benchmark.png`` - return, speed and brake temperature against the slope, a_v by class.
 
 ``--vehicle`` (a preset or a vehicle TOML) and ``--payload`` (fraction of the rated payload)
 override every scenario's own vehicle and payload (a given vehicle replaces a scenario's
 ``vehicle_choices``, a given payload its ``payload_range``); by default each scenario drives its
-own (the envs' default vehicle unless the suite names one).
+own (the envs' default vehicle unless the suite names one). ``--groups``, ``--scenario-ids``
+and ``--scenarios N`` drive a subset (:func:`~truckgym.agents.suites.select`); a scenario keeps
+its seed, so it is the same episode as in the whole suite.
 
 Controllers are specs (:func:`truckgym.agents.controllers.make_controller`): ``cruise:60``,
-``cruise_pedal:60``, ``jtg``, ``gsrs``, ``ppo`` (the shipped reference policy),
-``sb3:<model.zip>``, or any ``package.module:Class[:args]``.
+``cruise_pedal:60``, ``jtg``, ``cruise_jtg``, ``gsrs``, ``model``, ``ppo`` (the shipped
+reference policy), ``sb3:<model.zip>``, or any ``package.module:Class[:args]``; and ``oracle``
+(:mod:`truckgym.agents.oracle`), the best constant speed per scenario found by search. A learnt
+controller with several seeds is one spec whose model path is a glob or a ``+``-separated list
+(``sb3:runs/ppo_s*/model.zip``, ``sb3:a.zip+b.zip+c.zip``; a directory stands for its
+``model.zip``): each model is a run, driven on every scenario, and its IQM spans seeds x
+scenarios.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
-import csv
-import itertools
+import functools
+import glob
 import logging
 import math
 import multiprocessing as mp
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-import yaml
 from tqdm import tqdm
 
-from truckgym.envs.episode import FAILURES
+from truckgym.agents import oracle as orc
+from truckgym.agents.benchmark_report import (
+    COLUMNS,
+    SEED_COLUMNS,
+    format_row,
+    markdown_table,
+    plot,
+    seed_table,
+    summarise,
+    vehicles,
+    write_csv,
+)
+from truckgym.agents.statistics import DEFAULT_REPS, DEFAULT_SEED
+from truckgym.agents.suites import SUITES_ASSET, Scenario, load_suite, select, with_vehicle
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
 
 log = logging.getLogger(__name__)
-SUITES_ASSET = "agents/suites.yaml"
 DEFAULT_CONTROLLERS = "cruise:60,jtg,gsrs,ppo"
-
-#: summary columns: (CSV name, Markdown header, format)
-COLUMNS = (
-    ("controller", "controller", "{}"),
-    ("episodes", "episodes", "{:d}"),
-    ("completion_rate", "completed [%]", "{:.1f}"),
-    ("mean_return", "mean return", "{:.2f}"),
-    ("mean_speed_kmh", "mean speed [km/h]", "{:.1f}"),
-    ("travel_time_s", "travel time [s]", "{:.1f}"),
-    ("a_w_z", "cab a_w z [m/s^2]", "{:.3f}"),
-    ("a_v", "cab a_v [m/s^2]", "{:.3f}"),
-    ("max_ltr", "max LTR", "{:.3f}"),
-    ("max_brake_temperature", "max brake T [C]", "{:.1f}"),
-    ("failures", "failures", "{}"),
-    ("time_limit", "time limit", "{:d}"),
-)
+#: controller heads whose model path may name several seeds (a glob or a "+" list)
+_LEARNT = ("ppo", "sb3")
 
 
-@dataclass(frozen=True)
-class Scenario:
-    """One seeded episode setting of a suite."""
+@functools.cache
+def _brake_limit() -> float:
+    """[C] the hottest-drum limit of a brake-limit violation (``metrics/safety.toml``)."""
+    from truckgym.envs.metrics.safety import safety_params
 
-    index: int
-    env: str  # registered id
-    kwargs: dict = field(default_factory=dict)  # env arguments (and max_episode_steps)
-    seed: int = 0
-
-    @property
-    def label(self) -> str:
-        short = {"roughness_class": "class", "adhesion": "", "slope": "slope"}
-        parts = []
-        for k, v in self.kwargs.items():
-            if k == "max_episode_steps":
-                continue
-            if k == "slope":
-                v = f"{100 * float(v):g}%"
-            name = short.get(k, k)
-            parts.append(f"{name} {v}" if name else str(v).replace("_asphalt", ""))
-        return f"{self.env.split('/')[-1]} " + ", ".join(parts)
-
-
-def with_vehicle(
-    sc: Scenario, vehicle: str | None = None, payload: float | None = None
-) -> Scenario:
-    """``sc`` driving ``vehicle`` at ``payload`` (None: the scenario's own); a given vehicle
-    replaces the scenario's ``vehicle_choices``, a given payload its ``payload_range``."""
-    kw = dict(sc.kwargs)
-    if vehicle is not None:
-        kw.pop("vehicle_choices", None)
-        kw["vehicle"] = vehicle
-    if payload is not None:
-        kw.pop("payload_range", None)
-        kw["payload"] = payload
-    return Scenario(sc.index, sc.env, kw, sc.seed)
-
-
-def load_suite(suite: str) -> list[Scenario]:
-    """The scenarios of a named suite of ``assets/agents/suites.yaml`` or of a YAML file;
-    ``ValueError`` naming an unknown suite or a missing file."""
-    from truckgym.assets import asset
-
-    doc = yaml.safe_load(asset(SUITES_ASSET).read_text())
-    if suite in doc:
-        spec, source = doc[suite], f"{SUITES_ASSET}:{suite}"
-    elif suite.endswith((".yaml", ".yml")):
-        path = Path(suite)
-        if not path.is_file():
-            raise ValueError(f"suite file {suite!r} does not exist")
-        spec, source = yaml.safe_load(path.read_text()), suite
-    else:
-        raise ValueError(f"unknown suite {suite!r}: choose one of {sorted(doc)} or a YAML file")
-    if not isinstance(spec, dict) or not isinstance(spec.get("groups"), list):
-        raise ValueError(f"suite {source!r} must be a mapping with a 'groups' list")
-    seed = int(spec.get("seed", 0))
-    out: list[Scenario] = []
-    for g in spec["groups"]:
-        unknown = sorted(set(g) - {"env", "kwargs", "grid"})
-        if unknown or "env" not in g:
-            raise ValueError(
-                f"suite {source!r}: each group needs 'env' (and may have 'kwargs', "
-                f"'grid'), got keys {sorted(g)}"
-            )
-        grid = g.get("grid") or {}
-        keys = list(grid)
-        for values in itertools.product(*(grid[k] for k in keys)):
-            kw = dict(zip(keys, values, strict=True))
-            kw.update(copy.deepcopy(g.get("kwargs") or {}))
-            out.append(Scenario(len(out), g["env"], kw, seed + len(out)))
-    if not out:
-        raise ValueError(f"suite {source!r} has no scenario")
-    return out
+    return float(safety_params().brake_temperature_limit)
 
 
 # ------------------------------------------------------------------------------ episodes
@@ -188,6 +129,7 @@ def run_episode(spec: str, sc: Scenario) -> dict:
         ctrl.check_spaces(env.observation_space, env.action_space)
     rec = rollout(env, ctrl, seed=sc.seed)
     info, m, reason = rec.info, rec.metrics, rec.reason
+    stop = info.get("emergency_stop")
 
     def km(v):
         return float("nan") if v is None else 3.6 * float(v)
@@ -221,6 +163,14 @@ def run_episode(spec: str, sc: Scenario) -> dict:
         "max_sideslip_deg": math.degrees(float(m["max_sideslip"])),
         "max_brake_temperature": float(m["max_brake_temperature"]),
         "wall_s": rec.wall_time,
+        # appended: the run of a learnt controller, the long-descent safety outcomes
+        "run": 0,
+        "run_spec": spec,
+        "brake_limit_exceeded": int(float(m["max_brake_temperature"]) > _brake_limit()),
+        "emergency_stop": int(stop is not None),
+        "stop_overrun_m": float("nan") if stop is None else float(stop["overrun"]),
+        "stop_margin_m": float("nan") if stop is None else float(stop["margin"]),
+        "oracle_speed_kmh": float("nan"),
     }
 
 
@@ -228,107 +178,155 @@ def _job(args: tuple[str, Scenario]) -> dict:
     return run_episode(*args)
 
 
-# ------------------------------------------------------------------------------ summary
-def summarise(rows: list[dict], controllers: list[str]) -> list[dict]:
-    """One summary row per controller (raw numbers; :func:`format_row` formats them)."""
-    out = []
-    for spec in controllers:
-        mine = [r for r in rows if r["controller"] == spec]
-        done = [r for r in mine if r["completed"]]
-        fails = {k: sum(r["end"] == k for r in mine) for k in FAILURES}
-        out.append(
-            {
-                "controller": spec,
-                "episodes": len(mine),
-                "completion_rate": 100.0 * len(done) / len(mine),
-                "mean_return": float(np.mean([r["return"] for r in mine])),
-                "mean_speed_kmh": float(np.mean([r["mean_speed_kmh"] for r in mine])),
-                "travel_time_s": (
-                    float(np.mean([r["travel_time_s"] for r in done])) if done else float("nan")
-                ),
-                "a_w_z": float(np.mean([r["a_w_z"] for r in mine])),
-                "a_v": float(np.mean([r["a_v"] for r in mine])),
-                "max_ltr": float(max(r["max_ltr"] for r in mine)),
-                "max_brake_temperature": float(max(r["max_brake_temperature"] for r in mine)),
-                "failures": ", ".join(f"{k} {n}" for k, n in fails.items() if n) or "-",
-                "time_limit": sum(r["end"] == "time_limit" for r in mine),
-            }
-        )
-    return out
+# ------------------------------------------------------------------------------ controllers
+def expand_runs(spec: str) -> list[str]:
+    """The run specs of ``spec``: itself, or one per model of a learnt controller whose path is
+    a glob or a ``+``-separated list (a directory: its ``model.zip``). ``ValueError`` if a glob
+    matches nothing."""
+    head, sep, rest = spec.partition(":")
+    if head not in _LEARNT or not sep:
+        return [spec]
+    path, sep, args = rest.partition(":")
+    if not any(c in path for c in "*?[+"):
+        return [spec]
+    paths = []
+    for part in path.split("+"):
+        found = sorted(glob.glob(part)) if any(c in part for c in "*?[") else [part]
+        if not found:
+            raise ValueError(f"controller {spec!r}: {part!r} matches no model")
+        paths += found
+    paths = [str(Path(p) / "model.zip") if Path(p).is_dir() else p for p in paths]
+    return [f"{head}:{p}{sep}{args}" for p in paths]
 
 
-def _vehicles(rows: list[dict]) -> str:
-    """The vehicles the episodes drove, each with its payload (or payload range)."""
-    out = []
-    for name in sorted({r["vehicle"] for r in rows}):
-        f = [r["payload"] for r in rows if r["vehicle"] == name]
-        lo, hi = min(f), max(f)
-        out.append(f"`{name}` at payload {lo:g}" + (f"-{hi:g}" if hi > lo else ""))
-    return ", ".join(out)
-
-
-def format_row(row: dict) -> dict[str, str]:
-    return {name: fmt.format(row[name]) for name, _, fmt in COLUMNS}
-
-
-def markdown_table(summary: list[dict]) -> str:
-    head = [h for _, h, _ in COLUMNS]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for row in summary:
-        f = format_row(row)
-        lines.append("| " + " | ".join(f[name] for name, _, _ in COLUMNS) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def _write_csv(path: Path, rows: list[dict]) -> None:
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-
-
-def plot(rows: list[dict], controllers: list[str], path: Path) -> Path:
-    """Return, mean speed and max brake temperature against the slope (LongDownhill
-    scenarios, mean over classes and surfaces), seat a_v by roughness class (all)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 2, figsize=(10.0, 7.0), dpi=100)
-    panels = (
-        ("return", "episode return"),
-        ("mean_speed_kmh", "mean speed [km/h]"),
-        ("max_brake_temperature", "max brake temperature [C]"),
+def _specs(controllers) -> list[str]:
+    specs = (
+        [s.strip() for s in controllers.split(",")]
+        if isinstance(controllers, str)
+        else [str(s).strip() for s in controllers]
     )
-    sloped = [r for r in rows if r["slope"] != ""]
-    for ax, (key, ylabel) in zip(axes.flat[:3], panels, strict=True):
-        for c in controllers:
-            mine = [r for r in sloped if r["controller"] == c]
-            slopes = sorted({float(r["slope"]) for r in mine})
-            ys = [np.mean([r[key] for r in mine if float(r["slope"]) == s]) for s in slopes]
-            ax.plot([100 * s for s in slopes], ys, "o-", label=c)
-        ax.set_xlabel("descent slope [%] (LongDownhill)")
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-    ax = axes.flat[3]
-    classes = sorted({r["roughness_class"] for r in rows if r["roughness_class"] != ""})
-    width = 0.8 / max(1, len(controllers))
-    for i, c in enumerate(controllers):
-        ys = [
-            np.mean([r["a_v"] for r in rows if r["controller"] == c and r["roughness_class"] == k])
-            for k in classes
-        ]
-        ax.bar(np.arange(len(classes)) + i * width, ys, width, label=c)
-    ax.set_xticks(np.arange(len(classes)) + 0.4 - width / 2, classes)
-    ax.set_xlabel("ISO 8608 class (all scenarios)")
-    ax.set_ylabel("seat a_v [m/s^2]")
-    ax.grid(alpha=0.3, axis="y")
-    axes.flat[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    specs = [s for s in specs if s]
+    if not specs:
+        raise ValueError("controllers must name at least one controller")
+    if len(set(specs)) != len(specs):
+        raise ValueError(f"controllers must not repeat, got {specs}")
+    return specs
+
+
+def _check(jobs, max_steps) -> None:
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
+    if max_steps is not None and (
+        isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
+    ):
+        raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
+
+
+def _scenarios(suite, quick, max_steps, vehicle, payload, subset) -> list[Scenario]:
+    """The suite's scenarios to drive: the subset, the step cap and the vehicle override, each
+    vehicle checked here rather than in a worker."""
+    scenarios = select(load_suite("quick" if quick else suite), **subset)
+    if max_steps is not None:
+        scenarios = [s.with_kwargs(max_episode_steps=max_steps) for s in scenarios]
+    if vehicle is not None or payload is not None:
+        scenarios = [with_vehicle(s, vehicle, payload) for s in scenarios]
+    checked = set()
+    for s in scenarios:
+        v, f = s.kwargs.get("vehicle", DEFAULT_VEHICLE), s.kwargs.get("payload")
+        if repr((v, f)) not in checked:
+            checked.add(repr((v, f)))
+            VehicleConfig.coerce(v, f)
+    return scenarios
+
+
+# ------------------------------------------------------------------------------ the runs
+class _Runner:
+    """Drives (spec, scenario) episodes in rounds, in process or over a worker pool, each
+    (spec, scenario index) once."""
+
+    def __init__(self, jobs: int, progress: bool):
+        self.jobs, self.done = jobs, {}
+        self.bar = tqdm(total=0, desc="episodes", disable=None if progress else True)
+        self.pool = None
+        if jobs > 1:
+            ctx = mp.get_context("forkserver")
+            self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
+
+    def drive(self, work: list[tuple[str, Scenario]]) -> None:
+        work = list(
+            {(c, s.index): (c, s) for c, s in work if (c, s.index) not in self.done}.values()
+        )
+        self.bar.total += len(work)
+        self.bar.refresh()
+        if self.pool is None:
+            for w in work:
+                self.done[(w[0], w[1].index)] = run_episode(*w)
+                self.bar.update()
+            return
+        futures = {self.pool.submit(_job, w): w for w in work}
+        for fut in as_completed(futures):
+            c, s = futures[fut]
+            self.done[(c, s.index)] = fut.result()
+            self.bar.update()
+
+    def close(self) -> None:
+        self.bar.close()
+        if self.pool is None:
+            _close_envs()
+        else:
+            self.pool.shutdown()
+
+
+def _drive_all(specs, runs, searches, scenarios, runner) -> tuple[list[dict], list[dict]]:
+    """Every controller's rows (runs relabelled) and the oracle searches' episodes."""
+    # scenario by scenario, as the env cache of a process wants (one road built per scenario)
+    first = []
+    for s in scenarios:
+        first += [(r, s) for spec in specs if spec not in searches for r in runs[spec]]
+        first += [(orc.cruise_spec(v), s) for q in searches.values() for v in q.grid()]
+    runner.drive(first)
+    rows, tried = [], []
+    for spec in specs:
+        if spec in searches:
+            r, t = orc.oracle_rows(spec, searches[spec], scenarios, runner)
+            rows += r
+            tried += t
+            continue
+        for k, run in enumerate(runs[spec]):
+            for s in scenarios:
+                row = dict(runner.done[(run, s.index)])
+                rows.append({**row, "controller": spec, "run": k, "run_spec": run})
+    return rows, tried
+
+
+def _write(out_dir, name, scenarios, rows, summary, seeds, tried, run_info, specs) -> dict:
+    wall, jobs, driven = run_info
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(out_dir / "episodes.csv", rows)
+    write_csv(out_dir / "summary.csv", [format_row(r) for r in summary])
+    paths = {"episodes": out_dir / "episodes.csv", "summary_csv": out_dir / "summary.csv"}
+    table = markdown_table(summary)
+    seeds_md = ""
+    if seeds:
+        write_csv(out_dir / "seeds.csv", [format_row(r, SEED_COLUMNS) for r in seeds])
+        paths["seeds"] = out_dir / "seeds.csv"
+        seeds_md = f"\n## Per seed\n\n{markdown_table(seeds, SEED_COLUMNS)}"
+    if tried:
+        write_csv(out_dir / "oracle.csv", tried)
+        paths["oracle"] = out_dir / "oracle.csv"
+    (out_dir / "summary.md").write_text(
+        f"# Benchmark: suite `{name}`, {len(scenarios)} scenarios\n\n{table}\n"
+        f"Vehicles: {vehicles(rows)}.\n"
+        f"Mean over the suite's episodes; travel time over completed episodes; max LTR and max "
+        f"brake temperature are the worst episode's. {driven} episodes in {wall:.0f} s on "
+        f"{jobs} process(es).\n"
+        "IQM: interquartile mean of the return over runs x scenarios, 95 % stratified-bootstrap "
+        "interval over scenarios and runs (rliable). Finished: the road's end or the "
+        f"emergency stop. Brake T over limit: hottest drum above {_brake_limit():g} C.\n" + seeds_md
+    )
+    paths["summary_md"] = out_dir / "summary.md"
+    paths["plot"] = plot(rows, specs, out_dir / "benchmark.png")
+    return {"table": table, "paths": paths}
 
 
 # ------------------------------------------------------------------------------ CLI
@@ -338,13 +336,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--controllers",
         default=DEFAULT_CONTROLLERS,
-        help="comma-separated controller specs (cruise:60, cruise_pedal:60, jtg, "
-        "gsrs, ppo, sb3:<zip>, module:Class[:args])",
+        help="comma-separated controller specs (cruise:60, cruise_pedal:60, jtg, cruise_jtg, "
+        "gsrs, model, oracle[:step=20:refine=1], ppo, sb3:<zip>, sb3:<glob or a+b+c> for "
+        "several seeds, module:Class[:args])",
     )
     parser.add_argument(
-        "--suite", default="standard", help="suite name in assets/agents/suites.yaml or a YAML file"
+        "--suite",
+        default="standard",
+        help="suite name in assets/agents/suites.yaml (long_downgrade = long_downgrade_heldout) "
+        "or a YAML file",
     )
     parser.add_argument("--quick", action="store_true", help="the two-scenario 'quick' suite")
+    parser.add_argument(
+        "--groups", default=None, help="only these groups of the suite (0-based: '0,2')"
+    )
+    parser.add_argument(
+        "--scenario-ids", default=None, help="only these scenarios of the suite ('0,5,10-12')"
+    )
+    parser.add_argument(
+        "--scenarios",
+        type=int,
+        default=None,
+        help="only N scenarios, spread evenly over the (selected) suite",
+    )
     parser.add_argument(
         "--max-steps", type=int, default=None, help="cap every episode at this many control steps"
     )
@@ -355,6 +369,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "(default: each scenario's own)",
     )
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (1: in process)")
+    parser.add_argument(
+        "--reps", type=int, default=DEFAULT_REPS, help="bootstrap samples of the IQM interval"
+    )
+    parser.add_argument(
+        "--bootstrap-seed", type=int, default=DEFAULT_SEED, help="seed of the bootstrap"
+    )
     parser.add_argument("--out", default="out/benchmark", help="output directory")
     parser.add_argument(
         "--no-progress", dest="progress", action="store_false", help="no progress bar"
@@ -371,104 +391,80 @@ def run(
     progress: bool = True,
     vehicle: str | None = None,
     payload: float | None = None,
+    *,
+    groups=None,
+    scenario_ids=None,
+    scenarios: int | None = None,
+    reps: int = DEFAULT_REPS,
+    bootstrap_seed: int = DEFAULT_SEED,
 ) -> dict:
-    """Run the benchmark; returns the summary rows and the paths written."""
+    """Run the benchmark; returns the summary rows, the per-seed rows and the paths written."""
     from truckgym.agents.controllers import make_controller
 
-    specs = (
-        [s.strip() for s in controllers.split(",")]
-        if isinstance(controllers, str)
-        else [str(s).strip() for s in controllers]
-    )
-    specs = [s for s in specs if s]
-    if not specs:
-        raise ValueError("controllers must name at least one controller")
-    if len(set(specs)) != len(specs):
-        raise ValueError(f"controllers must not repeat, got {specs}")
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
-    if max_steps is not None and (
-        isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
-    ):
-        raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
+    specs = _specs(controllers)
+    _check(jobs, max_steps)
     if vehicle is not None or payload is not None:  # fail early on a bad vehicle or payload
         cfg = VehicleConfig.coerce(DEFAULT_VEHICLE if vehicle is None else vehicle, payload)
         payload = None if payload is None else cfg.payload
-    for s in specs:  # fail early, here, on unknown controllers or missing model files
-        make_controller(s)
-    scenarios = load_suite("quick" if quick else suite)
-    if max_steps is not None:
-        scenarios = [
-            Scenario(s.index, s.env, {**s.kwargs, "max_episode_steps": max_steps}, s.seed)
-            for s in scenarios
-        ]
-    if vehicle is not None or payload is not None:
-        scenarios = [with_vehicle(s, vehicle, payload) for s in scenarios]
-    # every scenario's vehicle at the payload it will drive, checked here rather than in a worker
-    checked = set()
-    for s in scenarios:
-        v, f = s.kwargs.get("vehicle", DEFAULT_VEHICLE), s.kwargs.get("payload")
-        if repr((v, f)) not in checked:
-            checked.add(repr((v, f)))
-            VehicleConfig.coerce(v, f)
-    work = [(c, s) for s in scenarios for c in specs]
+    searches = {s: q for s in specs if (q := orc.parse(s)) is not None}
+    runs = {s: expand_runs(s) for s in specs if s not in searches}
+    for rs in runs.values():  # fail early, here, on unknown controllers or missing model files
+        for r in rs:
+            make_controller(r)
+    subset = {"groups": groups, "ids": scenario_ids, "count": scenarios}
+    chosen = _scenarios(suite, quick, max_steps, vehicle, payload, subset)
+    n_work = sum(len(r) for r in runs.values()) * len(chosen)
+    n_work += sum(q.episodes() for q in searches.values()) * len(chosen)
     log.info(
-        "%d controllers x %d scenarios = %d episodes on %d process(es)",
+        "%d controllers x %d scenarios: at most %d episodes on %d process(es)",
         len(specs),
-        len(scenarios),
-        len(work),
+        len(chosen),
+        n_work,
         jobs,
     )
     t0 = time.perf_counter()
-    rows: list[dict] = []
-    bar = tqdm(total=len(work), desc="episodes", disable=None if progress else True)
+    runner = _Runner(jobs, progress)
     try:
-        if jobs == 1:
-            try:
-                for w in work:
-                    rows.append(run_episode(*w))
-                    bar.update()
-            finally:
-                _close_envs()
-        else:
-            ctx = mp.get_context("forkserver")
-            with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-                futures = [pool.submit(_job, w) for w in work]
-                for fut in as_completed(futures):
-                    rows.append(fut.result())
-                    bar.update()
+        rows, tried = _drive_all(specs, runs, searches, chosen, runner)
     finally:
-        bar.close()
+        runner.close()
     wall = time.perf_counter() - t0
-    rows.sort(key=lambda r: (specs.index(r["controller"]), r["scenario"]))
-    summary = summarise(rows, specs)
-    out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    _write_csv(out_dir / "episodes.csv", rows)
-    _write_csv(out_dir / "summary.csv", [format_row(r) for r in summary])
-    table = markdown_table(summary)
+    rows.sort(key=lambda r: (specs.index(r["controller"]), r["run"], r["scenario"]))
+    stats = {"reps": reps, "bootstrap_seed": bootstrap_seed}
+    summary = summarise(rows, specs, **stats)
+    seeds = seed_table(rows, specs, **stats)
     name = "quick" if quick else suite
-    (out_dir / "summary.md").write_text(
-        f"# Benchmark: suite `{name}`, {len(scenarios)} scenarios\n\n{table}\n"
-        f"Vehicles: {_vehicles(rows)}.\n"
-        f"Mean over the suite's episodes; travel time over completed episodes; max LTR and max "
-        f"brake temperature are the worst episode's. {len(work)} episodes in {wall:.0f} s on "
-        f"{jobs} process(es).\n"
-    )
-    png = plot(rows, specs, out_dir / "benchmark.png")
-    log.info("benchmark (%d episodes, %.0f s):\n%s", len(work), wall, table)
+    run_info = (wall, jobs, len(runner.done))
+    res = _write(Path(out), name, chosen, rows, summary, seeds, tried, run_info, specs)
+    log.info("benchmark (%d episodes, %.0f s):\n%s", len(runner.done), wall, res["table"])
     return {
         "summary": summary,
+        "seeds": seeds,
         "rows": rows,
-        "table": table,
+        "oracle": tried,
+        "table": res["table"],
         "wall_s": wall,
-        "paths": {
-            "episodes": out_dir / "episodes.csv",
-            "summary_csv": out_dir / "summary.csv",
-            "summary_md": out_dir / "summary.md",
-            "plot": png,
-        },
+        "paths": res["paths"],
     }
+
+
+__all__ = [
+    "COLUMNS",
+    "DEFAULT_CONTROLLERS",
+    "SEED_COLUMNS",
+    "SUITES_ASSET",
+    "Scenario",
+    "add_arguments",
+    "expand_runs",
+    "format_row",
+    "load_suite",
+    "markdown_table",
+    "plot",
+    "run",
+    "run_episode",
+    "summarise",
+    "with_vehicle",
+]
 
 
 if __name__ == "__main__":

@@ -15,10 +15,14 @@ every observation set, so they drive the ``-v1`` ids' ``"descent"`` observation 
 * :class:`JTGRule` (``jtg``) - the JTG D20 design speed of the grade (maximum-grade table) and
   of the curve radius (minimum radius) at every preview point, reached on a comfortable braking
   curve;
-* :class:`GSRSRule` (``gsrs``) - the largest constant speed whose predicted drum temperature at
-  the bottom of the road's longest descent stays below the limit
-  (:func:`~truckgym.envs.vehicle.descent.safe_descent_speed`, the GSRS idea on our brake model),
-  replanned with the current drum temperature as the truck goes down;
+* :class:`~truckgym.agents.baselines.CruiseJTG` (``cruise_jtg``) - a constant speed: the JTG
+  D20 design speed for the grade of the road's longest descent;
+* :class:`~truckgym.agents.baselines.GSRSRule` (``gsrs``) - GSRS's weight-specific speed (the
+  faithful FHWA model) for the episode's gross mass and the longest descent;
+* :class:`~truckgym.agents.baselines.ModelRule` (``model``) - our brake model's safe descent
+  speed (:func:`~truckgym.envs.vehicle.descent.safe_descent_speed`) for the episode's vehicle,
+  replanned with the current drum temperature as the truck goes down
+  (:mod:`truckgym.agents.baselines`, re-exported here);
 * :class:`~truckgym.agents.policy.PolicyController` (``ppo`` = the shipped reference policy,
   ``sb3:<model.zip>``) - an SB3 model, with the VecNormalize statistics it was trained with
   applied to the observation (:mod:`truckgym.agents.policy`, re-exported here).
@@ -36,10 +40,25 @@ import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import ClassVar, Protocol, Self, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
+from truckgym.agents.baselines import CruiseJTG, GSRSParams, GSRSRule, ModelParams, ModelRule
+from truckgym.agents.controller_base import ASSET as ASSET  # re-exported
+from truckgym.agents.controller_base import OBS_BRAKE_T as OBS_BRAKE_T  # re-exported
+from truckgym.agents.controller_base import (
+    OBS_CURVATURE,
+    OBS_GRADE,
+    OBS_GRADE_HERE,
+    OBS_SPEED,
+    PREVIEW,
+    braking_curve,
+)
+from truckgym.agents.controller_base import AssetParams as _AssetParams
+from truckgym.agents.controller_base import check_obs as _check_obs
+from truckgym.agents.controller_base import check_speed as _check_speed
+from truckgym.agents.controller_base import speed_range as _speed_range
 from truckgym.agents.policy import (
     LOADABLE_ALGOS,
     REFERENCE_DIR,
@@ -48,27 +67,8 @@ from truckgym.agents.policy import (
     reference_model_path,
     vecnormalize_path,
 )
-from truckgym.envs.observation import (
-    N_FEATURES,
-    OBSERVATION_SIZES,
-    PREVIEW_DISTANCES,
-    brake_names,
-    feature_index,
-    feature_slice,
-    preview_names,
-)
-from truckgym.envs.params import check_positive, from_asset, unit
-from truckgym.envs.spec import ACTION_MODES, TARGET_SPEED_RANGE, target_action
-
-#: [m] stations of the grade/curvature preview in the observation (0 = the front axle)
-PREVIEW = (0.0, *PREVIEW_DISTANCES)
-#: where the controllers read the observation, looked up by feature name (docs/envs.md)
-OBS_SPEED = feature_index("speed")
-OBS_GRADE_HERE = feature_index("grade")  # at the front axle
-OBS_GRADE = feature_slice(preview_names("grade"))
-OBS_CURVATURE = feature_slice(preview_names("curvature"))
-OBS_BRAKE_T = feature_slice(brake_names())
-ASSET = "agents/controllers.toml"
+from truckgym.envs.params import check_positive, unit
+from truckgym.envs.spec import ACTION_MODES, target_action
 
 
 @runtime_checkable
@@ -84,43 +84,7 @@ class Controller(Protocol):
         """The action for ``obs`` (float32, inside the env's action space)."""
 
 
-def _check_obs(obs) -> np.ndarray:
-    a = np.asarray(obs, dtype=np.float64)
-    if a.ndim != 1 or a.shape[0] not in OBSERVATION_SIZES.values():
-        raise ValueError(
-            f"obs must be the {N_FEATURES}-feature observation of docs/envs.md (or the "
-            f"{OBSERVATION_SIZES['descent']}-feature 'descent' one), got shape {a.shape}"
-        )
-    return a
-
-
 # ------------------------------------------------------------------------------ parameters
-def _check_speed(obj, name: str) -> None:
-    """``obj.name`` [km/h] inside the target-speed range."""
-    v = getattr(obj, name)
-    t0, t1 = TARGET_SPEED_RANGE
-    if not t0 <= v <= t1:
-        raise ValueError(f"{type(obj).__name__}.{name} must be in [{t0:g}, {t1:g}] km/h, got {v!r}")
-
-
-def _speed_range(obj, lo: str, hi: str) -> None:
-    _check_speed(obj, lo)
-    _check_speed(obj, hi)
-    a, b = getattr(obj, lo), getattr(obj, hi)
-    if a > b:
-        raise ValueError(f"{type(obj).__name__}.{lo} must be <= {hi}, got {a!r} > {b!r}")
-
-
-class _AssetParams:
-    """A controller's parameters, read from its table of ``assets/agents/controllers.toml``."""
-
-    _table: ClassVar[str]  # the table of the asset
-
-    @classmethod
-    def from_asset(cls, **overrides) -> Self:
-        return from_asset(cls, ASSET, cls._table, **overrides)
-
-
 @dataclass(frozen=True)
 class CruiseParams(_AssetParams):
     """Constant-speed cruise (``assets/agents/controllers.toml [cruise]``)."""
@@ -153,27 +117,6 @@ class JTGParams(_AssetParams):
             raise ValueError(
                 f"JTGParams.general_radius must be true or false, got {self.general_radius!r}"
             )
-
-
-@dataclass(frozen=True)
-class GSRSParams(_AssetParams):
-    """Brake-temperature-aware descent speed (``[gsrs]``)."""
-
-    _table: ClassVar[str] = "gsrs"
-
-    max_speed: float = field(metadata=unit("km/h", "never faster"))
-    min_speed: float = field(metadata=unit("km/h", "never slower"))
-    deceleration: float = field(metadata=unit("m/s^2", "braking curve to the descent speed"))
-    temperature_limit: float = field(metadata=unit("degC", "hottest drum at the bottom"))
-    retarder: float = field(metadata=unit("-", "retarder fill of the prediction, 0-1"))
-    replan_distance: float = field(metadata=unit("m", "replan every this far"))
-    resolution: float = field(metadata=unit("km/h", "speed grid of the search"))
-
-    def __post_init__(self) -> None:
-        _speed_range(self, "min_speed", "max_speed")
-        check_positive(self, "deceleration", "temperature_limit", "replan_distance", "resolution")
-        if not 0.0 <= self.retarder <= 1.0:
-            raise ValueError(f"GSRSParams.retarder must be in [0, 1], got {self.retarder!r}")
 
 
 # ------------------------------------------------------------------------------ baselines
@@ -234,14 +177,6 @@ class PedalCruise:
         return np.array([pedal, retarder], dtype=np.float32)
 
 
-def braking_curve(limits_kmh, distances, deceleration: float) -> float:
-    """The fastest speed now [km/h] from which every limit ``limits_kmh`` at ``distances`` [m]
-    ahead is reached by decelerating at ``deceleration`` [m/s^2]: min sqrt(v_i^2 + 2 a d_i)."""
-    v = np.asarray(limits_kmh, dtype=float) / 3.6
-    d = np.maximum(np.asarray(distances, dtype=float), 0.0)
-    return float(np.min(np.sqrt(v * v + 2.0 * deceleration * d)) * 3.6)
-
-
 class JTGRule:
     """Cruise at the JTG D20 design speed the road allows: at each preview point the fastest
     design-speed class whose maximum grade admits abs(grade) and whose minimum radius (general or
@@ -281,100 +216,6 @@ class JTGRule:
             self.design_speed(g, k) for g, k in zip(o[OBS_GRADE], o[OBS_CURVATURE], strict=True)
         ]
         return target_action(braking_curve(limits, PREVIEW, self.params.deceleration))
-
-
-class GSRSRule:
-    """The largest constant speed whose predicted hottest-drum temperature at the bottom of the
-    road's longest descent (``info["descent"]``: start, end, mean grade) stays at or below the
-    limit, from the current drum temperature (observation) and station (``info["station"]``);
-    :func:`~truckgym.envs.vehicle.descent.safe_descent_speed` with the driveline's hold-gear
-    engine braking and the retarder. Before the descent the target is the braking curve to that
-    speed at its start, on it the speed is replanned every ``replan_distance``, after it the
-    target is ``max_speed``. Brake temperature only: curves and comfort are not its business.
-
-    The prediction is made for the episode's vehicle: its config comes with the reset's
-    ``info["vehicle"]["config"]`` (gross mass, brakes, driveline, endurance brake, road loads);
-    without one, the environments' default vehicle."""
-
-    action_mode = "target_speed"
-
-    def __init__(self, **overrides):
-        self.params = GSRSParams.from_asset(**overrides)
-        self.name = "gsrs"
-        self._vehicle = self._driveline = None
-        self._use_vehicle(None)
-        self.reset()
-
-    def _use_vehicle(self, config) -> None:
-        from truckgym.envs.vehicle.config import default_config
-        from truckgym.envs.vehicle.driveline import Driveline
-
-        config = default_config() if config is None else config
-        if config == self._vehicle:
-            return
-        self._vehicle = config
-        # the driveline's long-downgrade gear choice with the wheel asset's rolling radius
-        self._driveline = Driveline(
-            config.driveline, wheel_radius=config.wheel.radius, endurance=config.endurance
-        )
-        self._ambient = config.brakes.ambient_temperature  # [C]
-
-    def reset(self, seed: int | None = None) -> None:
-        self._plan: tuple[float, float] | None = None  # (station planned at [m], speed [km/h])
-        self._descent = None
-        self.plans = 0  # safe_descent_speed calls this episode
-
-    def safe_speed(self, downgrade: float, length: float, temperature: float) -> float:
-        """[km/h] the safe constant speed for ``length`` [m] of ``downgrade`` from drums at
-        ``temperature`` [C]."""
-        from truckgym.envs.vehicle.descent import safe_descent_speed
-
-        p = self.params
-        if downgrade <= 0.0 or length <= 1.0:
-            return p.max_speed
-        if temperature >= p.temperature_limit:
-            return p.min_speed
-        self.plans += 1
-        c = self._vehicle
-        v = safe_descent_speed(
-            min(downgrade, 0.12),
-            length,
-            c.gross_mass,
-            temperature_limit=p.temperature_limit,
-            retarder=p.retarder,
-            initial_temperature=temperature,
-            ambient_temperature=self._ambient,
-            brakes=c.brakes,
-            driveline=self._driveline,
-            road=c.road_loads,
-            brake_torques=c.brake_torques,
-            speed_range=(p.min_speed / 3.6, p.max_speed / 3.6),
-            resolution=p.resolution / 3.6,
-        )
-        return min(max(v * 3.6, p.min_speed), p.max_speed)
-
-    def act(self, obs, info) -> np.ndarray:
-        o = _check_obs(obs)
-        p = self.params
-        vehicle = (info or {}).get("vehicle") or {}
-        if "config" in vehicle:  # the reset's info
-            self._use_vehicle(vehicle["config"])
-        descent, station = (info or {}).get("descent"), (info or {}).get("station")
-        if descent is None or station is None:
-            return target_action(p.max_speed)
-        if descent != self._descent:
-            self._descent, self._plan = dict(descent), None
-        start, end = float(descent["start"]), float(descent["end"])
-        if station >= end:
-            return target_action(p.max_speed)
-        here = max(float(station), start)
-        if self._plan is None or here - self._plan[0] >= p.replan_distance:
-            temp = float(np.max(o[OBS_BRAKE_T]))  # [C] hottest drum
-            self._plan = (here, self.safe_speed(-float(descent["grade"]), end - here, temp))
-        v = self._plan[1]
-        if station < start:
-            v = min(p.max_speed, braking_curve([v], [start - station], p.deceleration))
-        return target_action(v)
 
 
 # ------------------------------------------------------------------------------ specs
@@ -427,13 +268,16 @@ for _name, _factory in (
     ("cruise_pedal", PedalCruise),
     ("jtg", JTGRule),
     ("gsrs", GSRSRule),
+    ("cruise_jtg", CruiseJTG),
+    ("model", ModelRule),
     ("ppo", _ppo),
     ("sb3", _sb3),
 ):
     register_controller(_name, _factory)
 del _name, _factory
 SPEC_HELP = (
-    "cruise[:km/h], cruise_pedal[:km/h], jtg, gsrs, ppo (the reference policy), "
+    "cruise[:km/h], cruise_pedal[:km/h], jtg, cruise_jtg, gsrs, model, ppo (the reference "
+    "policy), "
     "ppo:<model.zip>, sb3:<model.zip>, or an import path module:attr[:args]"
 )
 
@@ -482,11 +326,14 @@ __all__ = [
     "REFERENCE_DIR",
     "Controller",
     "Cruise",
+    "CruiseJTG",
     "CruiseParams",
     "GSRSParams",
     "GSRSRule",
     "JTGParams",
     "JTGRule",
+    "ModelParams",
+    "ModelRule",
     "PedalCruise",
     "PolicyController",
     "braking_curve",

@@ -43,11 +43,11 @@ a truck at the signed speeds (the reduced model) replace the drive's where hotte
 limits are derived again until the signs no longer change.
 
 **Which drive.** The default is the reference PPO policy (``ppo``), if it loads and completes
-the road; the model-based planner (``gsrs``, alias ``model``: :class:`GSRSRule`, our brake
-model's safe descent speed) drives too, as a cross-check: its advised speed per segment is in
-the segment table. If the policy cannot drive the road, the planner's drive is used and the
-report says why. The drive matters through the drum temperature it leaves (where the trucks
-arrive with hot brakes), its seat vibration and its load transfer in the curves.
+the road; the model-based planner (``model``: :class:`~truckgym.agents.baselines.ModelRule`,
+our brake model's safe descent speed) drives too, as a cross-check: its advised speed per
+segment is in the segment table. If the policy cannot drive the road, the planner's drive is
+used and the report says why. The drive matters through the drum temperature it leaves (where
+the trucks arrive with hot brakes), its seat vibration and its load transfer in the curves.
 
 Outputs in ``--out``: ``speed_profile.csv`` (per station), ``speed_signs.csv`` (per segment),
 ``speed_profile.png``, ``speed_profile.geojson`` (when the file has a geo-reference that can be

@@ -57,15 +57,15 @@ OPTIONS = (
         "--controller",
         {
             "default": "ppo",
-            "help": "the drive: ppo (reference policy, default), gsrs or model "
-            "(the planner), cruise:<km/h>, jtg, module:Class",
+            "help": "the drive: ppo (reference policy, default), model (the planner), "
+            "gsrs (GSRS's weight-specific speed), cruise:<km/h>, jtg, module:Class",
         },
     ),
     (
         "--cross-check",
         {
-            "default": "gsrs",
-            "help": "a second drive for comparison (default gsrs, the model-based "
+            "default": "model",
+            "help": "a second drive for comparison (default model, the model-based "
             "planner; 'none' for none)",
         },
     ),
@@ -182,7 +182,7 @@ def run(
     vehicle: str = DEFAULT_VEHICLE,
     payload: float = 1.0,
     controller: str = "ppo",
-    cross_check: str | None = "gsrs",
+    cross_check: str | None = "model",
     roughness_class: str | None = "B",
     adhesion="dry_asphalt",
     design_speed: float | None = None,

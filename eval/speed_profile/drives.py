@@ -12,8 +12,9 @@ import numpy as np
 
 from truckgym.eval.speed_profile.signs import Segment, signs_at
 
-#: controller specs with a meaning here beyond make_controller's
-ALIASES = {"model": "gsrs"}
+#: controller specs with a meaning here beyond make_controller's (none today: ``model`` is
+#: make_controller's planner, ``gsrs`` the faithful GSRS weight-specific speed)
+ALIASES: dict[str, str] = {}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -63,7 +64,7 @@ class SignController:
 
 
 def make_drive_controller(spec: str):
-    """A controller for a drive: ``model`` (the planner, :class:`GSRSRule`), or any spec of
+    """A controller for a drive: ``model`` (the planner, :class:`ModelRule`), or any spec of
     :func:`~truckgym.agents.controllers.make_controller`."""
     from truckgym.agents.controllers import make_controller
 

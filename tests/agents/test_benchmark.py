@@ -21,7 +21,10 @@ def _table(md: str) -> list[list[str]]:
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
-    return benchmark.run(controllers=QUICK, quick=True, jobs=1, out=str(out), progress=False), out
+    res = benchmark.run(
+        controllers=QUICK, quick=True, jobs=1, reps=500, out=str(out), progress=False
+    )
+    return res, out
 
 
 def test_every_controller_drives_every_scenario(quick_run):
@@ -129,7 +132,9 @@ def test_the_cli_runs(tmp_path):
 @pytest.mark.slow
 def test_parallel_jobs_give_the_same_results(quick_run, tmp_path):
     res, _ = quick_run
-    par = benchmark.run(controllers=QUICK, quick=True, jobs=2, out=str(tmp_path), progress=False)
+    par = benchmark.run(
+        controllers=QUICK, quick=True, jobs=2, reps=500, out=str(tmp_path), progress=False
+    )
     assert par["table"] == res["table"]
 
 
@@ -191,3 +196,167 @@ def test_a_bad_vehicle_fails_the_benchmark_before_any_episode(tmp_path, kwargs, 
             **kwargs,
         )
     assert not (tmp_path / "out").exists()
+
+
+# ------------------------------------------------------------------------------ statistics
+NEW = (
+    "runs",
+    "iqm_return",
+    "iqm_return_low",
+    "iqm_return_high",
+    "finished_rate",
+    "brake_limit_violations",
+    "brake_failures",
+    "emergency_stops",
+    "stop_overruns",
+    "max_stop_overrun_m",
+)
+
+
+def test_the_new_columns_are_appended(quick_run):
+    _, out = quick_run
+    with (out / "summary.csv").open() as fh:
+        head = next(csv.reader(fh))
+    assert tuple(head[-len(NEW) :]) == NEW
+    assert head[: -len(NEW)][:3] == ["controller", "episodes", "completion_rate"]
+    with (out / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0])[-7:] == [
+        "run",
+        "run_spec",
+        "brake_limit_exceeded",
+        "emergency_stop",
+        "stop_overrun_m",
+        "stop_margin_m",
+        "oracle_speed_kmh",
+    ]
+
+
+def test_the_descent_baselines_and_the_oracle_on_held_out_scenarios(tmp_path):
+    # two held-out scenarios (one with the emergency stop), 15 control steps each
+    res = benchmark.run(
+        controllers="cruise_jtg,gsrs,model,oracle:lo=40:hi=60:step=20:refine=1",
+        suite="long_downgrade",
+        scenario_ids="0,54",
+        max_steps=15,
+        jobs=1,
+        reps=200,
+        out=str(tmp_path),
+        progress=False,
+    )
+    summary = {s["controller"]: s for s in res["summary"]}
+    assert list(summary) == ["cruise_jtg", "gsrs", "model", "oracle:lo=40:hi=60:step=20:refine=1"]
+    for s in summary.values():
+        assert s["episodes"] == 2 and s["runs"] == 1
+        assert s["iqm_return_low"] <= s["iqm_return"] <= s["iqm_return_high"]
+        assert s["iqm_return"] == pytest.approx(s["mean_return"])  # 2 values: nothing trimmed
+        assert s["finished_rate"] == 0.0 and s["emergency_stops"] == 0  # cut before the stop
+    # the oracle: 40 and 60 km/h, then 50; its episode is the best cruise's
+    tried = res["oracle"]
+    assert sorted({t["speed_kmh"] for t in tried}) == [40.0, 50.0, 60.0]
+    for r in (r for r in res["rows"] if r["controller"].startswith("oracle")):
+        mine = [t for t in tried if t["scenario"] == r["scenario"]]
+        best = max(mine, key=lambda t: t["return"])
+        assert r["oracle_speed_kmh"] == best["speed_kmh"] and r["return"] == best["return"]
+    assert (tmp_path / "oracle.csv").is_file()
+    # deterministic statistics: the same table again from the same episodes
+    again = benchmark.summarise(res["rows"], list(summary), reps=200)
+    assert [benchmark.format_row(r) for r in again] == [
+        benchmark.format_row(r) for r in res["summary"]
+    ]
+    assert [r["iqm_return_low"] for r in again] == [r["iqm_return_low"] for r in res["summary"]]
+
+
+def test_a_learnt_controller_with_several_seeds(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from truckgym.agents.benchmark import expand_runs
+
+    env = gym.make("truckgym/LongDownhill-v1", slope=0.08, descent_length=500.0)
+    for seed in (1, 2):
+        d = tmp_path / f"ppo_s{seed}"
+        d.mkdir()
+        PPO("MlpPolicy", env, n_steps=16, batch_size=16, seed=seed, device="cpu").save(
+            d / "model.zip"
+        )
+    env.close()
+    spec = f"sb3:{tmp_path}/ppo_s*:action_mode=descent"
+    assert expand_runs(spec) == [
+        f"sb3:{tmp_path}/ppo_s{k}/model.zip:action_mode=descent" for k in (1, 2)
+    ]
+    assert expand_runs("cruise:60") == ["cruise:60"]
+    with pytest.raises(ValueError, match="matches no model"):
+        expand_runs(f"sb3:{tmp_path}/none_*")
+    res = benchmark.run(
+        controllers=f"{spec},cruise_jtg",
+        suite="long_downgrade",
+        scenario_ids="3,4",
+        max_steps=5,
+        jobs=1,
+        reps=100,
+        out=str(tmp_path / "out"),
+        progress=False,
+    )
+    s = res["summary"][0]
+    assert s["controller"] == spec and s["runs"] == 2 and s["episodes"] == 4
+    assert [(r["controller"], r["run"]) for r in res["seeds"]] == [(spec, 0), (spec, 1)]
+    assert res["summary"][1]["runs"] == 1
+    text = (tmp_path / "out" / "summary.md").read_text()
+    assert "## Per seed" in text and (tmp_path / "out" / "seeds.csv").is_file()
+
+
+def test_the_cli_takes_a_subset(tmp_path):
+    cli.main(
+        [
+            "benchmark",
+            "--controllers",
+            "gsrs",
+            "--suite",
+            "long_downgrade_heldout",
+            "--groups",
+            "1",
+            "--scenarios",
+            "2",
+            "--max-steps",
+            "3",
+            "--reps",
+            "50",
+            "--jobs",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+            "-q",
+        ]
+    )
+    with (tmp_path / "episodes.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [int(r["scenario"]) for r in rows] == [36, 45]
+
+
+@pytest.mark.slow
+def test_whole_short_descents_with_the_emergency_stop(tmp_path):
+    suite = tmp_path / "short.yaml"
+    suite.write_text(
+        "seed: 7\n"
+        "groups:\n"
+        "  - env: truckgym/LongDownhill-v1\n"
+        "    kwargs: {descent_length: 500, slope: 0.08, max_episode_steps: 4000}\n"
+        "    grid:\n"
+        "      emergency_stop_at: [null, bottom]\n"
+    )
+    res = benchmark.run(
+        controllers="cruise_jtg,gsrs,model",
+        suite=str(suite),
+        jobs=2,
+        reps=200,
+        out=str(tmp_path / "out"),
+        progress=False,
+    )
+    for s in res["summary"]:
+        assert s["finished_rate"] == 100.0 and s["brake_failures"] == 0
+        assert s["emergency_stops"] == 1 and s["completion_rate"] == 50.0
+    stop = [r for r in res["rows"] if r["emergency_stop"]]
+    assert len(stop) == 3 and all(r["end"] == "emergency_stop" for r in stop)
+    assert all(r["stop_overrun_m"] >= 0.0 for r in stop)

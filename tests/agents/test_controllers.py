@@ -10,16 +10,24 @@ import truckgym  # noqa: F401 - registers the ids
 from truckgym.agents import controllers as ctl
 from truckgym.agents.controllers import (
     Controller,
-    GSRSRule,
     JTGParams,
     JTGRule,
+    ModelRule,
     braking_curve,
     make_controller,
     target_action,
 )
 from truckgym.envs.observation import N_FEATURES
 
-SPECS = ("cruise:60", "cruise_pedal:50", "jtg", "gsrs", "truckgym.agents.controllers:Cruise:45")
+SPECS = (
+    "cruise:60",
+    "cruise_pedal:50",
+    "jtg",
+    "cruise_jtg",
+    "gsrs",
+    "model",
+    "truckgym.agents.controllers:Cruise:45",
+)
 
 
 @pytest.fixture(scope="module")
@@ -88,8 +96,8 @@ def test_braking_curve():
     assert v == pytest.approx(3.6 * np.sqrt(10.0**2 + 100.0))
 
 
-def test_gsrs_plans_slower_with_hot_brakes():
-    g = GSRSRule(retarder=0.0, max_speed=100.0)
+def test_the_model_plans_slower_with_hot_brakes():
+    g = ModelRule(retarder=0.0, max_speed=100.0)
     cold = g.safe_speed(0.09, 2000.0, 20.0)
     hot = g.safe_speed(0.09, 2000.0, 200.0)
     assert hot < cold <= 100.0
@@ -135,8 +143,8 @@ def test_a_plugin_that_is_not_a_controller_is_refused():
 def test_bad_parameters_are_named():
     with pytest.raises(ValueError, match=r"CruiseParams.speed must be in \[10, 110\]"):
         ctl.Cruise(200.0)
-    with pytest.raises(ValueError, match=r"GSRSParams\.retarder must be in"):
-        GSRSRule(retarder=2.0)
+    with pytest.raises(ValueError, match=r"ModelParams\.retarder must be in"):
+        ModelRule(retarder=2.0)
     with pytest.raises(ValueError, match=r"JTGParams\.min_speed must be <= max_speed"):
         JTGRule(min_speed=90.0)
     with pytest.raises(ValueError, match="obs must be the 36-feature observation"):

@@ -236,7 +236,7 @@ def test_end_to_end_short_road(tmp_path):
     res = sp.run(
         road,
         vehicle="tractor_semitrailer_6axle",
-        controller="gsrs",
+        controller="model",
         cross_check="cruise:50",
         out=str(tmp_path / "out"),
         max_iterations=2,

@@ -1,0 +1,127 @@
+"""Aggregate statistics of a benchmark: the interquartile mean (IQM) of the episode returns with
+a stratified-bootstrap confidence interval, computed with ``rliable`` (Agarwal et al., "Deep
+RL at the edge of the statistical precipice", NeurIPS 2021).
+
+**The score matrix.** rliable takes, per controller, a matrix of shape (runs x tasks). Here a
+*task* is a scenario of the suite and a *run* is one seed of a learnt controller (one trained
+model); a deterministic baseline has one run. :func:`score_matrix` builds it from the episode
+rows (every run must have driven every scenario). The IQM (``rliable.metrics.aggregate_iqm``)
+is the 25 % trimmed mean over all runs x tasks entries together.
+
+**The interval.** rliable's stratified bootstrap resamples the runs within each task (the
+strata); with ``task_bootstrap=True`` it first resamples the tasks too. A baseline with a single
+run has nothing to resample within a task, so the runs-only bootstrap would give it a zero-width
+interval; the benchmark therefore always bootstraps tasks and runs (``task_bootstrap=True``):
+the interval answers "what IQM would another draw of scenarios (and, for a learnt controller,
+of seeds) give", the same question for every controller, so the intervals compare. They are
+percentile intervals (``confidence`` 0.95 by default) over ``reps`` bootstrap samples.
+
+**Determinism.** rliable's resampling draws from NumPy's global random state (its
+``StratifiedBootstrap.update_indices`` calls ``np.random.choice``), not from the
+``random_state`` it may be given (which ``arch`` deprecates): :func:`iqm_interval` seeds the
+global state from ``seed`` and puts it back afterwards, so the same inputs give the same
+interval bit for bit, and the caller's random stream is untouched.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+
+import numpy as np
+
+DEFAULT_REPS = 10_000  # bootstrap samples (rliable's own default is 50,000)
+DEFAULT_SEED = 0  # of the bootstrap
+CONFIDENCE = 0.95
+
+
+@contextlib.contextmanager
+def _global_seed(seed: int):
+    # rliable resamples with the legacy global state: seeded here, put back afterwards
+    state = np.random.get_state()  # noqa: NPY002
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        yield
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
+def iqm(scores) -> float:
+    """The interquartile mean of ``scores`` (any shape): rliable's ``aggregate_iqm``."""
+    from rliable import metrics
+
+    return float(metrics.aggregate_iqm(np.asarray(scores, dtype=float)))
+
+
+def iqm_interval(
+    scores,
+    *,
+    reps: int = DEFAULT_REPS,
+    seed: int = DEFAULT_SEED,
+    confidence: float = CONFIDENCE,
+) -> tuple[float, float, float]:
+    """(IQM, lower, upper) of the (runs x tasks) ``scores``: the point estimate and the
+    ``confidence`` stratified-bootstrap interval over tasks and runs (module notes)."""
+    from rliable import library, metrics
+
+    m = np.asarray(scores, dtype=float)
+    if m.ndim != 2 or m.size == 0:
+        raise ValueError(f"scores must be a non-empty (runs x tasks) matrix, got shape {m.shape}")
+    if not np.all(np.isfinite(m)):
+        raise ValueError("scores must be finite")
+    if isinstance(reps, bool) or not isinstance(reps, int) or reps < 1:
+        raise ValueError(f"reps must be an integer >= 1, got {reps!r}")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+    with _global_seed(seed):
+        point, interval = library.get_interval_estimates(
+            {"c": m},
+            metrics.aggregate_iqm,
+            task_bootstrap=True,
+            reps=reps,
+            confidence_interval_size=confidence,
+        )
+    lo, hi = (float(x) for x in np.asarray(interval["c"]).ravel())
+    return float(point["c"]), lo, hi
+
+
+def score_matrix(rows: list[dict], key: str = "return") -> np.ndarray:
+    """The (runs x tasks) matrix of ``key`` over the episode ``rows`` of one controller: one row
+    per run (``row["run"]``, sorted), one column per scenario (``row["scenario"]``, sorted).
+    ``ValueError`` if a run misses a scenario."""
+    runs = sorted({r.get("run", 0) for r in rows})
+    tasks = sorted({r["scenario"] for r in rows})
+    at = {(r.get("run", 0), r["scenario"]): float(r[key]) for r in rows}
+    missing = [(u, t) for u in runs for t in tasks if (u, t) not in at]
+    if missing:
+        raise ValueError(f"every run must drive every scenario: missing (run, scenario) {missing}")
+    return np.array([[at[(u, t)] for t in tasks] for u in runs], dtype=float)
+
+
+def descent_counts(rows: list[dict]) -> dict:
+    """The long-descent safety counts over episode ``rows``: brake-limit violations (hottest
+    drum above the limit), brake failures, emergency stops run and overrun, the largest
+    overrun [m] (0 without a stop) and the rate [%] of episodes that finished (the road's end or
+    the emergency stop, no failure, no time limit)."""
+    stops = [r for r in rows if r["emergency_stop"]]
+    overruns = [float(r["stop_overrun_m"]) for r in stops]
+    finished = sum(r["end"] in ("end", "emergency_stop") for r in rows)
+    return {
+        "finished_rate": 100.0 * finished / len(rows) if rows else math.nan,
+        "brake_limit_violations": sum(int(r["brake_limit_exceeded"]) for r in rows),
+        "brake_failures": sum(r["end"] == "brake_failure" for r in rows),
+        "emergency_stops": len(stops),
+        "stop_overruns": sum(x > 0.0 for x in overruns),
+        "max_stop_overrun_m": max(overruns, default=0.0),
+    }
+
+
+__all__ = [
+    "CONFIDENCE",
+    "DEFAULT_REPS",
+    "DEFAULT_SEED",
+    "descent_counts",
+    "iqm",
+    "iqm_interval",
+    "score_matrix",
+]

@@ -1,0 +1,90 @@
+"""The benchmark's statistics: the IQM and its stratified-bootstrap interval (rliable), the score
+matrix of runs x scenarios and the long-descent counts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from truckgym.agents.statistics import descent_counts, iqm, iqm_interval, score_matrix
+
+#: 2 runs x 4 scenarios of known returns: the 25 % trimmed mean of 1..8 drops 1, 2 and 7, 8
+SCORES = np.array([[8.0, 1.0, 5.0, 3.0], [2.0, 7.0, 4.0, 6.0]])
+IQM = (3.0 + 4.0 + 5.0 + 6.0) / 4.0
+
+
+def test_the_iqm_of_known_numbers_is_exact():
+    assert iqm(SCORES) == IQM
+    assert iqm(np.arange(1.0, 13.0)) == np.mean(np.arange(4.0, 10.0))  # 12 values: drop 3 + 3
+    point, lo, hi = iqm_interval(SCORES, reps=500)
+    assert point == IQM
+    assert lo < IQM < hi
+    assert lo >= 1.0 and hi <= 8.0
+
+
+def test_the_interval_is_deterministic_and_leaves_the_global_state_alone():
+    # rliable draws from the legacy global state: it must come back as it was
+    np.random.seed(123)  # noqa: NPY002
+    before = np.random.random()  # noqa: NPY002
+    np.random.seed(123)  # noqa: NPY002
+    a = iqm_interval(SCORES, reps=300, seed=7)
+    assert np.random.random() == before  # noqa: NPY002 - the caller's stream is untouched
+    assert iqm_interval(SCORES, reps=300, seed=7) == a
+    assert iqm_interval(SCORES, reps=300, seed=8) != a
+
+
+def test_a_single_run_gets_an_interval_from_the_scenarios():
+    one = np.array([[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]])
+    point, lo, hi = iqm_interval(one, reps=400)
+    assert point == 4.5 and lo < 4.5 < hi
+    # all scenarios alike: nothing to resample, a zero-width interval at the value
+    assert iqm_interval(np.full((1, 5), 2.5), reps=50) == (2.5, 2.5, 2.5)
+
+
+def test_bad_scores_are_named():
+    with pytest.raises(ValueError, match=r"\(runs x tasks\) matrix"):
+        iqm_interval(np.arange(3.0))
+    with pytest.raises(ValueError, match="finite"):
+        iqm_interval(np.array([[1.0, np.nan]]))
+    with pytest.raises(ValueError, match="reps must be an integer"):
+        iqm_interval(SCORES, reps=0)
+
+
+def _row(run, scenario, ret, **kw):
+    base = {
+        "run": run,
+        "scenario": scenario,
+        "return": ret,
+        "end": "end",
+        "emergency_stop": 0,
+        "stop_overrun_m": float("nan"),
+        "brake_limit_exceeded": 0,
+    }
+    return base | kw
+
+
+def test_the_score_matrix_is_runs_by_scenarios():
+    rows = [_row(u, t, 10 * u + t) for u in (1, 0) for t in (5, 2, 9)]
+    m = score_matrix(rows)
+    assert m.tolist() == [[2.0, 5.0, 9.0], [12.0, 15.0, 19.0]]
+    with pytest.raises(ValueError, match="every run must drive every scenario"):
+        score_matrix(rows[:-1])
+
+
+def test_the_descent_counts():
+    rows = [
+        _row(0, 0, 1.0),
+        _row(0, 1, 1.0, end="brake_failure", brake_limit_exceeded=1),
+        _row(0, 2, 1.0, end="emergency_stop", emergency_stop=1, stop_overrun_m=0.0),
+        _row(0, 3, 1.0, end="emergency_stop", emergency_stop=1, stop_overrun_m=12.5),
+        _row(0, 4, 1.0, end="time_limit", brake_limit_exceeded=1),
+    ]
+    c = descent_counts(rows)
+    assert c == {
+        "finished_rate": 60.0,
+        "brake_limit_violations": 2,
+        "brake_failures": 1,
+        "emergency_stops": 2,
+        "stop_overruns": 1,
+        "max_stop_overrun_m": 12.5,
+    }
