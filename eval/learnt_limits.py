@@ -26,6 +26,15 @@ The truck: ``--vehicle`` (a preset or a vehicle TOML) and ``--payload`` (fractio
 payload) override the policy's own (``vehicle_choices`` and ``payload_range`` with them: the
 given value is driven in every run); without them the policy's config decides, else the env's
 default vehicle at rated payload.
+
+A policy of the long-downgrade world (``descent`` actions, a ``truckgym/LongDownhill-v1``
+policy) is run per vehicle (``--vehicles``, default all three presets), payload
+(``--payloads``, default 1) and grade (default 3-10 %) on a descent of ``--height-difference``
+(default 300 m; the descent, H / grade, must be in [500, 40000] m), with the emergency stop at
+the bottom unless ``--no-emergency-stop``: the speed and gear it holds, its endurance-brake use,
+its margins per criterion and the one its choice tracks, beside the constant-speed limit of the
+slope tables given with ``--sweep`` (one per vehicle), GSRS and JTG D20
+(:mod:`truckgym.eval.learnt_descent`). These options need such a policy.
 """
 
 from __future__ import annotations
@@ -52,6 +61,7 @@ from truckgym.eval.arguments import (
     add_vehicle_arguments,
 )
 from truckgym.eval.backend import check_backend, run_tasks
+from truckgym.eval.learnt_descent import add_descent_arguments, descent_table, run_table
 from truckgym.eval.learnt_policy import (  # the policy and its truck: re-exported
     ALGOS,
     ENV_KEYS,
@@ -99,7 +109,7 @@ _LOADED: dict = {}
 def with_action_mode(policy: Policy) -> Policy:
     """Load the model here once (a bad zip or algorithm fails before any run) and, without a
     config naming it, take the env's action mode from the model's action space: (1,) is
-    ``target_speed``, (2,) ``pedal``."""
+    ``target_speed``, (2,) ``pedal``, (3,) ``descent``."""
     try:
         model = load(policy).model
     except Exception as exc:
@@ -109,12 +119,12 @@ def with_action_mode(policy: Policy) -> Policy:
         ) from exc
     env = dict(policy.env_kwargs)
     if "action_mode" not in env:
-        modes = {(1,): "target_speed", (2,): "pedal"}
+        modes = {(1,): "target_speed", (2,): "pedal", (3,): "descent"}
         shape = tuple(model.action_space.shape or ())
         if shape not in modes:
             raise ValueError(
                 f"model {policy.path!r} has the action space {model.action_space}, "
-                "not one of the truckgym envs' (target_speed (1,), pedal (2,))"
+                "not one of the truckgym envs' (target_speed (1,), pedal (2,), descent (3,))"
             )
         env["action_mode"] = modes[shape]
     return dataclasses.replace(policy, env_kwargs=tuple(sorted(env.items())))
@@ -273,8 +283,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--max-time",
         type=float,
-        default=DEFAULT_MAX_TIME,
-        help="time limit per episode [s] (default 600, the registered one)",
+        default=None,
+        help="time limit per episode [s] (default 600, the registered one; -v1 policy: "
+        "600 s per 3720 m of road)",
     )
     add_vehicle_arguments(
         parser,
@@ -288,14 +299,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--sweep",
+        nargs="+",
         default=None,
-        help="slope_table.csv of a `truckgym slope-table` run to compare with",
+        help="slope_table.csv of a `truckgym slope-table` run to compare with (-v1 policy: "
+        "one per vehicle and payload, at the same --height-difference)",
     )
     parser.add_argument(
         "--comfort-limit",
         default="extremely uncomfortable",
         help="the sweep's maximum-slope rule (as slope-table's)",
     )
+    add_descent_arguments(parser)
     add_backend_arguments(parser)
 
 
@@ -311,24 +325,48 @@ def run(
     adhesion: str | float = "dry_asphalt",
     initial_speed_range=None,
     speed_tolerance: float = 2.0,
-    max_time: float = DEFAULT_MAX_TIME,
+    max_time: float | None = None,
     stochastic: bool = False,
-    sweep: str | None = None,
+    sweep=None,
     comfort_limit="extremely uncomfortable",
     vehicle: str | None = None,
     payload: float | None = None,
+    vehicles=None,
+    payloads=None,
+    height_difference: float | None = None,
+    emergency_stop: bool = True,
+    anti_lock: bool | None = None,
+    tracks_tolerance: float = 0.05,
     jobs: int | None = None,
     backend: str = "local",
     address: str | None = None,
 ) -> dict:
-    """Run the policy per slope and seed; write the CSVs, report.md and learnt_limits.png."""
+    """Run the policy per slope and seed; write the CSVs, report.md and learnt_limits.png (a
+    ``descent`` policy: per vehicle, payload and grade,
+    :func:`~truckgym.eval.learnt_descent.run_table`)."""
+    world = {"vehicles": vehicles, "payloads": payloads, "height_difference": height_difference}
+    given = [k for k, v in world.items() if v is not None]
+    sweeps = () if sweep is None else (sweep,) if isinstance(sweep, (str, Path)) else tuple(sweep)
+    sweep = None if not sweeps else str(sweeps[0])
+    v1 = {
+        "vehicle": vehicle,
+        "payload": payload,
+        "slopes": slopes,
+        "emergency_stop": emergency_stop,
+        "anti_lock": anti_lock,
+        "tracks_tolerance": tracks_tolerance,
+        "sweep": sweeps,
+        **world,
+    }
+    table = None if not given else descent_table(**v1)  # fails before the model loads
     slopes = sw.slope_values("slopes", DEFAULT_SLOPES if slopes is None else slopes)
     seeds = sw.positive_int("seeds", seeds)
     seed = sw.positive_int("seed", seed, 0)
     rc = sw.roughness("roughness_class", roughness_class)
     adh = sw.adhesion("adhesion", adhesion)
     tol = sw.values("speed_tolerance", [speed_tolerance], 0.0, 50.0, unit="km/h")[0]
-    max_time = sw.values("max_time", [max_time], 0.0, 36_000.0, lo_open=True, unit="s")[0]
+    if max_time is not None:
+        max_time = sw.values("max_time", [max_time], 0.0, 36_000.0, lo_open=True, unit="s")[0]
     if initial_speed_range is not None:
         isr = sw.values(
             "initial_speed_range",
@@ -348,7 +386,7 @@ def run(
             DEFAULT_VEHICLE if vehicle is None else vehicle, 1.0 if payload is None else payload
         )
     sweep_rows = None
-    if sweep is not None:
+    if sweep is not None and not given and len(sweeps) == 1:
         p = Path(sweep)
         if not p.is_file():
             raise ValueError(f"sweep must be a slope_table.csv, got {sweep!r}: no such file")
@@ -365,6 +403,20 @@ def run(
     )
     policy = with_action_mode(policy)
     backend, jobs = check_backend(backend, jobs, address)
+    if dict(policy.env_kwargs)["action_mode"] == "descent":
+        common = {"seeds": seeds, "seed": seed, "roughness_class": rc, "adhesion": adh}
+        common |= {"initial_speed_range": initial_speed_range, "max_time": max_time, "rule": rule}
+        table = dataclasses.replace(table or descent_table(**v1), **common)
+        return run_table(
+            policy, table, rp.out_dir(out), backend=backend, jobs=jobs, address=address
+        )
+    if given or len(sweeps) > 1:
+        raise ValueError(
+            f"{', '.join(given) or 'several sweep files'} need a policy of the long-downgrade "
+            f"world (action_mode 'descent', a -v1 policy); this one's is "
+            f"{dict(policy.env_kwargs)['action_mode']!r} (use --vehicle / --payload)"
+        )
+    max_time = DEFAULT_MAX_TIME if max_time is None else max_time
     out_path = rp.out_dir(out)
     tasks = [
         PolicyRun(policy, s, k, rc, adh, max_time, initial_speed_range)

@@ -25,6 +25,8 @@ ENV_KEYS = (
     "payload",
     "vehicle_choices",
     "payload_range",
+    "observation",
+    "anti_lock",
 )
 
 

@@ -218,7 +218,7 @@ def run_cell(task: CellRun) -> dict:
         "mean_speed_kmh": 3.6 * float(m["mean_speed"]),
         "max_speed_kmh": 3.6 * float(m["max_speed"]),
         "sim_time_s": float(rec.info["metrics"]["time"]),
-        **_stop_columns(rec.info.get("emergency_stop")),
+        **stop_columns(rec.info.get("emergency_stop")),
     }
     # the reduced model (vehicle_descent_temperatures) over the same descent at the same speed,
     # from the drums' temperature at its top: the heat balance the full run should agree with
@@ -249,7 +249,7 @@ def run_cell(task: CellRun) -> dict:
     return row
 
 
-def _stop_columns(stop: dict | None) -> dict:
+def stop_columns(stop: dict | None) -> dict:
     """The emergency stop's columns (NaN when no stop ran)."""
     if not stop:
         return {"stop_outcome": "", **dict.fromkeys(STOP_COLUMNS[1:], math.nan)}
@@ -363,4 +363,5 @@ __all__ = [
     "CellRun",
     "aggregate",
     "run_cell",
+    "stop_columns",
 ]
