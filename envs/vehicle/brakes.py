@@ -239,10 +239,12 @@ class DrumConstants(NamedTuple):
 @njit(cache=True)
 def _thermal_kernel(temp, power, speed, dt, drum, out):
     """:func:`thermal_step` for one set of drums at one speed, in a loop (no array temporaries),
-    with the :class:`DrumConstants` ``drum``; fills ``out`` = (T_new [C], convected [J],
-    radiated [J]) (tested against it)."""
-    c, h_still, h_ref, v_ref, n_exp, area, emissivity, t_amb = drum
-    t_new, convected, radiated = out
+    with the :class:`DrumConstants` ``drum`` as a float64 array (8,); fills the rows of ``out``
+    (3, n) = T_new [C], convected [J], radiated [J] (tested against it). Array arguments only:
+    numba types them on its fast path (a tuple argument costs microseconds to type per call)."""
+    c, h_still, h_ref, v_ref, n_exp = drum[0], drum[1], drum[2], drum[3], drum[4]
+    area, emissivity, t_amb = drum[5], drum[6], drum[7]
+    t_new, convected, radiated = out[0], out[1], out[2]
     h_a = (h_still + h_ref * (abs(speed) / v_ref) ** n_exp) * area  # [W/K]
     ta = t_amb + _KELVIN
     ta4 = ta * ta * ta * ta
@@ -282,6 +284,10 @@ class BrakeSystem:
         self._fade_t = np.asarray(p.fade_temperatures)
         self._fade_f = np.asarray(p.fade_factors)
         self._drum = DrumConstants.of(p)
+        self._drum_values = np.array(self._drum, dtype=np.float64)  # (the thermal kernel's)
+        # the pressure lag's factor 1 - exp(-dt / tau) for the last dt and tau
+        self._lag_dt = self._lag_tau = None
+        self._lag_k = 0.0
         self.reset()
 
     def reset(self, temperature=None) -> None:
@@ -329,14 +335,19 @@ class BrakeSystem:
             cmd = q.popleft()[1]
         self._cmd = cmd
         target = cmd * p.max_pressure
-        if p.time_constant > 0.0:
-            self._pressure += (target - self._pressure) * (1.0 - math.exp(-dt / p.time_constant))
+        tau = p.time_constant
+        if tau > 0.0:
+            if dt != self._lag_dt or tau != self._lag_tau:  # the lag's factor, kept (same floats)
+                self._lag_k = 1.0 - math.exp(-dt / tau)
+                self._lag_dt, self._lag_tau = dt, tau
+            self._pressure += (target - self._pressure) * self._lag_k
         else:
             self._pressure = target
         service = (self._pressure / p.max_pressure) * self._max_torque
         if park:
-            service = np.maximum(service, self._park)
-        return service * self._fade
+            np.maximum(service, self._park, out=service)
+        service *= self._fade  # (in place: one array per call)
+        return service
 
     def absorb(
         self, dt: float, friction_power, vehicle_speed: float, *, check: bool = True
@@ -356,17 +367,16 @@ class BrakeSystem:
             dt = float(dt)
             friction_power = np.ascontiguousarray(pw, dtype=np.float64)
             vehicle_speed = float(vehicle_speed)
-        n = self.n
-        t_new, conv, rad = np.empty(n), np.empty(n), np.empty(n)
-        _thermal_kernel(
-            self._temp, friction_power, vehicle_speed, dt, self._drum, (t_new, conv, rad)
-        )
+        out = np.empty((3, self.n))
+        _thermal_kernel(self._temp, friction_power, vehicle_speed, dt, self._drum_values, out)
+        t_new, conv, rad = out  # the rows
         self._temp = t_new
         self._heat_in += friction_power * dt
         self._convected += conv
         self._radiated += rad
         self._fade = np.interp(t_new, self._fade_t, self._fade_f)
-        if not self._failed and np.any(t_new > self.params.failure_temperature):
+        # (the array's own any(): np.any's dispatch costs 3 us on six values)
+        if not self._failed and (t_new > self.params.failure_temperature).any():
             self._failed = True
 
     # ---------------------------------------------------------------------- read-outs

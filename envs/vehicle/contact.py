@@ -56,6 +56,11 @@ _STAND_INS = {
 
 
 _F64 = np.dtype(np.float64)
+_WheelIO = _step.WheelIO
+_new_tuple = tuple.__new__
+if _WheelIO._fields != ("drive", "brake", "extra_inertia", "omega", "z", "spin", "rec"):
+    raise ImportError("FusedContact.step builds WheelIO in another order than its fields")
+_TORQUE, _WORLD = pb.TORQUE_CONTROL, pb.WORLD_FRAME
 
 
 def _own(a, buffer: np.ndarray) -> np.ndarray:
@@ -143,6 +148,8 @@ class FusedContact:
             work=work,
         )
         self.work = views(packed, "work")
+        self._wrench, self._gen = self.work.wrench, self.work.gen  # (the step's outputs)
+        self._rec_shape = (_record.N_RECORD, n)
         self._n_iter = ws.n_iter
         self._tail = (ws.n_iter, *self._packed)  # the call's constant arguments
         self._entry = None  # the compiled kernel for these types, once resolved
@@ -186,21 +193,21 @@ class FusedContact:
 
     def step(self, drive, brake, extra_inertia, left, right) -> TireRecord | None:
         t = self.truck
-        cid, body = t.cid, t.body
-        flat = t.state()
         buf = self._io
-        ws = t.wheels
-        rec = np.empty((_record.N_RECORD, self._n))
-        io = _step.WheelIO(
-            _own(drive, buf[0]),
-            _own(brake, buf[1]),
-            _own(extra_inertia, buf[2]),
-            ws.omega,
-            self.bristles(),
-            t.spin_angle,
-            rec,
+        rec = np.empty(self._rec_shape)
+        io = _new_tuple(  # WheelIO's fields in order, without its Python-level __new__
+            _WheelIO,
+            (
+                _own(drive, buf[0]),
+                _own(brake, buf[1]),
+                _own(extra_inertia, buf[2]),
+                t.wheels.omega,
+                self.bristles(),
+                t.spin_angle,
+                rec,
+            ),
         )
-        args = (flat, float(left), float(right), io, *self._tail)
+        args = (t.state(), float(left), float(right), io, *self._tail)
         if self._entry is None:
             status = tire_step_packed(*args)
             self._entry = _compiled(tire_step_packed, args)
@@ -214,15 +221,14 @@ class FusedContact:
             if status == _step.STATUS_BAD_TORQUE:
                 check_torques(drive, brake)
             return None
-        wrench, gen = self.work.wrench, self.work.gen
+        cid, body = t.cid, t.body
         pb.setJointMotorControlArray(
-            body, self._joints, pb.TORQUE_CONTROL, forces=gen.tolist(), physicsClientId=cid
+            body, self._joints, _TORQUE, forces=self._gen.tolist(), physicsClientId=cid
         )
-        world = pb.WORLD_FRAME
-        rows = wrench.tolist()
-        for link_index, w in zip(self.links, rows, strict=True):
-            pb.applyExternalForce(body, link_index, w[0:3], w[3:6], world, physicsClientId=cid)
-            pb.applyExternalTorque(body, link_index, w[6:9], world, physicsClientId=cid)
+        force, torque = pb.applyExternalForce, pb.applyExternalTorque
+        for link_index, w in zip(self.links, self._wrench.tolist(), strict=True):
+            force(body, link_index, w[0:3], w[3:6], _WORLD, physicsClientId=cid)
+            torque(body, link_index, w[6:9], _WORLD, physicsClientId=cid)
         return TireRecord(t.time + t.dt, rec, drive)
 
 

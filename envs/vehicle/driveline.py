@@ -56,7 +56,7 @@ from typing import NamedTuple
 
 from truckgym.envs.validation import scalar_in_range
 from truckgym.envs.vehicle.driveline_params import DrivelineParams
-from truckgym.envs.vehicle.endurance import EnduranceBrake, RetarderParams, lag
+from truckgym.envs.vehicle.endurance import EnduranceBrake, RetarderParams
 
 __all__ = ["RPM", "Driveline", "DrivelineParams", "DrivelineState"]
 
@@ -91,6 +91,37 @@ def _interp(x: float, xs: tuple[float, ...], ys: tuple[float, ...]) -> float:
     return y0 + (ys[i] - y0) * (x - x0) / (xs[i] - x0)
 
 
+def _interp2(x: float, xs: tuple[float, ...], ya: tuple[float, ...], yb: tuple[float, ...]):
+    """:func:`_interp` of two tables over the same ``xs`` at one ``x`` (one search)."""
+    if x <= xs[0]:
+        return ya[0], yb[0]
+    if x >= xs[-1]:
+        return ya[-1], yb[-1]
+    i = bisect_right(xs, x)
+    x0 = xs[i - 1]
+    a0 = ya[i - 1]
+    b0 = yb[i - 1]
+    return a0 + (ya[i] - a0) * (x - x0) / (xs[i] - x0), b0 + (yb[i] - b0) * (x - x0) / (xs[i] - x0)
+
+
+_new_tuple = tuple.__new__
+#: the order in which Driveline.step builds a DrivelineState
+_STATE_FIELDS = (
+    "wheel_torque",
+    "engine_speed",
+    "engine_torque",
+    "gear",
+    "retarder_torque",
+    "retarder_power",
+    "engine_power",
+    "shifting",
+    "clutch_slipping",
+    "reflected_inertia",
+)
+if DrivelineState._fields != _STATE_FIELDS:
+    raise ImportError("Driveline.step builds DrivelineState in another order than its fields")
+
+
 def _bad(name: str, value, lo: float, hi: float, **kw) -> None:
     scalar_in_range(name, value, lo, hi, **kw)  # raises with the interval in the message
     raise ValueError(f"{name} is out of range: {value!r}")  # pragma: no cover
@@ -117,6 +148,9 @@ class Driveline:
         self.endurance = endurance
         self._ret = endurance if endurance is not None and endurance.kind == "retarder" else None
         self._exh = endurance if endurance is not None and endurance.kind == "exhaust" else None
+        # [s] the endurance brake's lag (None: no endurance brake)
+        lagged = self._ret if self._ret is not None else self._exh
+        self._tau = None if lagged is None else lagged.time_constant
         if wheel_radius is None:
             from truckgym.envs.tires import WheelParams
 
@@ -233,6 +267,8 @@ class Driveline:
         self._last_dir = 0  # +1 last shift was up, -1 down
         self._fill = 0.0  # retarder chamber fill or exhaust-valve effect [-]
         self._state = None
+        self._lag_dt = None  # the dt of _lag_k, endurance.lag's factor 1 - exp(-dt / tau)
+        self._lag_k = 0.0
 
     @property
     def gear(self) -> int:
@@ -328,13 +364,19 @@ class Driveline:
         p = self.params
 
         # Endurance brake: retarder chamber fill (proportional) or exhaust valve (on/off),
-        # exact first-order update (dt-independent).
+        # exact first-order update (dt-independent): endurance.lag, its factor kept for the dt
         ret, exh = self._ret, self._exh
-        if ret is not None:
-            self._fill = fill = lag(self._fill, retarder, dt, ret.time_constant)
-        elif exh is not None:
-            on = 1.0 if retarder > exh.on_threshold else 0.0
-            self._fill = fill = lag(self._fill, on, dt, exh.time_constant)
+        tau = self._tau
+        if tau is not None:
+            on = retarder if exh is None else (1.0 if retarder > exh.on_threshold else 0.0)
+            if tau <= 0.0:
+                fill = on
+            else:
+                if dt != self._lag_dt:
+                    self._lag_k = 1.0 - math.exp(-dt / tau)
+                    self._lag_dt = dt
+                fill = self._fill + (on - self._fill) * self._lag_k
+            self._fill = fill
         else:
             fill = 0.0
 
@@ -384,8 +426,8 @@ class Driveline:
         else:
             shifting = False
             w_e = w_kin
-            t_mot = _interp(w_e, self._w_pts, self._t_mot)
-            t_e = t_mot + throttle * (_interp(w_e, self._w_pts, self._t_full) - t_mot)
+            t_mot, t_full = _interp2(w_e, self._w_pts, self._t_mot, self._t_full)
+            t_e = t_mot + throttle * (t_full - t_mot)
             if exh is not None and fill > 0.0 and throttle == 0.0:
                 # the valve raises the pumping loss; an opened accelerator releases it
                 t_x = fill * exh.engine_torque(w_e)  # [N m] at the flywheel
@@ -409,17 +451,10 @@ class Driveline:
             p_ret = t_sh * w_p
             t_ret = -t_sh * self._i0 / self._eta0 / self._n
 
-        state = DrivelineState(
-            wheel_torque=t_wheel + t_ret,
-            engine_speed=w_e,
-            engine_torque=t_e,
-            gear=g,
-            retarder_torque=t_ret,
-            retarder_power=p_ret,
-            engine_power=t_e * w_e,
-            shifting=shifting,
-            clutch_slipping=slipping,
-            reflected_inertia=j_refl,
+        # DrivelineState's fields in order (_STATE_FIELDS), without its Python-level __new__
+        state = _new_tuple(
+            DrivelineState,
+            (t_wheel + t_ret, w_e, t_e, g, t_ret, p_ret, t_e * w_e, shifting, slipping, j_refl),
         )
         self._state = state
         return state

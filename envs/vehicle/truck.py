@@ -26,6 +26,8 @@ three ways through a step are the backends of ``contact.py``; the suspension's j
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 import pybullet as pb
 
@@ -59,6 +61,7 @@ WHEEL_LINKS = RIGID_6X4.wheel_links
 DRIVEN = np.array([False, False, True, True, True, True])  # 6x4: the tandem drives
 TruckStep = TireRecord  # the record of one step (kept name)
 _ORIGIN = (0.0, 0.0, 0.0)
+_LINK_FRAME = pb.LINK_FRAME
 #: where the wheel carriers start in :meth:`Truck.state` (after the chassis' 13 values)
 S_CARRIERS = _record.S_CARRIERS
 _ENVELOPE_POINTS = 5  # road samples averaged under each patch (see contact.GeneralContact)
@@ -108,6 +111,7 @@ class Truck:
         self.fz_nominal = 35000.0  # [N] FNOMIN of the contact-length fit (truck.toml)
         self.time = 0.0
         n = lay.n_wheels
+        self._wheels_shape = (n,)  # (as_wheels)
         # per wheel position: a dual pair is one contact of two tires
         tires = np.repeat(np.array(self.p.tires_per_wheel, dtype=float), 2)
         if tires.shape != (n,):
@@ -163,6 +167,8 @@ class Truck:
         self.s_q = self.s_cab + 13
         self.s_qd = self.s_q + len(self.index.joint_idx)
         self._s_size = self.s_qd + len(self.index.joint_idx)
+        # the state's floats into one bytes object (native doubles: exact), viewed read-only
+        self._pack_state = struct.Struct(f"{self._s_size}d").pack
         qa1, qa2 = self.p.contact_length
         static_patch = 2.0 * self.r0 * (qa2 + qa1)  # [m] MF 5.2 length at F_z = FNOMIN
         self.envelope_offsets = (
@@ -302,9 +308,9 @@ class Truck:
 
     def as_wheels(self, a) -> np.ndarray:
         """``a`` as one float64 value per wheel (a scalar is broadcast)."""
-        n = self.layout.n_wheels
-        if type(a) is np.ndarray and a.dtype is _F64 and a.shape == (n,):
+        if type(a) is np.ndarray and a.dtype is _F64 and a.shape == self._wheels_shape:
             return a
+        n = self.layout.n_wheels
         return np.full(n, float(a)) if np.ndim(a) == 0 else np.array(a, dtype=np.float64).reshape(n)
 
     # ------------------------------------------------------------------ pose
@@ -352,18 +358,17 @@ class Truck:
         brake friction capacity >= 0), the bicycle steering command [rad], extra spin inertia
         per wheel [kg m^2] (the driveline's reflected inertia) and an external force on the
         chassis CG [N, chassis axes: x forward, y left, z up] (aerodynamic drag)."""
-        cid, body = self.cid, self.body
+        cid = self.cid
         drive = self.as_wheels(drive_torque)
         brake = self.as_wheels(brake_torque)
         left, right = self.steering.targets(steer)
-        out = None
-        if self.fused is not None:
-            out = self.fused.step(drive, brake, extra_inertia, left, right)
+        fused = self.fused
+        out = None if fused is None else fused.step(drive, brake, extra_inertia, left, right)
         if out is None:  # the general path: step by step, any ground and tire model
             out = self._general.step(drive, brake, extra_inertia, left, right)
         if chassis_force is not None:  # the base's link frame is its inertial frame (at the CG)
             pb.applyExternalForce(
-                body, -1, chassis_force, _ORIGIN, pb.LINK_FRAME, physicsClientId=cid
+                self.body, -1, chassis_force, _ORIGIN, _LINK_FRAME, physicsClientId=cid
             )
         pb.stepSimulation(physicsClientId=cid)
         self._state = self._read_state()
@@ -394,19 +399,17 @@ class Truck:
             physicsClientId=cid,
         )
         js = pb.getJointStates(body, self._joint_idx, physicsClientId=cid)
-        # one list of floats, one conversion (the fastest of the ways measured: in-place
-        # list extension beats itertools.chain into fromiter by 2 us per step)
+        # one list of floats, packed as native doubles into one bytes object and viewed as a
+        # read-only array (the fastest of the ways measured: np.array of the list costs 2 us
+        # more per step, in-place list extension beats itertools.chain into fromiter by 2 us)
         values = [*com, *quat, *vel, *ang]
-        for k in links:
-            values += k[0]
-            values += k[1]
-            values += k[6]
-            values += k[7]
-        values += [j[0] for j in js]
-        values += [j[1] for j in js]
-        flat = np.array(values, dtype=np.float64)
-        flat.setflags(write=False)
-        return flat
+        for pos, orn, _, _, _, _, lin, rot in links:
+            values += pos
+            values += orn
+            values += lin
+            values += rot
+        q, qd, _, _ = zip(*js, strict=True)
+        return np.frombuffer(self._pack_state(*values, *q, *qd))
 
     # ------------------------------------------------------------------ observation
     @property

@@ -8,7 +8,7 @@ seat acceleration for ISO 2631, roll, sideslip, load transfer, brake temperature
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -59,6 +59,18 @@ class Controls:
     downshift: bool = False  # hold_gear plus one gear down where the engine speed allows
 
     def __post_init__(self) -> None:
+        t, b, r, s = self.throttle, self.brake, self.retarder, self.steer
+        if (  # floats in range pass at once; anything else gets the full checks and messages
+            type(t) is float
+            and type(b) is float
+            and type(r) is float
+            and type(s) is float
+            and 0.0 <= t <= 1.0
+            and 0.0 <= b <= 1.0
+            and 0.0 <= r <= 1.0
+            and -1.2 <= s <= 1.2
+        ):
+            return
         for name in ("throttle", "brake", "retarder"):
             scalar_in_range(f"Controls.{name}", getattr(self, name), 0.0, 1.0)
         scalar_in_range("Controls.steer", self.steer, -1.2, 1.2)
@@ -93,6 +105,42 @@ class VehicleState:
     retarder_power: float  # [W]
     aero_force: float  # [N]
 
+
+def _new_state(values: tuple) -> VehicleState:
+    """A :class:`VehicleState` of its field ``values``, in the fields' order, without the
+    dataclass ``__init__`` (its 22 keywords cost 2 us per step to parse; checked below)."""
+    s = _new(VehicleState)
+    (
+        s.time,
+        s.position,
+        s.yaw,
+        s.pitch,
+        s.roll,
+        s.speed,
+        s.accel_long,
+        s.accel_lat,
+        s.yaw_rate,
+        s.sideslip,
+        s.seat_accel,
+        s.ltr_axle,
+        s.ltr,
+        s.tires,
+        s.brake_temperature,
+        s.brake_fade,
+        s.brake_failed,
+        s.brake_power,
+        s.gear,
+        s.engine_speed,
+        s.retarder_power,
+        s.aero_force,
+    ) = values
+    return s
+
+
+_new = object.__new__
+# _new_state sets every field, in order (its attribute names follow its two globals)
+if _new_state.__code__.co_names[2:] != tuple(f.name for f in fields(VehicleState)):
+    raise ImportError("_new_state does not set the fields of VehicleState in their order")
 
 THERMAL_PERIOD = 0.1  # [s] brake heat balance update period (drum time constants: minutes)
 
@@ -163,6 +211,9 @@ class Vehicle:
         self._inv_driven = 1.0 / len(self._driven)
         self._zero = np.zeros(n)
         self._zero.flags.writeable = False
+        self._zero_list = [0.0] * n
+        self._n_wheels = n
+        self._extra = np.zeros(n)  # [kg m^2] the driveline's inertia at the driven wheels
         self._n_chassis = n_chassis(n // 2)
         self._heat = mem[M_HEAT:]  # [J] brake heat not yet given to the thermal model
         self._heat_speed = 0.0  # [m] distance over the same interval
@@ -215,8 +266,8 @@ class Vehicle:
         """Drum temperatures and fade, shared read-only by the records until they change."""
         self._temperature = self.brakes.temperature
         self._fade = self.brakes.fade_factor
-        self._temperature.flags.writeable = False
-        self._fade.flags.writeable = False
+        self._temperature.setflags(write=False)
+        self._fade.setflags(write=False)
 
     def flush_heat(self) -> None:
         """Give the brake heat accumulated since the last thermal update to the drums now."""
@@ -246,25 +297,26 @@ class Vehicle:
             extra = None
             gear, w_engine, p_ret = self.driveline.gear, 0.0, 0.0
         else:
-            omega = truck.wheels.omega if truck.wheels is not None else self._zero
-            driven = self._driven
+            wheels = truck.wheels
+            # Python floats: the same sum as over the numpy scalars, for less
+            omega = wheels.omega.tolist() if wheels is not None else self._zero_list
             w_sum = 0.0
-            for i in driven:
+            for i in self._driven:
                 w_sum += omega[i]
             w_drive = self._inv_driven * w_sum  # [rad/s] mean spin of the driven wheels
             dl = self.driveline.step(
                 self.dt,
                 controls.throttle,
                 controls.retarder,
-                float(w_drive),
+                w_drive,
                 speed,
                 hold_gear=controls.hold_gear,
                 downshift=controls.downshift,
             )
-            sel, n = self._driven_sel, self._zero.shape[0]
-            drive = np.zeros(n)  # [N m] on the driven wheels
+            sel = self._driven_sel
+            drive = np.zeros(self._n_wheels)  # [N m] on the driven wheels (the record keeps it)
             drive[sel] = dl.wheel_torque
-            extra = np.zeros(n)  # [kg m^2]
+            extra = self._extra  # [kg m^2] (read by the step only: one buffer, zero elsewhere)
             extra[sel] = dl.reflected_inertia
             gear, w_engine, p_ret = dl.gear, dl.engine_speed, dl.retarder_power
         brake_cap = self.brakes.torque_capacity(self.dt, controls.brake, controls.park)
@@ -292,27 +344,29 @@ class Vehicle:
             self.flush_heat()
         c = out.tolist()
         self._speed = c[C_SPEED]
-        return VehicleState(
-            time=truck.time,
-            position=out[C_X : C_Z + 1],
-            yaw=c[C_YAW],
-            pitch=c[C_PITCH],
-            roll=c[C_ROLL],
-            speed=c[C_SPEED],
-            accel_long=c[C_AX],
-            accel_lat=c[C_AY],
-            yaw_rate=c[C_YAW_RATE],
-            sideslip=c[C_SIDESLIP],
-            seat_accel=out[C_SEAT_X : C_SEAT_Z + 1],
-            ltr_axle=out[C_LTR_AXLE:],
-            ltr=c[C_LTR],
-            tires=step,
-            brake_temperature=self._temperature,
-            brake_fade=self._fade,
-            brake_failed=self.brakes.failed,
-            brake_power=power,
-            gear=int(gear),
-            engine_speed=float(w_engine),
-            retarder_power=float(p_ret),
-            aero_force=float(drag),
+        return _new_state(
+            (  # the fields of VehicleState, in order
+                truck.time,
+                out[C_X : C_Z + 1],
+                c[C_YAW],
+                c[C_PITCH],
+                c[C_ROLL],
+                c[C_SPEED],
+                c[C_AX],
+                c[C_AY],
+                c[C_YAW_RATE],
+                c[C_SIDESLIP],
+                out[C_SEAT_X : C_SEAT_Z + 1],
+                out[C_LTR_AXLE:],
+                c[C_LTR],
+                step,
+                self._temperature,
+                self._fade,
+                self.brakes.failed,
+                power,
+                int(gear),
+                float(w_engine),
+                float(p_ret),
+                float(drag),
+            )
         )
