@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from truckgym.agents import controllers
+from truckgym.agents import controller_base, controllers
 from truckgym.envs import spec
 from truckgym.envs.roads.alignment import MAX_GRADE
 from truckgym.envs.scenario import INITIAL_SPEED_MAX
@@ -25,7 +25,7 @@ def test_the_target_speed_action_asks_for_the_speed_and_back():
 
 def test_every_copy_is_an_import():
     assert spec.MAX_SLOPE_PCT == 100.0 * MAX_GRADE == sweep.MAX_SLOPE_PCT
-    assert sweep.SPEED_RANGE is spec.TARGET_SPEED_RANGE is controllers.TARGET_SPEED_RANGE
+    assert sweep.SPEED_RANGE is spec.TARGET_SPEED_RANGE is controller_base.TARGET_SPEED_RANGE
     assert controllers.ACTION_MODES is spec.ACTION_MODES
     assert controllers.target_action is spec.target_action
     assert spec.TARGET_SPEED_RANGE[1] == INITIAL_SPEED_MAX
