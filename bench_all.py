@@ -99,7 +99,10 @@ def run(
         "bullet / lugre": veh["bullet"]["us_per_step"] / lugre,
         "env step [us]": single["us_per_step"],
         "env step / floor": single["us_per_step"] / floor,
+        # best round over best round (the vector env's rounds are timed like the one env's)
         "SubprocVecEnv of 2 / one env": env["vec2_steps_per_s"] / single["steps_per_s"],
+        "SubprocVecEnv of 2 / one env, median rounds": env["vec2_steps_per_s_median"]
+        / single["steps_per_s_median"],
     }
     if not no_slope_table:
         with tempfile.TemporaryDirectory() as tmp:

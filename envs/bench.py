@@ -7,7 +7,8 @@ Four measurements on ``truckgym/LongDownhill-v0`` (10 Hz control unless told oth
    ISO 2631 comfort meter (``ComfortMeter.update_chunk``), the driver (path follower) and the
    rest of the env (observation, reward, termination, bookkeeping); the parts are timed by
    wrapping those calls, so the split costs a few microseconds of its own;
-2. an SB3 ``SubprocVecEnv`` of 2 envs: env steps per second summed over both;
+2. an SB3 ``SubprocVecEnv`` of 2 envs: env steps per second summed over both, best and median
+   of timed rounds like the one-env figure;
 3. reset time with the same scenario (the road and truck are reused) and with a scenario that
    changes every episode (``slope_range``: a new road each reset);
 4. resident memory growth over each of those reset series.
@@ -139,7 +140,10 @@ def _single(steps: int, seed: int, rounds: int = 10, **kwargs) -> dict:
     return out
 
 
-def _vec(steps: int, seed: int, **kwargs) -> float:
+def _vec(steps: int, seed: int, rounds: int = 5, **kwargs) -> tuple[float, float]:
+    """Env steps per second summed over a ``SubprocVecEnv`` of 2: the best and the median of
+    ``rounds`` blocks of ``steps / rounds`` vector steps, the statistics of the one-env figure
+    (so that their ratio compares like with like on a shared machine)."""
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
     vec = SubprocVecEnv([functools.partial(_make, **kwargs)] * 2)
@@ -149,10 +153,14 @@ def _vec(steps: int, seed: int, **kwargs) -> float:
         a = np.tile(_action(vec), (2, 1))
         for _ in range(20):
             vec.step(a)
-        t0 = time.perf_counter()
-        for _ in tqdm(range(steps), desc="vec env steps", disable=None):
-            vec.step(a)  # SubprocVecEnv resets finished envs itself
-        return 2 * steps / (time.perf_counter() - t0)
+        per_round = max(1, steps // rounds)
+        times = []
+        for _ in tqdm(range(rounds), desc="vec env rounds", disable=None):
+            t0 = time.perf_counter()
+            for _ in range(per_round):
+                vec.step(a)  # SubprocVecEnv resets finished envs itself
+            times.append((time.perf_counter() - t0) / per_round)
+        return 2.0 / min(times), 2.0 / float(np.median(times))
     finally:
         vec.close()
 
@@ -204,8 +212,12 @@ def run(
         s["us_env_rest"],
     )
     if vec_steps > 0:
-        res["vec2_steps_per_s"] = _vec(vec_steps, seed, **kw)
-        log.info("  SubprocVecEnv of 2: %.0f env steps/s in total", res["vec2_steps_per_s"])
+        res["vec2_steps_per_s"], res["vec2_steps_per_s_median"] = _vec(vec_steps, seed, **kw)
+        log.info(
+            "  SubprocVecEnv of 2: %.0f env steps/s in total (median round %.0f /s)",
+            res["vec2_steps_per_s"],
+            res["vec2_steps_per_s_median"],
+        )
     if resets > 0:
         same = _resets(resets, seed, "resets, same scenario", **kw)
         changed = _resets(resets, seed, "resets, new road each", slope_range=(0.02, 0.10), **kw)

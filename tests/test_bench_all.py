@@ -25,11 +25,20 @@ def fake_benchmarks(monkeypatch):
     monkeypatch.setattr(
         vehicle_bench, "run", lambda steps: {k: {"us_per_step": v} for k, v in VEHICLE.items()}
     )
-    single = {"us_per_step": 1800.0, "steps_per_s": 1e6 / 1800.0, "physics_steps_per_env_step": 24}
+    single = {
+        "us_per_step": 1800.0,
+        "steps_per_s": 1e6 / 1800.0,
+        "steps_per_s_median": 1e6 / 2000.0,
+        "physics_steps_per_env_step": 24,
+    }
     monkeypatch.setattr(
         env_bench,
         "run",
-        lambda steps, vec_steps, resets: {"single": single, "vec2_steps_per_s": 900.0},
+        lambda steps, vec_steps, resets: {
+            "single": single,
+            "vec2_steps_per_s": 900.0,
+            "vec2_steps_per_s_median": 800.0,
+        },
     )
 
 
@@ -41,6 +50,7 @@ def test_ratios_are_taken_within_the_run(fake_benchmarks, tmp_path):
     assert table["magic_formula / lugre"][0] == pytest.approx(2.0)
     assert table["env step / floor"][0] == pytest.approx(1800.0 / (24 * 20.0))  # 3.75
     assert table["SubprocVecEnv of 2 / one env"][0] == pytest.approx(900.0 * 1800.0 / 1e6)
+    assert table["SubprocVecEnv of 2 / one env, median rounds"][0] == pytest.approx(1.6)
     assert table["lugre_lumped / lugre"][1].endswith("met")  # 1.1 <= 1.5
     assert table["env step / floor"][1].endswith("not met")
     assert table["SubprocVecEnv of 2 / one env"][1].endswith("not met")  # 1.62 < 1.7
