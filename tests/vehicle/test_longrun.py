@@ -1,6 +1,6 @@
 """Ten simulated minutes downhill in the test process: finite throughout, energy books closed,
 memory flat. The thirty-minute runs of every preset (the same 4 %, 50 km/h, class-B descent, with
-the books to 1 %) are in test_presets.py."""
+the books to 1 %) are in test_presets_longrun.py."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def test_ten_minutes_downhill(client):
 
     Ten minutes, not thirty: the thirty-minute claims (finite throughout, the books closed, the
     speed held, no brake failure) are checked on the same descent for every preset by
-    test_presets.py::test_thirty_minutes_downhill_closes_the_energy_books, to 1 %. What only
+    test_presets_longrun.py::test_thirty_minutes_downhill_closes_the_energy_books, to 1 %. What only
     this test checks is that a Vehicle stepped in this process leaks no memory; the bound is
     the thirty-minute run's 20 MB scaled to ten minutes, the same leak rate (measured: 0.0 MB
     over 7 minutes)."""
