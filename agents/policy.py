@@ -59,10 +59,29 @@ def vecnormalize_path(path: str | Path) -> Path | None:
     return next((p for p in found if p.is_file()), None)
 
 
+def config_path(path: Path) -> Path | None:
+    """The ``truckgym train`` record of the model zip ``path``: ``config.yaml`` beside it (the
+    final ``model.zip``), else one folder up (``checkpoints/model_<n>_steps.zip``,
+    ``eval/best_model.zip``); None if neither exists."""
+    for cfg in (path.with_name("config.yaml"), path.parent.parent / "config.yaml"):
+        if cfg.is_file():
+            return cfg
+    return None
+
+
+def _default_mode(env_id) -> str:
+    """The action mode an env id registers by default (``-v1``: :data:`V1_DEFAULTS`)."""
+    from truckgym.envs.registration import VERSIONS
+
+    entry = VERSIONS.get(str(env_id).split(":")[-1])
+    return entry[2].get("action_mode", "pedal") if entry is not None else "pedal"
+
+
 def _algo_of(path: Path) -> str:
-    """The algorithm of an SB3 zip: its ``config.yaml`` if beside it, else the policy class."""
-    cfg = path.with_name("config.yaml")
-    if cfg.is_file():
+    """The algorithm of an SB3 zip: its ``config.yaml`` (:func:`config_path`), else the policy
+    class."""
+    cfg = config_path(path)
+    if cfg is not None:
         import yaml
 
         algo = (yaml.safe_load(cfg.read_text()) or {}).get("algo")
@@ -109,7 +128,8 @@ class PolicyController:
             vecnormalize.norm_reward = False
         self.vecnormalize = vecnormalize
         n = int(np.prod(model.action_space.shape))
-        mode = action_mode or ("pedal" if n == 2 else "target_speed")
+        # without a record, the action shape: (2,) pedal, (3,) descent, (1,) target_speed
+        mode = action_mode or {2: "pedal", 3: "descent"}.get(n, "target_speed")
         if mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {mode!r}")
         self.action_mode = mode
@@ -139,8 +159,9 @@ class PolicyController:
         """The one way a policy is loaded (the benchmark's ``ppo`` / ``sb3:`` specs, the learnt
         limits): an SB3 model zip for ``algo`` (one of :data:`LOADABLE_ALGOS`; default the
         ``config.yaml`` beside it, else the policy class). Its VecNormalize statistics:
-        ``vecnormalize``, else :func:`vecnormalize_path`. ``config.yaml`` beside it gives the
-        action mode and the action repeat (``action_mode`` and ``action_repeat`` override
+        ``vecnormalize``, else :func:`vecnormalize_path`. ``config.yaml`` beside it or one folder
+        up (:func:`config_path`: a checkpoint's or the best evaluation's) gives the action mode
+        and the action repeat (``action_mode`` and ``action_repeat`` override
         them). ``ValueError`` naming a missing or unreadable file or an unknown algorithm."""
         path = Path(path)
         if not path.is_file():
@@ -160,12 +181,12 @@ class PolicyController:
                 f"model file {str(path)!r} is not a loadable SB3 model: {exc}"
             ) from exc
         mode, repeat = None, 1
-        cfg = path.with_name("config.yaml")
-        if cfg.is_file():
+        cfg = config_path(path)
+        if cfg is not None:
             import yaml
 
             doc = yaml.safe_load(cfg.read_text()) or {}
-            mode = (doc.get("env_kwargs") or {}).get("action_mode", "pedal")
+            mode = (doc.get("env_kwargs") or {}).get("action_mode", _default_mode(doc.get("env")))
             repeat = int(doc.get("action_repeat", 1))
         if action_mode is not None:
             mode = action_mode
@@ -231,6 +252,7 @@ def reference_model_path() -> Path:
 __all__ = [
     "LOADABLE_ALGOS",
     "PolicyController",
+    "config_path",
     "load_model",
     "reference_model_path",
     "vecnormalize_path",
