@@ -12,6 +12,7 @@ from importlib.resources import files
 from pathlib import Path
 
 from truckgym.agents.controllers import LOADABLE_ALGOS, vecnormalize_path
+from truckgym.agents.policy import config_path
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE
 
 ALGOS = LOADABLE_ALGOS
@@ -72,12 +73,11 @@ def resolve_policy(model: str | None, algo: str | None, deterministic: bool = Tr
         )
     cfg = {}
     # beside the model, or one folder up (truckgym train's checkpoints/model_<n>_steps.zip)
-    for cfg_path in (path.with_name("config.yaml"), path.parent.parent / "config.yaml"):
-        if cfg_path.is_file():
-            import yaml
+    cfg_path = config_path(path)
+    if cfg_path is not None:
+        import yaml
 
-            cfg = yaml.safe_load(cfg_path.read_text()) or {}
-            break
+        cfg = yaml.safe_load(cfg_path.read_text()) or {}
     name = algo or cfg.get("algo") or "ppo"
     if not isinstance(name, str) or name.lower() not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
