@@ -38,10 +38,6 @@ from truckgym.agents.controller_base import (
 )
 from truckgym.envs.params import check_positive, unit
 
-#: [kg] per pound, [m] per mile, [km/h] per mph (definitions, as in truckgym.eval.gsrs_model)
-_LB, _MILE = 0.45359237, 1609.344
-_KMH_PER_MPH = _MILE / 1000.0
-
 
 @dataclass(frozen=True)
 class ModelParams(AssetParams):
@@ -96,21 +92,19 @@ def _descent(info, obs=None) -> tuple[float, float, float] | None:
     return start, end, downgrade
 
 
-class _DescentSpeed(SpeedAction):
-    """A speed chosen once per episode for the longest descent: the braking curve to it before
-    the descent, the speed on it, ``max_speed`` after it (``params``: max_speed, min_speed,
-    deceleration); :meth:`descent_speed` is the choice."""
+class GSRSRule(SpeedAction):
+    """GSRS's weight-specific speed for the episode's gross mass and the longest descent
+    (module notes): the highest whole mph whose T_f + T_e stays within the limit, or
+    ``min_speed`` when none does; chosen once per episode, the braking curve to it before the
+    descent, the speed on it, ``max_speed`` after it."""
 
-    def __init__(self, params, name: str, mode: str) -> None:
-        self.params, self.name = params, name
+    def __init__(self, *, mode: str = "target_speed", **overrides):
+        self.params, self.name = GSRSParams.from_asset(**overrides), "gsrs"
         self._set_mode(mode)
         self.reset()
 
     def reset(self, seed: int | None = None) -> None:
         self.speed: float | None = None  # [km/h] this episode's descent speed
-
-    def descent_speed(self, downgrade: float, length: float, obs, info) -> float:
-        raise NotImplementedError
 
     def act(self, obs, info) -> np.ndarray:
         o = check_obs(obs)
@@ -120,7 +114,7 @@ class _DescentSpeed(SpeedAction):
             return self.speed_action(p.max_speed)
         start, end, downgrade = d
         if self.speed is None:
-            v = self.descent_speed(downgrade, end - start, o, info)
+            v = self.descent_speed(downgrade, end - start, info)
             self.speed = min(max(v, p.min_speed), p.max_speed)
         if station >= end:
             return self.speed_action(p.max_speed)
@@ -129,28 +123,16 @@ class _DescentSpeed(SpeedAction):
             v = min(p.max_speed, braking_curve([v], [start - station], p.deceleration))
         return self.speed_action(v)
 
-
-class GSRSRule(_DescentSpeed):
-    """GSRS's weight-specific speed for the episode's gross mass and the longest descent
-    (module notes): the highest whole mph whose T_f + T_e stays within the limit, or
-    ``min_speed`` when none does."""
-
-    def __init__(self, *, mode: str = "target_speed", **overrides):
-        super().__init__(GSRSParams.from_asset(**overrides), "gsrs", mode)
-
     @staticmethod
     def gsrs_speed(downgrade: float, length: float, mass: float) -> float:
         """[km/h] GSRS's speed for ``length`` [m] of ``downgrade`` [-] at ``mass`` [kg] (0 if
         no speed is safe)."""
-        from truckgym.eval.gsrs_table import weight_specific_speeds
+        from truckgym.eval.gsrs_table import weight_specific_speed
 
-        w = mass / _LB  # [lb]
-        t = weight_specific_speeds(
-            [(min(downgrade, 0.99), length / _MILE)], max_weight_lb=w, min_weight_lb=w
-        )
-        return t.rows[0].max_speed_mph * _KMH_PER_MPH
+        return weight_specific_speed(min(downgrade, 0.99), length, mass)
 
-    def descent_speed(self, downgrade, length, obs, info) -> float:
+    def descent_speed(self, downgrade: float, length: float, info) -> float:
+        """[km/h] the speed for ``length`` [m] of ``downgrade`` at the episode's gross mass."""
         vehicle = (info or {}).get("vehicle") or {}
         if "gross_mass" in vehicle:
             mass = float(vehicle["gross_mass"])  # [kg]

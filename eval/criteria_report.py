@@ -26,7 +26,6 @@ from truckgym.eval.criteria import CRITERIA, binding, default_limits
 MARK = {"comfort": "C", "brake": "B", "runaway": "R", "stop": "S", "stability": "T"}
 #: the margins' units (``Verdict.unit``)
 UNITS = {"comfort": "m/s²", "brake": "C", "runaway": "km/h", "stop": "m", "stability": "-"}
-MPH = 1.609344  # [km/h per mph]
 LB = 0.45359237  # [kg per lb]
 
 
@@ -80,13 +79,9 @@ def tightest(row: dict) -> tuple[str, float]:
 
 def _gsrs_speed(slope_pct: float, length_m: float, mass_kg: float) -> float:
     """GSRS's highest safe speed [km/h] for one constant grade at the vehicle's weight."""
-    from truckgym.eval.gsrs import weight_specific_speeds
+    from truckgym.eval.gsrs_table import weight_specific_speed
 
-    w = mass_kg / LB  # [lb]
-    t = weight_specific_speeds(
-        [(slope_pct / 100.0, length_m / 1609.344)], max_weight_lb=w, min_weight_lb=w
-    )
-    return t.rows[0].max_speed_mph * MPH
+    return weight_specific_speed(slope_pct / 100.0, length_m, mass_kg)
 
 
 def section(rows: list[dict], cfg) -> list[str]:

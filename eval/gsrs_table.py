@@ -174,4 +174,22 @@ def weight_specific_speeds(
     return GsrsTable(tuple(rows), segs, limit, t0, ambient, v_top)
 
 
-__all__ = ["COLUMNS", "HEADERS", "GsrsRow", "GsrsTable", "weight_specific_speeds"]
+def weight_specific_speed(downgrade: float, length: float, mass: float) -> float:
+    """[km/h] GSRS's weight-specific speed for one constant ``downgrade`` [-] of ``length`` [m]
+    at the vehicle mass ``mass`` [kg]: the highest whole mph whose T_f + T_e stays within the
+    limit (0 if no speed is safe)."""
+    from truckgym.eval.gsrs_model import LB, MILE
+
+    w = mass / LB  # [lb]
+    t = weight_specific_speeds([(downgrade, length / MILE)], max_weight_lb=w, min_weight_lb=w)
+    return t.rows[0].max_speed_mph * (MILE / 1000.0)  # [km/h per mph]
+
+
+__all__ = [
+    "COLUMNS",
+    "HEADERS",
+    "GsrsRow",
+    "GsrsTable",
+    "weight_specific_speed",
+    "weight_specific_speeds",
+]
