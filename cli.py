@@ -90,6 +90,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "truckgym.agents.benchmark",
         "run controllers on a seeded scenario suite: Markdown table, CSV and plot",
     ),
+    "publish-reference": (
+        "truckgym.agents.reference",
+        "ship the best-on-validation seed of several training runs, with every seed's logs",
+    ),
     "speed-profile": (
         "truckgym.eval.speed_profile",
         "truck speed-limit signs along a road file (.xodr, .csv), checked by a drive obeying them",

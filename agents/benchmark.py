@@ -63,6 +63,7 @@ from truckgym.agents.benchmark_report import (
     vehicles,
     write_csv,
 )
+from truckgym.agents.policy import REFERENCES, reference_seed_paths
 from truckgym.agents.statistics import DEFAULT_REPS, DEFAULT_SEED
 from truckgym.agents.suites import SUITES_ASSET, Scenario, load_suite, select, with_vehicle
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
@@ -184,6 +185,8 @@ def expand_runs(spec: str) -> list[str]:
     a glob or a ``+``-separated list (a directory: its ``model.zip``). ``ValueError`` if a glob
     matches nothing."""
     head, sep, rest = spec.partition(":")
+    if head in REFERENCES and head != "ppo" and rest == "seeds":  # a shipped reference's seeds
+        return [f"sb3:{p}" for p in reference_seed_paths(head)]
     if head not in _LEARNT or not sep:
         return [spec]
     path, sep, args = rest.partition(":")

@@ -238,6 +238,18 @@ def _ppo(*args, **kwargs):
     return PolicyController.load(reference_model_path(), name="ppo", **kwargs)
 
 
+def _reference(name: str) -> Callable[..., Controller]:
+    def factory(*args, **kwargs):
+        if args:
+            raise ValueError(
+                f"controller {name!r} takes no path (the shipped reference); "
+                f"'{name}:seeds' in the benchmark runs every seed, sb3:<model.zip> another model"
+            )
+        return PolicyController.load(reference_model_path(name), name=name, **kwargs)
+
+    return factory
+
+
 def _sb3(*args, **kwargs):
     if not args:
         raise ValueError("controller 'sb3' needs a model path: sb3:<model.zip>")
@@ -271,13 +283,15 @@ for _name, _factory in (
     ("cruise_jtg", CruiseJTG),
     ("model", ModelRule),
     ("ppo", _ppo),
+    ("ppo_v1", _reference("ppo_v1")),
+    ("sac_v1", _reference("sac_v1")),
     ("sb3", _sb3),
 ):
     register_controller(_name, _factory)
 del _name, _factory
 SPEC_HELP = (
-    "cruise[:km/h], cruise_pedal[:km/h], jtg, cruise_jtg, gsrs, model, ppo (the reference "
-    "policy), "
+    "cruise[:km/h], cruise_pedal[:km/h], jtg, cruise_jtg, gsrs, model, ppo (the -v0 reference "
+    "policy), ppo_v1 and sac_v1 (the LongDownhill-v1 references; ':seeds' for all their seeds), "
     "ppo:<model.zip>, sb3:<model.zip>, or an import path module:attr[:args]"
 )
 

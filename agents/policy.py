@@ -17,6 +17,13 @@ import numpy as np
 from truckgym.envs.spec import ACTION_MODES
 
 REFERENCE_DIR = "agents/reference/ppo_LongDownhill-v0"  # in truckgym.assets
+#: controller name -> its shipped reference directory under ``truckgym.assets``
+#: (``truckgym publish-reference`` writes the ``-v1`` ones with each seed under ``seeds/``)
+REFERENCES = {
+    "ppo": REFERENCE_DIR,
+    "ppo_v1": "agents/reference/ppo_LongDownhill-v1",
+    "sac_v1": "agents/reference/sac_LongDownhill-v1",
+}
 
 
 def _zero(_progress: float) -> float:
@@ -239,14 +246,41 @@ class PolicyController:
         return self._held.copy()
 
 
-def reference_model_path() -> Path:
-    """The shipped reference PPO policy (``assets/agents/reference/ppo_LongDownhill-v0``)."""
-    from truckgym.assets import asset
+def _reference_dir(name: str) -> Path:
+    from importlib.resources import files
 
-    try:
-        return Path(str(asset(f"{REFERENCE_DIR}/model.zip")))
-    except FileNotFoundError as exc:
-        raise ValueError(f"the reference policy is not installed: {exc}") from exc
+    if name not in REFERENCES:
+        raise ValueError(f"unknown reference policy {name!r}: choose one of {sorted(REFERENCES)}")
+    node = files("truckgym.assets")
+    for part in REFERENCES[name].split("/"):
+        node = node / part
+    if not node.is_dir():
+        raise ValueError(
+            f"the reference policy {name!r} is not installed: no {REFERENCES[name]!r} in "
+            "truckgym.assets"
+        )
+    return Path(str(node))
+
+
+def reference_model_path(name: str = "ppo") -> Path:
+    """The shipped reference policy ``name`` (:data:`REFERENCES`; ``ppo``:
+    ``assets/agents/reference/ppo_LongDownhill-v0``): its ``model.zip``."""
+    path = _reference_dir(name) / "model.zip"
+    if not path.is_file():
+        raise ValueError(f"the reference policy {name!r} is not installed: no {str(path)!r}")
+    return path
+
+
+def reference_seed_paths(name: str) -> list[Path]:
+    """The ``model.zip`` of every training seed of the shipped reference ``name`` (its
+    ``seeds/seed_<k>/``), in seed order; ``ValueError`` if it ships no seeds."""
+    found = sorted(
+        (_reference_dir(name) / "seeds").glob("seed_*/model.zip"),
+        key=lambda p: int(p.parent.name.rsplit("_", 1)[1]),
+    )
+    if not found:
+        raise ValueError(f"the reference policy {name!r} ships no seeds (seeds/seed_<k>/model.zip)")
+    return found
 
 
 __all__ = [

@@ -107,3 +107,27 @@ long_downgrade_heldout:
         payload: [0.8, 1.2]
         slope: [0.06, 0.10]
         adhesion: [dry_asphalt, wet_asphalt]
+
+# Choosing the seed to ship (`truckgym publish-reference`): episodes of the training
+# distribution that neither the training suite nor the held-out one has (other seeds, other
+# combinations), so that the held-out suite stays unseen by every choice made (15 scenarios).
+long_downgrade_validation:
+  seed: 35000
+  groups:
+    - env: truckgym/LongDownhill-v1
+      kwargs: {height_difference: 350, adhesion: dry_asphalt, roughness_class: B, max_episode_steps: 17000}
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+        payload: [0.6, 1.25]
+        slope: [0.04, 0.08]
+    - env: truckgym/LongDownhill-v1
+      kwargs:
+        payload: 1.0
+        slope: 0.065
+        height_difference: 250
+        adhesion: wet_asphalt
+        roughness_class: A
+        emergency_stop_at: bottom
+        max_episode_steps: 9000
+      grid:
+        vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]

@@ -15,7 +15,7 @@ from truckgym.agents.benchmark import SUITES_ASSET, add_arguments, load_suite
 from truckgym.assets import asset
 from truckgym.envs.spec import descent_action_of
 
-SUITES = ("long_downgrade_train", "long_downgrade_heldout")
+SUITES = ("long_downgrade_train", "long_downgrade_heldout", "long_downgrade_validation")
 #: what makes a scenario a combination (the rest is the time limit)
 KEYS = (
     "vehicle",
@@ -43,8 +43,8 @@ def _combination(sc) -> tuple:
 
 
 def test_the_suites_cover_the_ranges_and_the_held_out_one_is_new():
-    train, held = (load_suite(n) for n in SUITES)
-    for scenarios in (train, held):
+    train, held, val = (load_suite(n) for n in SUITES)
+    for scenarios in (train, held, val):
         kw = [s.kwargs for s in scenarios]
         vehicles = {k["vehicle"] for k in kw}
         assert vehicles == {"rigid_6x4_exhaust", "rigid_6x4_retarder", "tractor_semitrailer_6axle"}
@@ -52,14 +52,17 @@ def test_the_suites_cover_the_ranges_and_the_held_out_one_is_new():
         assert all(0.03 <= k["slope"] <= 0.10 for k in kw)
         assert all(150 <= k["height_difference"] <= 600 for k in kw)
         assert {k["adhesion"] for k in kw} == {"dry_asphalt", "wet_asphalt"}
-        assert {k["roughness_class"] for k in kw} == {"A", "B", "C"}
         stops = [k.get("emergency_stop_at") for k in kw]
         assert "bottom" in stops and None in stops  # the stop on part of the episodes
         for k in kw:  # a time limit for the longest road at the registered 22 km/h mean
             road = 1720.0 + k["height_difference"] / k["slope"]  # [m] the paper road
             assert 1.6 * road <= k["max_episode_steps"]
-    assert not {s.seed for s in train} & {s.seed for s in held}
-    assert not {_combination(s) for s in train} & {_combination(s) for s in held}
+    for scenarios in (train, held):
+        assert {s.kwargs["roughness_class"] for s in scenarios} == {"A", "B", "C"}
+    # the held-out suite is new to training and to the choice of the shipped seed
+    for a, b in ((train, held), (train, val), (held, val)):
+        assert not {s.seed for s in a} & {s.seed for s in b}
+        assert not {_combination(s) for s in a} & {_combination(s) for s in b}
 
 
 @pytest.mark.parametrize(
