@@ -167,11 +167,14 @@ def run_episode(spec: str, sc: Scenario) -> dict:
         # appended: the run of a learnt controller, the long-descent safety outcomes
         "run": 0,
         "run_spec": spec,
-        "brake_limit_exceeded": int(float(m["max_brake_temperature"]) > _brake_limit()),
+        # of the drive down's hottest drum (the stop heats its drums by design, and the slope
+        # table's brake criterion leaves the stop's step out too)
+        "brake_limit_exceeded": int(float(m["max_brake_temperature_drive"]) > _brake_limit()),
         "emergency_stop": int(stop is not None),
         "stop_overrun_m": float("nan") if stop is None else float(stop["overrun"]),
         "stop_margin_m": float("nan") if stop is None else float(stop["margin"]),
         "oracle_speed_kmh": float("nan"),
+        "max_brake_temperature_drive": float(m["max_brake_temperature_drive"]),  # [C]
     }
 
 

@@ -147,6 +147,11 @@ class Episode:
             brake_temperature_limit=brake_limit,
         )
         self.reason: str | None = None
+        # the hottest drum outside the emergency stop's own step, and whether this step is the
+        # first to pass brake_limit there (the stop heats drums by design; the slope table's
+        # brake criterion leaves its step out too)
+        self.hottest_drive: float | None = None  # [C] None before the first such step
+        self.brake_limit_passed_now = False
         self.time = 0.0  # [s]
         self.distance = 0.0  # [m] along the road (front axle)
         self.max_speed = 0.0  # [m/s]
@@ -171,6 +176,13 @@ class Episode:
             roll=s.roll,
             brake_temperature=s.state.brake_temperature,
         )
+        self.brake_limit_passed_now = False
+        if s.emergency_stop is None:
+            hottest, before = s.brake_temperature, self.hottest_drive
+            self.brake_limit_passed_now = hottest > self.brake_limit and (
+                before is None or before <= self.brake_limit
+            )
+            self.hottest_drive = hottest if before is None else max(before, hottest)
         self.time += s.dt
         self.distance += s.distance
         self.max_speed = max(self.max_speed, s.state.speed)
@@ -204,6 +216,12 @@ class Episode:
             "max_ltr_axle": ltr,  # front to rear
             "max_sideslip": self.safety.max_abs_sideslip,  # [rad]
             "max_brake_temperature": self.safety.max_brake_temperature,  # [C]
+            # [C] the same without the emergency stop's step (the descent's own heat)
+            "max_brake_temperature_drive": (
+                self.safety.max_brake_temperature
+                if self.hottest_drive is None
+                else self.hottest_drive
+            ),
             "mean_downhill_speed": self.mean_downhill_speed,  # [m/s] or None
             "mean_speed": self.distance / self.time if self.time > 0.0 else 0.0,  # [m/s]
             "max_speed": self.max_speed,  # [m/s]

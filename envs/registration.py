@@ -13,6 +13,8 @@ rigid truck); ``gymnasium.make`` arguments override them as usual.
 
 from __future__ import annotations
 
+import copy
+
 #: id -> (entry point, max_episode_steps) of the first versions. LongDownhill: the 3.7 km
 #: paper road in 600 s is a mean of 22 km/h; RandomHighway: 5 km in 750 s, 24 km/h. Slower
 #: policies are truncated. Both leave room below the slowest speed the reward ranks best (about
@@ -23,11 +25,22 @@ ENVIRONMENTS: dict[str, tuple[str, int]] = {
     "truckgym/RandomHighway-v0": ("truckgym.envs.downhill:RandomHighwayEnv", 7500),
 }
 
-#: the defaults the ``-v1`` ids register (keyword arguments of the env classes)
-V1_DEFAULTS: dict[str, str] = {
+
+def _v1_reward_weights() -> dict[str, float]:
+    """The reward weights the ``-v1`` ids change (``assets/envs/reward_v1.toml``)."""
+    from truckgym.assets import load_toml
+
+    return {k: float(e["value"]) for k, e in load_toml("envs/reward_v1.toml")["params"].items()}
+
+
+#: the defaults the ``-v1`` ids register (keyword arguments of the env classes): the
+#: long-descent driver's action and observation, the exhaust-brake truck, and a reward that
+#: prices the GSRS brake limit (``reward_weights``: ``assets/envs/reward_v1.toml``)
+V1_DEFAULTS: dict[str, object] = {
     "action_mode": "descent",
     "observation": "descent",
     "vehicle": "rigid_6x4_exhaust",
+    "reward_weights": _v1_reward_weights(),
 }
 
 #: id -> (entry point, max_episode_steps, registered keyword arguments) of the later versions:
@@ -55,7 +68,10 @@ def register_envs() -> None:
     for env_id, (entry_point, steps, kwargs) in VERSIONS.items():
         if env_id not in registry:
             register(
-                id=env_id, entry_point=entry_point, max_episode_steps=steps, kwargs=dict(kwargs)
+                id=env_id,
+                entry_point=entry_point,
+                max_episode_steps=steps,
+                kwargs=copy.deepcopy(kwargs),  # the env must not share the defaults' dicts
             )
 
 

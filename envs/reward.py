@@ -10,6 +10,8 @@ episode's return does not depend on the control rate)::
     safety_sideslip   = -w_b  dt  (beta_max / beta_ref)^2
     safety_lane       = -w_e  dt  (e_max / e_departure)^2
     safety_brake      = -w_T  dt  (max(0, T_max - T_lim) / (T_fail - T_lim))^2
+    safety_brake_limit = -w_L  (once, the first step whose hottest drum passes T_lim, outside
+                                the emergency stop's own step)
     safety_wheel_lock = -w_k  dt  (wheels with slip <= -lock_slip) / 6
     safety_failure    = -w_f                                          (once, on a failure end)
     emergency_stop    = -w_x  min(1, overrun / S_jtg)     (once, on the emergency-stop step)
@@ -46,6 +48,7 @@ _WEIGHTS = (
     "sideslip",
     "lane",
     "brake",
+    "brake_limit",
     "wheel_lock",
     "failure",
     "emergency_stop",
@@ -68,6 +71,7 @@ class RewardWeights:
     sideslip_reference: float = field(metadata=_unit("deg", "sideslip scale"))
     lane: float = field(metadata=_unit("1/s", "per second at the lane-departure offset"))
     brake: float = field(metadata=_unit("1/s", "per second at the failure temperature"))
+    brake_limit: float = field(metadata=_unit("-", "once, the hottest drum first past T_lim"))
     wheel_lock: float = field(metadata=_unit("1/s", "per second with all wheels locked"))
     lock_slip: float = field(metadata=_unit("-", "braking slip that counts as locked"))
     failure: float = field(metadata=_unit("-", "once, on a failure end"))
@@ -152,6 +156,13 @@ def safety_lane(w: RewardWeights, s: StepSummary, e: Episode) -> float:
 def safety_brake(w: RewardWeights, s: StepSummary, e: Episode) -> float:
     hot = max(0.0, s.brake_temperature - e.brake_limit) / (e.brake_failure - e.brake_limit)
     return -w.brake * s.dt * hot * hot
+
+
+def safety_brake_limit(w: RewardWeights, s: StepSummary, e: Episode) -> float:
+    """GSRS's limit is a yes-or-no criterion (the drums at the bottom below 260 C), so passing
+    it is an event, paid once: the quadratic ``safety_brake`` alone is nearly free a few
+    degrees above the limit, where a policy would settle (docs/envs.md, "Rewards")."""
+    return -w.brake_limit if e.brake_limit_passed_now else 0.0
 
 
 def safety_wheel_lock(w: RewardWeights, s: StepSummary, e: Episode) -> float:
@@ -254,6 +265,7 @@ for _f in (
     safety_sideslip,
     safety_lane,
     safety_brake,
+    safety_brake_limit,
     safety_wheel_lock,
     safety_failure,
     emergency_stop,

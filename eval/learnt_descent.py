@@ -253,7 +253,8 @@ def run_descent(task: DescentRun) -> dict:
         "endurance_power_kw": float(np.mean(w[:, 3])) if len(w) else math.nan,
         "endurance_capacity_kw": veh["endurance_brake_max_power"] / 1000.0,
         "a_v": float(m["a_v"]),
-        "max_brake_temperature_c": float(m["max_brake_temperature"]),
+        # [C] the drive down's, before the stop's own step (the slope table's brake criterion)
+        "max_brake_temperature_c": float(m["max_brake_temperature_drive"]),
         "max_ltr": float(m["max_ltr"]),
         "mean_downhill_speed_kmh": math.nan if down is None else 3.6 * float(down),
         "sim_time_s": float(rec.info["metrics"]["time"]),

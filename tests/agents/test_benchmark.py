@@ -221,7 +221,7 @@ def test_the_new_columns_are_appended(quick_run):
     assert head[: -len(NEW)][:3] == ["controller", "episodes", "completion_rate"]
     with (out / "episodes.csv").open() as fh:
         rows = list(csv.DictReader(fh))
-    assert list(rows[0])[-7:] == [
+    assert list(rows[0])[-8:] == [
         "run",
         "run_spec",
         "brake_limit_exceeded",
@@ -229,6 +229,7 @@ def test_the_new_columns_are_appended(quick_run):
         "stop_overrun_m",
         "stop_margin_m",
         "oracle_speed_kmh",
+        "max_brake_temperature_drive",
     ]
 
 

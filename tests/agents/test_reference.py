@@ -1,154 +1,84 @@
-"""``truckgym publish-reference``: the training cost read from the logs (resumed parts too), the
-seed chosen on the validation suite, and everything a reference directory must hold."""
+"""The shipped reference PPO policy: its files, its config, loading, deterministic actions."""
 
 from __future__ import annotations
 
-import csv
-import shutil
+import tomllib
+from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
 
-from truckgym.agents import reference, train
+import truckgym  # noqa: F401
+from truckgym.agents.controllers import REFERENCE_DIR, make_controller, reference_model_path
+from truckgym.assets import asset
 
-from .conftest import TINY
-
-SUITE = {  # two short v0 scenarios: the choice needs episodes, not long ones
-    "seed": 900,
-    "groups": [
-        {
-            "env": "truckgym/LongDownhill-v0",
-            "kwargs": {"max_episode_steps": 30},
-            "grid": {"slope": [0.04, 0.08]},
-        }
-    ],
-}
+ROOT = Path(__file__).resolve().parents[2]
+FILES = ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.png")
 
 
-@pytest.fixture(scope="module")
-def seeds(tiny_run, tmp_path_factory):
-    """Two finished seeds: seed 0 the shared tiny run resumed once (a stopped part), seed 1 in
-    one part."""
-    _, first = tiny_run
-    root = tmp_path_factory.mktemp("seeds")
-    s0 = root / "seed_0"
-    shutil.copytree(first, s0)
-    train.run(out=str(s0), resume=True, **{**TINY, "timesteps": 256})
-    s1 = root / "seed_1"
-    train.run(out=str(s1), seed=1, **{**TINY, "timesteps": 256})
-    return root, [s0, s1]
+def test_the_reference_files_are_shipped():
+    for name in FILES:
+        assert asset(f"{REFERENCE_DIR}/{name}").is_file(), name
+    assert reference_model_path().stat().st_size < 1_000_000  # a small zip
+    # and pyproject ships them (package data is only what the patterns name)
+    patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "package-data"
+    ]["truckgym.assets"]
+    shipped = {p for pat in patterns for p in (ROOT / "assets").glob(pat)}
+    for name in FILES:
+        assert ROOT / "assets" / REFERENCE_DIR / name in shipped, name
 
 
-def test_the_cost_counts_every_part(seeds):
-    _, (s0, s1) = seeds
-    parts = reference.training_parts(s0)
-    # the first part ran to 128 and was resumed from its last checkpoint, at 128: nothing lost
-    assert [(p.start, p.end) for p in parts] == [(0, 128), (128, 256)]
-    assert all(p.wall_s > 0 for p in parts)
-    cost = reference.seed_cost(s0)
-    assert cost["agent_steps"] == 256 and cost["env_steps"] == 256  # action_repeat 1
-    assert cost["discarded_agent_steps"] == 0 and cost["parts"] == 2
-    assert cost["wall_time_s"] == pytest.approx(sum(p.wall_s for p in parts))
-    assert cost["episodes"] == 4  # per part, 64 steps in each of 2 envs: one 40-step episode
-    one = reference.seed_cost(s1)
-    assert one["parts"] == 1 and one["agent_steps"] == 256
+def test_the_training_config_is_recorded():
+    cfg = yaml.safe_load(asset(f"{REFERENCE_DIR}/config.yaml").read_text())
+    assert cfg["algo"] == "ppo" and cfg["env"] == "truckgym/LongDownhill-v0"
+    assert isinstance(cfg["seed"], int)
+    kw = cfg["env_kwargs"]
+    assert kw["slope_range"] == [0.02, 0.1] and kw["roughness_classes"] == ["A", "B", "C"]
+    assert kw["action_mode"] == "target_speed"
+    assert cfg["result"]["timesteps"] >= cfg["timesteps"] > 0  # whole rollouts
+    assert cfg["result"]["wall_time_s"] > 0 and cfg["result"]["steps_per_s"] > 0
 
 
-def test_a_part_stopped_after_its_checkpoint_is_counted_as_discarded(seeds, tmp_path):
-    _, (s0, _) = seeds
-    run = tmp_path / "run"
-    shutil.copytree(s0, run)
-    # as if the first part had gone on to 200 steps before it was stopped and resumed at 128
-    path = run / "progress_until_128.csv"
-    with path.open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
-    rows[-1]["time/total_timesteps"] = "200"
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    cost = reference.seed_cost(run)
-    assert cost["discarded_agent_steps"] == 200 - 128 and cost["agent_steps"] == 256
-
-
-def test_publish_ships_the_best_on_validation_seed_with_every_seeds_logs(seeds, tmp_path):
-    _, dirs = seeds
-    suite = tmp_path / "validation.yaml"
-    suite.write_text(yaml.safe_dump(SUITE))
-    out = tmp_path / "ref"
-    res = reference.run(
-        runs=[str(d) for d in dirs], out=str(out), suite=str(suite), jobs=1, progress=False
+def test_the_reference_loads_and_acts_deterministically():
+    env = gym.make(
+        "truckgym/LongDownhill-v0", action_mode="target_speed", slope=0.08, roughness_class="C"
     )
-    rows = res["rows"]
-    assert [r["seed"] for r in rows] == [0, 1]
-    iqm = [r["validation_iqm"] for r in rows]
-    assert all(np.isfinite(iqm))
-    best = int(np.argmax(iqm)) if iqm[0] != iqm[1] else 0
-    assert res["best_seed"] == best
-    assert [r["shipped"] for r in rows] == ["yes" if k == best else "" for k in range(2)]
-    # the shipped model is the chosen seed's, byte for byte
-    assert (out / "model.zip").read_bytes() == (dirs[best] / "model.zip").read_bytes()
-    for k in (0, 1):
-        seed_dir = out / "seeds" / f"seed_{k}"
-        for name in (
-            "model.zip",
-            "vecnormalize.pkl",
-            "config.yaml",
-            "progress.csv",
-            "monitor/0.monitor.csv",
-            "eval/evaluations.npz",
-        ):
-            assert (seed_dir / name).is_file(), (k, name)
-    assert (out / "seeds" / "seed_0" / "progress_until_128.csv").is_file()
-    assert (out / "learning_curves.png").stat().st_size > 0
-    assert (out / "validation" / "summary.md").is_file()
-    head = (out / "config.yaml").read_text().splitlines()
-    commands = [line for line in head if line.startswith("#   truckgym")]
-    assert sum("--resume" in c for c in commands) == 1  # seed 0's second part
-    assert commands[-1].startswith("#   truckgym publish-reference")
-    assert yaml.safe_load((out / "config.yaml").read_text())["seed"] == best
-    with (out / "seeds.csv").open() as fh:
-        table = list(csv.DictReader(fh))
-    assert [int(r["seed"]) for r in table] == [0, 1]
-    readme = (out / "README.md").read_text()
-    assert "| seed |" in readme and "truckgym publish-reference" in readme
+    try:
+        a, b = make_controller("ppo"), make_controller("ppo")
+        assert a.action_mode == "target_speed" and a.vecnormalize is not None
+        a.check_spaces(env.observation_space, env.action_space)
+        obs, info = env.reset(seed=0)
+        for _ in range(20):
+            x, y = a.act(obs, info), b.act(obs, info)
+            assert np.array_equal(x, y) and env.action_space.contains(x)
+            obs, *_, info = env.step(x)
+    finally:
+        env.close()
 
 
-def test_bad_runs_are_named(seeds, tmp_path):
-    _, (s0, s1) = seeds
-    with pytest.raises(ValueError, match="does not exist"):
-        reference.run(runs=[str(tmp_path)], out=str(tmp_path / "o"))
-    other = tmp_path / "other"
-    shutil.copytree(s1, other)
-    cfg = yaml.safe_load((other / "config.yaml").read_text())
-    cfg["hyperparams"]["n_epochs"] = 2
-    (other / "config.yaml").write_text(yaml.safe_dump(cfg))
-    with pytest.raises(ValueError, match="differ in hyperparams"):
-        reference.run(runs=[str(s0), str(other)], out=str(tmp_path / "o"))
-    with pytest.raises(ValueError, match=r"seeds .* repeat"):
-        reference.run(runs=[str(s1), str(s1)], out=str(tmp_path / "o"))
+@pytest.mark.slow
+def test_the_reference_reads_the_road_and_beats_every_constant_cruise():
+    """Three LongDownhill episodes of the standard suite (6 % descent, dry; classes A, B, C):
+    the policy completes each, drives faster the smoother the road, and its total return is
+    higher than that of any constant cruise that brackets the best constant speed of the suite
+    (40-60 km/h; benchmark table in docs/agents.md). No speed is good on all three roads under
+    the reward's time term (docs/envs.md "Rewards"), so this cannot pass by driving one."""
+    from truckgym.agents.benchmark import load_suite, run_episode
 
-
-def test_the_shipped_references_are_controllers_and_their_seeds_runs(seeds, monkeypatch, tmp_path):
-    from truckgym.agents import benchmark, policy
-    from truckgym.agents.controllers import make_controller
-
-    with pytest.raises(ValueError, match="unknown reference policy 'x'"):
-        policy.reference_model_path("x")
-    _, (s0, s1) = seeds
-    ref = tmp_path / "ref"
-    for k, d in enumerate((s0, s1)):
-        shutil.copytree(d, ref / "seeds" / f"seed_{k}")
-    real = policy._reference_dir
-    monkeypatch.setattr(
-        policy, "_reference_dir", lambda name: ref if name == "ppo_v1" else real(name)
-    )
-    with pytest.raises(ValueError, match="'ppo_v1' is not installed: no"):
-        make_controller("ppo_v1")  # no model.zip at the top yet
-    shutil.copy2(s1 / "model.zip", ref / "model.zip")
-    assert make_controller("ppo_v1").name == "ppo_v1"
-    runs = benchmark.expand_runs("ppo_v1:seeds")
-    assert runs == [f"sb3:{ref / 'seeds' / f'seed_{k}' / 'model.zip'}" for k in (0, 1)]
-    with pytest.raises(ValueError, match="takes no path"):
-        make_controller("ppo_v1:seeds")
+    picked = [
+        s
+        for s in load_suite("standard")
+        if s.kwargs.get("slope") == 0.06 and s.kwargs["adhesion"] == "dry_asphalt"
+    ]
+    assert [s.kwargs["roughness_class"] for s in picked] == ["A", "B", "C"]
+    ppo = [run_episode("ppo", sc) for sc in picked]
+    assert [r["end"] for r in ppo] == ["end"] * 3
+    speeds = [r["mean_speed_kmh"] for r in ppo]
+    assert speeds[0] > speeds[1] > speeds[2], speeds
+    total = sum(r["return"] for r in ppo)
+    for v in (40, 50, 60):
+        cruise = sum(run_episode(f"cruise:{v}", sc)["return"] for sc in picked)
+        assert total > cruise, (v, total, cruise)

@@ -85,6 +85,39 @@ def test_the_episode_keeps_comfort_safety_and_trip_metrics(by_hand):
     assert not ep.failed
 
 
+def test_the_brake_limit_is_passed_once_and_never_in_the_emergency_stops_step(by_hand):
+    ep = _episode()
+    stop = {"outcome": "stopped", "overrun": 0.0, "sight_distance": 150.0}
+    passed, hottest = [], []
+    # drums 250, 259.9, 260 (at the limit is not past it), 261, 240 (cooler), 275, then a
+    # stop step that heats them to 300, then 290
+    for t, s_stop in [
+        (250, None),
+        (259.9, None),
+        (260, None),
+        (261, None),
+        (240, None),
+        (275, None),
+        (300, stop),
+        (290, None),
+    ]:
+        ep.add(
+            by_hand.summary(
+                by_hand.state(brake_temperature=np.full(6, float(t))), emergency_stop=s_stop
+            )
+        )
+        passed.append(ep.brake_limit_passed_now)
+        hottest.append(ep.metrics()["max_brake_temperature_drive"])
+    assert passed == [False, False, False, True, False, False, False, False]
+    assert hottest == [250, 259.9, 260, 261, 261, 275, 275, 290]
+    assert ep.metrics()["max_brake_temperature"] == 300.0  # the stop's heat counts there
+    # a stop's heat alone never passes the limit
+    ep = _episode()
+    ep.add(by_hand.summary(by_hand.state(brake_temperature=np.full(6, 200.0))))
+    ep.add(by_hand.summary(by_hand.state(brake_temperature=np.full(6, 320.0)), emergency_stop=stop))
+    assert not ep.brake_limit_passed_now and ep.metrics()["max_brake_temperature_drive"] == 200.0
+
+
 def test_a_new_episode_resets_the_comfort_meter():
     meter = ComfortMeter(HZ, running_chunks=10)
     meter.update_chunk(np.ones(5), np.zeros(5), np.linspace(0, 1, 5))

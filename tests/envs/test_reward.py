@@ -10,6 +10,7 @@ import pytest
 
 from truckgym.assets import load_toml
 from truckgym.envs.downhill import CustomRoadEnv, LongDownhillEnv
+from truckgym.envs.registration import V1_DEFAULTS
 from truckgym.envs.reward import TERM_FUNCTIONS, TERMS, RewardWeights, reward_terms, total
 
 #: the episode values the reward reads: running seat a_w [m/s^2], lane-departure offset [m],
@@ -20,6 +21,7 @@ EPISODE = {
     "brake_limit": 260.0,
     "brake_failure": 455.0,
     "failed": False,
+    "brake_limit_passed_now": False,
 }
 
 
@@ -88,6 +90,21 @@ def test_each_term_gets_worse_in_its_direction(by_hand, term, field, worse):
     bad = _terms(by_hand, w, **{field: worse})
     assert bad[term] < good[term] <= 0.0
     assert all(bad[t] == good[t] for t in TERMS if t != term)  # and only that term moves
+
+
+def test_the_brake_limit_is_paid_once_in_the_v1_weights_only(by_hand):
+    v0 = RewardWeights.from_asset()
+    v1 = RewardWeights.coerce(V1_DEFAULTS["reward_weights"])
+    assert v0.brake_limit == 0.0 and v1.brake_limit > 0.0
+    assert dataclasses.replace(v1, brake_limit=0.0) == v0  # the one field -v1 changes
+    assert _terms(by_hand, v0, brake_limit_passed_now=True)["safety_brake_limit"] == 0.0
+    good, bad = _terms(by_hand, v1), _terms(by_hand, v1, brake_limit_passed_now=True)
+    assert bad["safety_brake_limit"] == -v1.brake_limit and good["safety_brake_limit"] == 0.0
+    assert all(bad[t] == good[t] for t in TERMS if t != "safety_brake_limit")
+    # once per event, not per second: the control step's length does not scale it
+    assert _terms(by_hand, v1, brake_limit_passed_now=True, dt=0.2)["safety_brake_limit"] == (
+        -v1.brake_limit
+    )
 
 
 def test_progress_grows_with_distance_and_every_rate_term_scales_with_dt(by_hand):
@@ -202,6 +219,25 @@ def test_a_hot_brake_costs_safety(make):
     t_cold, t_hot = _mean_terms(cold, a, 5, 0), _mean_terms(hot, a, 5, 0)
     assert t_cold["safety_brake"] == 0.0
     assert t_hot["safety_brake"] < 0.0
+
+
+def test_v1_pays_the_brake_limit_once_when_the_drums_first_pass_it(make):
+    import gymnasium as gym
+
+    from truckgym.envs.spec import descent_action_of
+
+    paid = []
+    for start in (250.0, 350.0):  # [C] drums below and above the GSRS limit at the start
+        env = make(gym.make, "truckgym/LongDownhill-v1", brake_temperature_range=(start, start))
+        env.reset(seed=3)
+        terms = [env.step(descent_action_of(50.0))[4]["reward_terms"] for _ in range(4)]
+        paid.append([t["safety_brake_limit"] for t in terms])
+    w = RewardWeights.coerce(V1_DEFAULTS["reward_weights"])
+    assert paid[0] == [0.0] * 4
+    assert paid[1] == [-w.brake_limit, 0.0, 0.0, 0.0]  # once, in the first step past 260 C
+    v0 = make(LongDownhillEnv, brake_temperature_range=(350.0, 350.0))
+    v0.reset(seed=3)
+    assert v0.step([0.1, -1.0])[4]["reward_terms"]["safety_brake_limit"] == 0.0
 
 
 def test_weights_are_arguments(make):
