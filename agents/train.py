@@ -27,6 +27,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from truckgym.agents.config import (
     ALGOS,
@@ -240,6 +241,17 @@ def _logger(out: Path):
     return configure(str(out), formats)
 
 
+def _registered_kwargs(env_id: str) -> dict:
+    """The defaults the env id registers (``gymnasium.spec(id).kwargs``: the ``-v1`` action,
+    observation, vehicle and reward weights), recorded in ``config.yaml`` beside the file's
+    ``env_kwargs``, so that a run says what it trained on and a resume refuses changed ones."""
+    import gymnasium as gym
+
+    import truckgym  # noqa: F401 - registers the ids
+
+    return _plain(dict(gym.spec(env_id).kwargs))
+
+
 def _best_earlier_evaluation(eval_dir: Path) -> float:
     """The best mean evaluation return of the parts before a resume (``-inf`` without one):
     SB3's ``EvalCallback`` starts from ``-inf`` and would replace the earlier best model with
@@ -338,6 +350,13 @@ def run(
                         f"resume: {name} {getattr(cfg, name)!r} differs from the "
                         f"checkpoint's {getattr(prev, name)!r} ({old})"
                     )
+            before = (yaml.safe_load(old.read_text()) or {}).get("registered_kwargs")
+            if before is not None and before != _registered_kwargs(cfg.env):
+                raise ValueError(
+                    f"resume: the env id {cfg.env!r} now registers the defaults "
+                    f"{_registered_kwargs(cfg.env)!r}, the checkpoint was trained with {before!r}"
+                    f" ({old})"
+                )
     _check_env(cfg)
     torch.set_num_threads(cfg.torch_threads)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -347,7 +366,9 @@ def run(
             if old.exists():
                 stem, dot, ext = name.partition(".")
                 old.rename(out_dir / f"{stem}_until_{start[2]}{dot}{ext}")  # eval/evaluations_..
-    cfg.save(out_dir / "config.yaml", versions=_versions())
+    cfg.save(
+        out_dir / "config.yaml", versions=_versions(), registered_kwargs=_registered_kwargs(cfg.env)
+    )
     venv = make_env(cfg, cfg.n_envs, cfg.seed, out_dir / "monitor")
     eval_env = None
     logger = None
@@ -449,7 +470,12 @@ def run(
     if ev is not None and ev.evaluations_results:
         summary["last_eval_mean_return"] = float(np.mean(ev.evaluations_results[-1]))
         summary["last_eval_metrics"] = mean_metrics(ev.eval_metrics)
-    cfg.save(out_dir / "config.yaml", versions=_versions(), result=_plain(summary))
+    cfg.save(
+        out_dir / "config.yaml",
+        versions=_versions(),
+        registered_kwargs=_registered_kwargs(cfg.env),
+        result=_plain(summary),
+    )
     try:
         summary["learning_curve"] = str(plot_learning_curve(out_dir, repeat=cfg.action_repeat))
     except ValueError as exc:  # too few episodes to plot

@@ -163,7 +163,8 @@ def write_descent_report(path: Path, policy, rows: list[dict], t, *, wall: float
         "speed whose maximum grade admits the grade (`-` above 9 %).",
         "",
         f"Margins (worst seed; relative to the limit in brackets): comfort a_v below "
-        f"{t.rule.comfort_text} [m/s²], brake hottest drum below 260 C [C]"
+        f"{t.rule.comfort_text} [m/s²], brake hottest drum below 260 C on the drive down "
+        "(before the stop's step) [C]"
         + (", stop distance to spare in JTG's stopping sight distance [m]" if stop else "")
         + ". **Tracks**: the criterion with the smallest positive relative margin, with every "
         f"other within {t.tolerance:g} of it; ✗ marks an exceeded one "

@@ -110,6 +110,13 @@ def test_resume_continues_from_the_newest_checkpoint(tiny_run, tmp_path):
         )
     with pytest.raises(ValueError, match="resume: no checkpoint in"):
         train.run(out=str(tmp_path / "empty"), resume=True, **TINY)
+    # the env id's registered defaults are recorded, and a change of them refuses the resume
+    doc = yaml.safe_load((run / "config.yaml").read_text())
+    assert doc["registered_kwargs"] == dict(gym.spec(doc["env"]).kwargs)
+    doc["registered_kwargs"] = {"vehicle": "rigid_6x4_retarder"}
+    (run / "config.yaml").write_text(yaml.safe_dump(doc))
+    with pytest.raises(ValueError, match="now registers the defaults"):
+        train.run(out=str(run), resume=True, **{**TINY, "timesteps": 300})
 
 
 def test_bad_input_is_named(tmp_path):
