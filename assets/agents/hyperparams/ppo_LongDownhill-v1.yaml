@@ -5,13 +5,14 @@
 # policy, normalize, env_kwargs, then PPO's constructor arguments), so this file also works as
 # `python -m rl_zoo3.train --algo ppo --env truckgym/LongDownhill-v1 --gym-packages truckgym --conf-file
 # <this file>`. The `truckgym` section is read by `truckgym train` only. docs/agents.md.
-# Budget: about 200-250 env steps/s per core; with 2 workers on this 2-core machine about
-# 400 env steps/s together, so 200k agent steps (2M env steps) take about 1.4 h, and 8
-# evaluations of 4 episodes (~20k env steps each, one process) about 0.2 h more: <= 2 h.
-# Checkpoints every ~10 min: a run can be stopped and `--resume`d.
+# Budget, measured on this 2-core machine: about 190 env steps/s per process over the three
+# vehicles (the tractor-semitrailer's step costs 1.55x the rigid's), so 200k agent steps (2M
+# env steps) take about 2.9 h per seed with two seeds side by side (`--seeds 0 1 --jobs 2`),
+# about 2 h for one seed with 2 workers, plus 8 evaluations of 4 episodes. More than one
+# session: checkpoints every 25k agent steps (~20-30 min), and `--resume` continues.
 truckgym/LongDownhill-v1:
   n_envs: 2                            # SubprocVecEnv workers (2-core machine)
-  n_timesteps: 200000                  # [agent steps] x action_repeat 10 = 2M env steps (56 h of driving), <= 2 h on 2 cores
+  n_timesteps: 200000                  # [agent steps] x action_repeat 10 = 2M env steps (56 h of driving)
   policy: MlpPolicy
   # observations span 1e-3 (grades) to 1e4 (distances): normalise them; the returns too
   normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}

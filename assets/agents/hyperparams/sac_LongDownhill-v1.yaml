@@ -2,12 +2,14 @@
 # (the same env_kwargs as ppo_LongDownhill-v1.yaml, so that the two are compared on one task).
 # RL Baselines3 Zoo format in the env id's section (also a `rl_zoo3.train --conf-file`); the
 # `truckgym` section is read by `truckgym train` only. docs/agents.md.
-# Budget: about 200-250 env steps/s per core, 2 workers; one gradient step per vector step
-# (2 agent steps, 20 env steps) adds about 10 %: 150k agent steps (1.5M env steps) take about
-# 1.5 h, under 2 h with the evaluations. Checkpoints (with the replay buffer) every ~10 min.
+# Budget: about 190 env steps/s per process over the three vehicles (measured with PPO on this
+# 2-core machine); one gradient step per vector step (2 agent steps, 20 env steps) adds about
+# 10 %: 150k agent steps (1.5M env steps) take about 2.4 h per seed with two seeds side by
+# side, about 1.6 h for one seed with 2 workers. Checkpoints (with the replay buffer) every
+# 20k agent steps; `--resume` continues.
 truckgym/LongDownhill-v1:
   n_envs: 2                            # SubprocVecEnv workers (2-core machine)
-  n_timesteps: 150000                  # [agent steps] x action_repeat 10 = 1.5M env steps, <= 2 h on 2 cores
+  n_timesteps: 150000                  # [agent steps] x action_repeat 10 = 1.5M env steps
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}  # SAC's entropy tuning wants the raw reward scale
   env_kwargs:
