@@ -133,7 +133,36 @@ def pytest_sessionfinish(session):
         config.workeroutput["rss_growth"] = growth
 
 
+#: one short episode of each compiled tire model: every numba kernel of the env step compiles
+#: (or loads from numba's on-disk cache) in this one process
+_WARM_UP = """
+import gymnasium as gym
+import numpy as np
+import truckgym
+for tire_model in ("lugre", "lugre_lumped", "magic_formula"):
+    env = gym.make("truckgym/LongDownhill-v0", action_mode="pedal", tire_model=tire_model)
+    env.reset(seed=0)
+    for _ in range(2):
+        env.step(np.array([0.1, 0.0], dtype=np.float32))
+    env.close()
+"""
+
+
+def _warm_numba_cache(config) -> None:
+    """Before pytest-xdist starts its workers, compile the kernels once into numba's cache
+    (``cache=True``): on a fresh clone every worker compiled them at once, and its first
+    test took 120 s on 2 cores. A child process, so that this one stays without PyBullet."""
+    import subprocess
+
+    n = getattr(config.option, "numprocesses", None)
+    if hasattr(config, "workerinput") or not n or n in (0, 1):
+        return
+    # a failure here is left to the tests, which report it where it belongs
+    subprocess.run([sys.executable, "-c", _WARM_UP], check=False, capture_output=True)
+
+
 def pytest_configure(config):
+    _warm_numba_cache(config)
     config.pluginmanager.register(_Isolated(), "truckgym-isolated")
     config._rss_peaks = {}
     config._rss_growth_all = []

@@ -36,8 +36,11 @@ def test_bad_backend_settings_name_the_argument(args, name):
 
 
 @pytest.mark.slow
-def test_ray_backend_on_a_local_instance(tmp_path):
+def test_ray_backend_on_a_local_instance(tmp_path, monkeypatch):
     ray = pytest.importorskip("ray")
+    # Ray starts its workers at nice 15 (RayConfig worker_niceness): beside the other test
+    # workers they got about 4 % of a core, and this one-cell run took 250-340 s, not 10
+    monkeypatch.setenv("RAY_worker_niceness", "0")
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         # this process is connected: the backend reuses the instance
