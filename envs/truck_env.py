@@ -131,8 +131,9 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
     The sum of the named terms in ``info["reward_terms"]`` (:mod:`truckgym.envs.reward`): progress
     (distance / reference speed), time (a cost per second of travel), comfort (1 s seat a_w
     above 0.315 m/s^2, squared), safety (LTR, sideslip, lane offset, brake temperature above
-    260 C, the one-off ``safety_brake_limit`` when the drums first pass 260 C (0 in -v0, 50 in
-    -v1), wheel lock, and a one-off failure penalty), smoothness (pedal and retarder rates),
+    260 C (1 /s at failure in -v0, 20 /s in -v1), the one-off ``safety_brake_limit`` when the
+    drums first pass 260 C (0 in -v0, 50 in -v1), wheel lock, and a one-off failure penalty),
+    smoothness (pedal and retarder rates),
     and ``emergency_stop`` (with ``emergency_stop_at``, once: the stop's overrun of the JTG truck
     stopping sight distance as a fraction of it, capped at 1, times its weight; 0 otherwise).
     Weights: ``reward_weights``, defaults in ``assets/envs/reward.toml``; every rate term scales
@@ -228,9 +229,10 @@ class TruckEnv(EnvWorld, EnvEmergencyStop, gym.Env, EzPickle):
       vehicle's mass, endurance-brake capacity and power-to-weight, the remaining descent, the
       brake fade) and ``vehicle="rigid_6x4_exhaust"``; the gear request's "down" band shifts
       one gear down where the engine allows it ("hold" only holds); and
-      ``reward_weights={"brake_limit": 50}``: the ``safety_brake_limit`` term, paid once when
-      the hottest drum first passes the GSRS 260 C limit outside the emergency stop's step
-      (set before any -v1 policy shipped; a policy trained under -v0's weights held one speed
+      ``reward_weights={"brake_limit": 50, "brake": 20}``: the ``safety_brake_limit`` term,
+      paid once when the hottest drum first passes the GSRS 260 C limit outside the emergency
+      stop's step, and the quadratic ``safety_brake`` twenty times heavier above it (set
+      before any -v1 policy shipped; a policy trained under -v0's weights held one speed
       on every grade, docs/envs.md "Rewards"). v0 keeps its behaviour bit for bit (the new
       term is 0 there; ``info["reward_terms"]`` lists it and ``info["metrics"]`` gains
       ``max_brake_temperature_drive``).

@@ -95,8 +95,9 @@ def test_each_term_gets_worse_in_its_direction(by_hand, term, field, worse):
 def test_the_brake_limit_is_paid_once_in_the_v1_weights_only(by_hand):
     v0 = RewardWeights.from_asset()
     v1 = RewardWeights.coerce(V1_DEFAULTS["reward_weights"])
-    assert v0.brake_limit == 0.0 and v1.brake_limit > 0.0
-    assert dataclasses.replace(v1, brake_limit=0.0) == v0  # the one field -v1 changes
+    assert v0.brake_limit == 0.0 and v1.brake_limit > 0.0 and v1.brake > v0.brake
+    # the two fields -v1 changes
+    assert dataclasses.replace(v1, brake_limit=0.0, brake=v0.brake) == v0
     assert _terms(by_hand, v0, brake_limit_passed_now=True)["safety_brake_limit"] == 0.0
     good, bad = _terms(by_hand, v1), _terms(by_hand, v1, brake_limit_passed_now=True)
     assert bad["safety_brake_limit"] == -v1.brake_limit and good["safety_brake_limit"] == 0.0
