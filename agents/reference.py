@@ -231,19 +231,6 @@ def plot_seed_curves(run_dirs: list[Path], out: Path, window: int = 20) -> Path:
     return out
 
 
-def _fmt(row: dict) -> list[str]:
-    out = []
-    for c, _, fmt in COLUMNS:
-        v = row[c]
-        out.append("-" if isinstance(v, float) and not np.isfinite(v) else fmt.format(v))
-    return out
-
-
-def _table(rows: list[dict]) -> list[str]:
-    lines = ["| " + " | ".join(h for _, h, _ in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    return lines + ["| " + " | ".join(_fmt(r)) + " |" for r in rows]
-
-
 def run(
     runs,
     out: str,
@@ -256,6 +243,7 @@ def run(
     """Choose and ship the best-on-validation seed of ``runs`` into ``out``; the per-seed rows,
     the chosen seed and the paths written."""
     from truckgym.agents import benchmark
+    from truckgym.agents.benchmark_report import markdown_table, write_csv
     from truckgym.agents.config import TrainConfig
 
     dirs = _check_runs(runs)
@@ -302,10 +290,8 @@ def run(
     ]
     text = (src / "config.yaml").read_text()
     (out_dir / "config.yaml").write_text("\n".join(header) + "\n" + text)
-    with (out_dir / "seeds.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=[c for c, _, _ in COLUMNS])
-        writer.writeheader()
-        writer.writerows({c: r[c] for c, _, _ in COLUMNS} for r in rows)
+    write_csv(out_dir / "seeds.csv", [{c: r[c] for c, _, _ in COLUMNS} for r in rows])
+    table = markdown_table(rows, COLUMNS)
     curves = plot_seed_curves(dirs, out_dir / "learning_curves.png")
     total_wall = sum(r["wall_time_s"] for r in rows)
     total_env = sum(
@@ -318,7 +304,7 @@ def run(
         f"({len(res['rows']) // len(rows)} scenarios, one episode each; `validation/`). The "
         "held-out suite played no part in the choice.",
         "",
-        *_table(rows),
+        table,
         "",
         f"Training cost, all seeds: {total_env:,} env steps in {total_wall:,.0f} s "
         f"({total_env / total_wall:.0f} env steps/s per seed on average). Discarded agent steps: "
@@ -333,9 +319,9 @@ def run(
         "```",
         "",
     ]
-    (out_dir / "seeds.md").write_text("\n".join(["# Seeds", "", *_table(rows), ""]))
+    (out_dir / "seeds.md").write_text(f"# Seeds\n\n{table}")
     (out_dir / "README.md").write_text("\n".join(lines))
-    log.info("shipped seed %d into %s\n%s", cfg.seed, out_dir, "\n".join(_table(rows)))
+    log.info("shipped seed %d into %s\n%s", cfg.seed, out_dir, table)
     return {
         "rows": rows,
         "best_seed": int(cfg.seed),

@@ -252,19 +252,6 @@ def _registered_kwargs(env_id: str) -> dict:
     return _plain(dict(gym.spec(env_id).kwargs))
 
 
-def _best_earlier_evaluation(eval_dir: Path) -> float:
-    """The best mean evaluation return of the parts before a resume (``-inf`` without one):
-    SB3's ``EvalCallback`` starts from ``-inf`` and would replace the earlier best model with
-    the first evaluation after the resume, however poor."""
-    best = -np.inf
-    for path in eval_dir.glob("evaluations_until_*.npz"):
-        with np.load(path) as d:
-            res = np.asarray(d["results"], dtype=float)
-        if res.size:
-            best = max(best, float(res.mean(axis=1).max()))
-    return best
-
-
 def run(
     algo: str = "ppo",
     env: str = "truckgym/LongDownhill-v0",
@@ -432,7 +419,10 @@ def run(
                 verbose=0,
             )
             if start is not None:  # eval/best_model.zip stays the best of every part
-                ev.best_mean_reward = _best_earlier_evaluation(out_dir / "eval")
+                from truckgym.agents.train_seeds import best_eval_return
+
+                best = best_eval_return(out_dir)  # the earlier parts': this one's is renamed
+                ev.best_mean_reward = best if np.isfinite(best) else -np.inf
             callbacks.append(ev)
         if progress:
             callbacks.append(ProgressBar(cfg.timesteps, done0))

@@ -242,3 +242,42 @@ def test_vehicle_and_payload_land_in_the_config(tmp_path):
     ekw = cfg["env_kwargs"]
     assert ekw["vehicle"] == "rigid_6x4_exhaust" and ekw["payload"] == 0.5
     assert "payload_range" not in ekw and ekw["max_episode_steps"] == 20  # --payload wins
+
+
+def test_a_resume_keeps_the_best_evaluation_of_the_earlier_parts(tmp_path):
+    """SB3 starts the best return from -inf, so without this the first evaluation after a
+    resume would replace eval/best_model.zip whatever its return. At the resume the earlier
+    parts' evaluations are the ``evaluations_until_*`` files (this part's is renamed)."""
+    from truckgym.agents.train_seeds import best_eval_return
+
+    ev = tmp_path / "eval"
+    ev.mkdir()
+    assert np.isnan(best_eval_return(tmp_path))  # none: the resume keeps SB3's -inf
+    np.savez(ev / "evaluations_until_50.npz", timesteps=[25, 50], results=[[1.0, 3.0], [9.0, 7.0]])
+    np.savez(ev / "evaluations_until_75.npz", timesteps=[75], results=[[4.0, 4.0]])
+    assert best_eval_return(tmp_path) == 8.0
+
+
+def test_the_resumed_callback_starts_from_the_best_earlier_evaluation(tiny_run, tmp_path):
+    import shutil
+
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    _, out = tiny_run
+    run = tmp_path / "run"
+    shutil.copytree(out, run)
+    seen = []
+    orig = EvalCallback._on_step
+
+    def spy(self):
+        seen.append(self.best_mean_reward)
+        return orig(self)
+
+    EvalCallback._on_step = spy
+    try:
+        train.run(out=str(run), resume=True, **{**TINY, "timesteps": 256})
+    finally:
+        EvalCallback._on_step = orig
+    with np.load(run / "eval" / "evaluations_until_128.npz") as d:
+        earlier = float(d["results"].mean(axis=1).max())
+    assert seen and seen[0] == earlier
