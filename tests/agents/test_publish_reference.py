@@ -45,7 +45,8 @@ def test_the_cost_counts_every_part(seeds):
     parts = reference.training_parts(s0)
     # the first part ran to 128 and was resumed from its last checkpoint, at 128: nothing lost
     assert [(p.start, p.end) for p in parts] == [(0, 128), (128, 256)]
-    assert all(p.wall_s > 0 for p in parts)
+    # SB3 logs whole seconds, so a tiny part on a fast machine may log 0: no wall-time bound
+    assert all(p.wall_s >= 0 for p in parts)
     cost = reference.seed_cost(s0)
     assert cost["agent_steps"] == 256 and cost["env_steps"] == 256  # action_repeat 1
     assert cost["discarded_agent_steps"] == 0 and cost["parts"] == 2
