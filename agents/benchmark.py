@@ -18,6 +18,9 @@ parallel over ``--jobs`` processes, with a progress bar. Written to ``DIR``:
   the emergency stop), brake-limit violations, brake failures, emergency stops and overruns;
 * ``seeds.csv`` (and a table in ``summary.md``) - per run of a controller with several seeds;
 * ``oracle.csv`` - with ``oracle``: every cruise episode of its search (scenario, speed, return);
+* ``episodes.jsonl`` - each episode as it ends (its key: controller, model files, env
+  arguments, seed, version); ``--resume`` takes the logged episodes from it and drives the rest,
+  so a benchmark of hours can be stopped and continued;
 * ``benchmark.png`` - return, speed and brake temperature against the slope, a_v by class.
 
 ``--vehicle`` (a preset or a vehicle TOML) and ``--payload`` (fraction of the rated payload)
@@ -42,6 +45,8 @@ from __future__ import annotations
 import argparse
 import functools
 import glob
+import hashlib
+import json
 import logging
 import math
 import multiprocessing as mp
@@ -63,7 +68,7 @@ from truckgym.agents.benchmark_report import (
     vehicles,
     write_csv,
 )
-from truckgym.agents.policy import REFERENCES, reference_seed_paths
+from truckgym.agents.policy import REFERENCES, reference_model_path, reference_seed_paths
 from truckgym.agents.statistics import DEFAULT_REPS, DEFAULT_SEED
 from truckgym.agents.suites import SUITES_ASSET, Scenario, load_suite, select, with_vehicle
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
@@ -246,41 +251,133 @@ def _scenarios(suite, quick, max_steps, vehicle, payload, subset) -> list[Scenar
 
 
 # ------------------------------------------------------------------------------ the runs
+#: the log of finished episodes in ``--out``, one JSON line each: what ``--resume`` reuses
+EPISODE_LOG = "episodes.jsonl"
+
+
+def _model_files(spec: str) -> list[Path]:
+    """The files that a learnt controller's episodes depend on (model and VecNormalize)."""
+    head, _, rest = spec.partition(":")
+    if head in REFERENCES:
+        try:
+            path = reference_model_path(head)
+        except ValueError:
+            return []
+    elif head in _LEARNT and rest:
+        path = Path(rest.partition(":")[0])
+        path = path / "model.zip" if path.is_dir() else path
+    else:
+        return []
+    return [p for p in (path, path.with_name("vecnormalize.pkl")) if p.is_file()]
+
+
+@functools.cache
+def _file_digest(path: str, size: int, mtime_ns: int) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def episode_key(spec: str, sc: Scenario) -> str:
+    """What an episode's row depends on, as a string: the controller spec and the content of its
+    model files, the env id, its arguments and the reset seed (not the scenario's index, so a
+    changed suite cannot reuse a row), and the package version."""
+    from truckgym import __version__
+
+    files = []
+    for p in _model_files(spec):
+        st = p.stat()
+        files.append(_file_digest(str(p), st.st_size, st.st_mtime_ns))
+    key = {
+        "controller": spec,
+        "models": files,
+        "env": sc.env,
+        "kwargs": sorted((k, repr(v)) for k, v in sc.kwargs.items()),
+        "seed": sc.seed,
+        "truckgym": __version__,
+    }
+    return json.dumps(key, sort_keys=True)
+
+
 class _Runner:
     """Drives (spec, scenario) episodes in rounds, in process or over a worker pool, each
-    (spec, scenario index) once."""
+    (spec, scenario index) once. With ``log``, each finished episode is appended to that JSON
+    lines file at once (``EPISODE_LOG``), and with ``resume`` the episodes already in it are
+    taken from it rather than driven again: a long benchmark that is stopped loses only the
+    episodes in flight. The episodes are deterministic (the same code, seed and actions give
+    the same trajectory), so a logged row is the row that driving again would give."""
 
-    def __init__(self, jobs: int, progress: bool):
-        self.jobs, self.done = jobs, {}
+    def __init__(self, jobs: int, progress: bool, log: Path | None = None, resume: bool = False):
+        self.jobs, self.done, self.reused = jobs, {}, 0
+        self.logged: dict[str, dict] = {}
+        self.log = None
+        if log is not None:
+            if resume and log.is_file():
+                self.logged = _read_log(log)
+            log.parent.mkdir(parents=True, exist_ok=True)
+            self.log = log.open("a" if resume else "w", encoding="utf-8")
+            if resume and self.log.tell() > 0:
+                with log.open("rb") as f:
+                    f.seek(-1, 2)
+                    cut = f.read(1) != b"\n"
+                if cut:  # end the line the stop cut off, so that the next one stands alone
+                    self.log.write("\n")
         self.bar = tqdm(total=0, desc="episodes", disable=None if progress else True)
         self.pool = None
         if jobs > 1:
             ctx = mp.get_context("forkserver")
             self.pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
 
+    def _finish(self, c: str, s: Scenario, key: str, row: dict) -> None:
+        self.done[(c, s.index)] = row
+        if self.log is not None:
+            self.log.write(json.dumps({"key": key, "row": row}) + "\n")
+            self.log.flush()
+        self.bar.update()
+
     def drive(self, work: list[tuple[str, Scenario]]) -> None:
         work = list(
             {(c, s.index): (c, s) for c, s in work if (c, s.index) not in self.done}.values()
         )
-        self.bar.total += len(work)
+        keys = {(c, s.index): episode_key(c, s) for c, s in work} if self.log else {}
+        todo = []
+        for c, s in work:
+            row = self.logged.get(keys.get((c, s.index)))
+            if row is None:
+                todo.append((c, s))
+            else:  # logged by the run that is resumed, under the same key
+                self.done[(c, s.index)] = {**row, "controller": c, "scenario": s.index}
+                self.reused += 1
+        self.bar.total += len(todo)
         self.bar.refresh()
         if self.pool is None:
-            for w in work:
-                self.done[(w[0], w[1].index)] = run_episode(*w)
-                self.bar.update()
+            for c, s in todo:
+                self._finish(c, s, keys.get((c, s.index)), run_episode(c, s))
             return
-        futures = {self.pool.submit(_job, w): w for w in work}
+        futures = {self.pool.submit(_job, w): w for w in todo}
         for fut in as_completed(futures):
             c, s = futures[fut]
-            self.done[(c, s.index)] = fut.result()
-            self.bar.update()
+            self._finish(c, s, keys.get((c, s.index)), fut.result())
 
     def close(self) -> None:
         self.bar.close()
+        if self.log is not None:
+            self.log.close()
         if self.pool is None:
             _close_envs()
         else:
             self.pool.shutdown()
+
+
+def _read_log(path: Path) -> dict[str, dict]:
+    """The rows of an episode log by key; a last line cut off by a stop is ignored."""
+    rows = {}
+    with path.open(encoding="utf-8") as f:
+        for line in f:
+            try:
+                item = json.loads(line)
+            except json.JSONDecodeError:  # the line being written when the run was stopped
+                continue
+            rows[item["key"]] = item["row"]
+    return rows
 
 
 def _drive_all(specs, runs, searches, scenarios, runner) -> tuple[list[dict], list[dict]]:
@@ -306,7 +403,7 @@ def _drive_all(specs, runs, searches, scenarios, runner) -> tuple[list[dict], li
 
 
 def _write(out_dir, name, scenarios, rows, summary, seeds, tried, run_info, specs) -> dict:
-    wall, jobs, driven = run_info
+    wall, jobs, driven, reused = run_info
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(out_dir / "episodes.csv", rows)
     write_csv(out_dir / "summary.csv", [format_row(r) for r in summary])
@@ -325,7 +422,7 @@ def _write(out_dir, name, scenarios, rows, summary, seeds, tried, run_info, spec
         f"Vehicles: {vehicles(rows)}.\n"
         f"Mean over the suite's episodes; travel time over completed episodes; max LTR and max "
         f"brake temperature are the worst episode's. {driven} episodes in {wall:.0f} s on "
-        f"{jobs} process(es).\n"
+        f"{jobs} process(es)" + (f", {reused} taken from the resumed log" if reused else "") + ".\n"
         "IQM: interquartile mean of the return over runs x scenarios, 95 % stratified-bootstrap "
         "interval over scenarios and runs (rliable). Finished: the road's end or the "
         f"emergency stop. Brake T over limit: hottest drum above {_brake_limit():g} C.\n" + seeds_md
@@ -383,6 +480,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", default="out/benchmark", help="output directory")
     parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="take the episodes already in OUT/episodes.jsonl (same controller, model files, "
+        "env arguments, seed) from it instead of driving them again",
+    )
+    parser.add_argument(
         "--no-progress", dest="progress", action="store_false", help="no progress bar"
     )
 
@@ -403,8 +506,12 @@ def run(
     scenarios: int | None = None,
     reps: int = DEFAULT_REPS,
     bootstrap_seed: int = DEFAULT_SEED,
+    resume: bool = False,
 ) -> dict:
-    """Run the benchmark; returns the summary rows, the per-seed rows and the paths written."""
+    """Run the benchmark; returns the summary rows, the per-seed rows and the paths written.
+    Every finished episode goes to ``out/episodes.jsonl`` as it ends; with ``resume`` the
+    episodes already there (the same controller and model files, env arguments, seed and package
+    version) are taken from it, so a stopped benchmark continues where it was."""
     from truckgym.agents.controllers import make_controller
 
     specs = _specs(controllers)
@@ -429,7 +536,7 @@ def run(
         jobs,
     )
     t0 = time.perf_counter()
-    runner = _Runner(jobs, progress)
+    runner = _Runner(jobs, progress, log=Path(out) / EPISODE_LOG, resume=resume)
     try:
         rows, tried = _drive_all(specs, runs, searches, chosen, runner)
     finally:
@@ -440,9 +547,15 @@ def run(
     summary = summarise(rows, specs, **stats)
     seeds = seed_table(rows, specs, **stats)
     name = "quick" if quick else suite
-    run_info = (wall, jobs, len(runner.done))
+    run_info = (wall, jobs, len(runner.done) - runner.reused, runner.reused)
     res = _write(Path(out), name, chosen, rows, summary, seeds, tried, run_info, specs)
-    log.info("benchmark (%d episodes, %.0f s):\n%s", len(runner.done), wall, res["table"])
+    log.info(
+        "benchmark (%d episodes, %d of them from the log, %.0f s):\n%s",
+        len(runner.done),
+        runner.reused,
+        wall,
+        res["table"],
+    )
     return {
         "summary": summary,
         "seeds": seeds,

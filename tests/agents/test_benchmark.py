@@ -361,3 +361,69 @@ def test_whole_short_descents_with_the_emergency_stop(tmp_path):
     stop = [r for r in res["rows"] if r["emergency_stop"]]
     assert len(stop) == 3 and all(r["end"] == "emergency_stop" for r in stop)
     assert all(r["stop_overrun_m"] >= 0.0 for r in stop)
+
+
+def _without_wall(rows) -> str:
+    """The rows but their wall times, as JSON text: NaN is equal to itself there."""
+    import json
+
+    return json.dumps([{k: v for k, v in r.items() if k != "wall_s"} for r in rows])
+
+
+def test_a_stopped_benchmark_resumes_from_its_episode_log(tmp_path, monkeypatch):
+    """Every episode goes to episodes.jsonl as it ends; --resume drives only the missing ones
+    (a cut-off last line included) and gives the same rows as the whole run; a changed model
+    file, or a run without --resume, drives again."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    env = gym.make("truckgym/LongDownhill-v1", slope=0.08, descent_length=500.0)
+    model = tmp_path / "m" / "model.zip"
+    model.parent.mkdir()
+    PPO("MlpPolicy", env, n_steps=16, batch_size=16, seed=1, device="cpu").save(model)
+    env.close()
+    kw = {
+        "controllers": f"cruise_jtg,sb3:{model}:action_mode=descent,oracle:lo=40:hi=60:step=20",
+        "suite": "long_downgrade",
+        "scenario_ids": "3,60",
+        "max_steps": 5,
+        "jobs": 1,
+        "reps": 100,
+        "out": str(tmp_path / "out"),
+        "progress": False,
+    }
+    whole = benchmark.run(**kw)
+    log = tmp_path / "out" / benchmark.EPISODE_LOG
+    lines = log.read_text().splitlines()
+    assert len(lines) == 2 * 2 + len(whole["oracle"])  # cruise and model, the oracle's cruises
+    # a stop after three episodes, in the middle of writing the fourth
+    log.write_text("\n".join(lines[:3]) + "\n" + lines[3][:40])
+    driven = []
+    real = benchmark.run_episode
+
+    def counting(spec, sc):
+        driven.append((spec, sc.index))
+        return real(spec, sc)
+
+    monkeypatch.setattr(benchmark, "run_episode", counting)
+    again = benchmark.run(**kw, resume=True)
+    assert len(driven) == len(lines) - 3
+    assert _without_wall(again["rows"]) == _without_wall(whole["rows"])
+    assert again["oracle"] == whole["oracle"]
+    assert "3 taken from the resumed log" in (tmp_path / "out" / "summary.md").read_text()
+    assert len(log.read_text().splitlines()) == len(lines) + 1  # the cut line stays, ignored
+    # nothing left to drive
+    driven.clear()
+    benchmark.run(**kw, resume=True)
+    assert driven == []
+    # another model file under the same path: its episodes are driven again, the rest reused
+    env = gym.make("truckgym/LongDownhill-v1", slope=0.08, descent_length=500.0)
+    PPO("MlpPolicy", env, n_steps=16, batch_size=16, seed=2, device="cpu").save(model)
+    env.close()
+    benchmark.run(**kw, resume=True)
+    assert sorted(driven) == [(f"sb3:{model}:action_mode=descent", i) for i in (3, 60)]
+    # without --resume the log starts again
+    driven.clear()
+    benchmark.run(**kw)
+    assert len(driven) == len(lines)
+    assert len(log.read_text().splitlines()) == len(lines)
