@@ -15,8 +15,11 @@ parallel over ``--jobs`` processes, with a progress bar. Written to ``DIR``:
   a_w and a_v, max LTR, max brake temperature, failures by reason and time-limit truncations;
   then the runs, the IQM of the return over runs x scenarios with its 95 % stratified-bootstrap
   interval (:mod:`truckgym.agents.statistics`, rliable), the finished rate (the road's end or
-  the emergency stop), brake-limit violations, brake failures, emergency stops and overruns;
+  the emergency stop), brake-limit violations, brake failures, emergency stops and overruns,
+  and the IQM's interval of the bootstrap over the runs alone (rliable's default);
 * ``seeds.csv`` (and a table in ``summary.md``) - per run of a controller with several seeds;
+* ``improvement.csv`` (and a table in ``summary.md``) - with a controller of several seeds: its
+  probability of improvement P(X > Y) over every other controller, with its interval (rliable);
 * ``oracle.csv`` - with ``oracle``: every cruise episode of its search (scenario, speed, return);
 * ``episodes.jsonl`` - each episode as it ends (its key: controller, model files, env
   arguments, seed, version); ``--resume`` takes the logged episodes from it and drives the rest,
@@ -59,8 +62,10 @@ from tqdm import tqdm
 from truckgym.agents import oracle as orc
 from truckgym.agents.benchmark_report import (
     COLUMNS,
+    IMPROVEMENT_COLUMNS,
     SEED_COLUMNS,
     format_row,
+    improvement_table,
     markdown_table,
     plot,
     seed_table,
@@ -402,7 +407,8 @@ def _drive_all(specs, runs, searches, scenarios, runner) -> tuple[list[dict], li
     return rows, tried
 
 
-def _write(out_dir, name, scenarios, rows, summary, seeds, tried, run_info, specs) -> dict:
+def _write(out_dir, name, scenarios, rows, tables, tried, run_info, specs) -> dict:
+    summary, seeds, better = tables
     wall, jobs, driven, reused = run_info
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(out_dir / "episodes.csv", rows)
@@ -414,6 +420,17 @@ def _write(out_dir, name, scenarios, rows, summary, seeds, tried, run_info, spec
         write_csv(out_dir / "seeds.csv", [format_row(r, SEED_COLUMNS) for r in seeds])
         paths["seeds"] = out_dir / "seeds.csv"
         seeds_md = f"\n## Per seed\n\n{markdown_table(seeds, SEED_COLUMNS)}"
+    if better:
+        write_csv(out_dir / "improvement.csv", [format_row(r, IMPROVEMENT_COLUMNS) for r in better])
+        paths["improvement"] = out_dir / "improvement.csv"
+        seeds_md += (
+            "\n## Probability of improvement\n\n"
+            f"{markdown_table(better, IMPROVEMENT_COLUMNS)}\n"
+            "P(X > Y): the probability that a run of X scores a higher return than a run of Y on "
+            "a scenario, averaged over the scenarios both drove (ties half; rliable), with the "
+            "95 % interval of the bootstrap over each controller's runs within each scenario. "
+            "Scenarios X better / worse: X's mean return over its runs above / below Y's.\n"
+        )
     if tried:
         write_csv(out_dir / "oracle.csv", tried)
         paths["oracle"] = out_dir / "oracle.csv"
@@ -424,7 +441,9 @@ def _write(out_dir, name, scenarios, rows, summary, seeds, tried, run_info, spec
         f"brake temperature are the worst episode's. {driven} episodes in {wall:.0f} s on "
         f"{jobs} process(es)" + (f", {reused} taken from the resumed log" if reused else "") + ".\n"
         "IQM: interquartile mean of the return over runs x scenarios, 95 % stratified-bootstrap "
-        "interval over scenarios and runs (rliable). Finished: the road's end or the "
+        "interval over scenarios and runs (rliable); the interval over runs resamples only the "
+        "runs within each scenario (rliable's default; exact for a single run). Finished: the "
+        "road's end or the "
         f"emergency stop. Brake T over limit: hottest drum above {_brake_limit():g} C.\n" + seeds_md
     )
     paths["summary_md"] = out_dir / "summary.md"
@@ -546,9 +565,10 @@ def run(
     stats = {"reps": reps, "bootstrap_seed": bootstrap_seed}
     summary = summarise(rows, specs, **stats)
     seeds = seed_table(rows, specs, **stats)
+    better = improvement_table(rows, specs, **stats)
     name = "quick" if quick else suite
     run_info = (wall, jobs, len(runner.done) - runner.reused, runner.reused)
-    res = _write(Path(out), name, chosen, rows, summary, seeds, tried, run_info, specs)
+    res = _write(Path(out), name, chosen, rows, (summary, seeds, better), tried, run_info, specs)
     log.info(
         "benchmark (%d episodes, %d of them from the log, %.0f s):\n%s",
         len(runner.done),
@@ -559,6 +579,7 @@ def run(
     return {
         "summary": summary,
         "seeds": seeds,
+        "improvement": better,
         "rows": rows,
         "oracle": tried,
         "table": res["table"],

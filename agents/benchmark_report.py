@@ -14,6 +14,7 @@ from truckgym.agents.statistics import (
     DEFAULT_REPS,
     DEFAULT_SEED,
     descent_counts,
+    improvement_probability,
     iqm_interval,
     score_matrix,
 )
@@ -44,6 +45,20 @@ COLUMNS = (
     ("emergency_stops", "emergency stops", "{:d}"),
     ("stop_overruns", "stop overruns", "{:d}"),
     ("max_stop_overrun_m", "max stop overrun [m]", "{:.1f}"),
+    # the interval of the runs-only bootstrap (rliable's default): the seeds' share alone
+    ("iqm_runs_low", "IQM 95% CI over runs low", "{:.2f}"),
+    ("iqm_runs_high", "IQM 95% CI over runs high", "{:.2f}"),
+)
+#: the probability-of-improvement table: (CSV name, header, format)
+IMPROVEMENT_COLUMNS = (
+    ("controller", "controller X", "{}"),
+    ("other", "controller Y", "{}"),
+    ("scenarios", "scenarios", "{:d}"),
+    ("probability", "P(X > Y)", "{:.3f}"),
+    ("probability_low", "95% CI low", "{:.3f}"),
+    ("probability_high", "95% CI high", "{:.3f}"),
+    ("wins", "scenarios X better", "{:d}"),
+    ("losses", "scenarios X worse", "{:d}"),
 )
 #: the per-seed table of the controllers with several runs: (CSV name, header, format)
 SEED_COLUMNS = (
@@ -76,7 +91,11 @@ def summarise(
     out = []
     for spec in controllers:
         mine = [r for r in rows if r["controller"] == spec]
-        point, lo, hi = iqm_interval(score_matrix(mine), reps=reps, seed=bootstrap_seed)
+        scores = score_matrix(mine)
+        point, lo, hi = iqm_interval(scores, reps=reps, seed=bootstrap_seed)
+        _, runs_lo, runs_hi = iqm_interval(
+            scores, reps=reps, seed=bootstrap_seed, task_bootstrap=False
+        )
         done = [r for r in mine if r["completed"]]
         fails = {k: sum(r["end"] == k for r in mine) for k in FAILURES}
         out.append(
@@ -100,8 +119,51 @@ def summarise(
                 "iqm_return_low": lo,
                 "iqm_return_high": hi,
                 **descent_counts(mine),
+                "iqm_runs_low": runs_lo,
+                "iqm_runs_high": runs_hi,
             }
         )
+    return out
+
+
+def improvement_table(
+    rows: list[dict],
+    controllers: list[str],
+    *,
+    reps: int = DEFAULT_REPS,
+    bootstrap_seed: int = DEFAULT_SEED,
+) -> list[dict]:
+    """P(X > Y) with its interval (:func:`~truckgym.agents.statistics.improvement_probability`)
+    for every controller X with several runs (a learnt controller's seeds) against every other
+    controller Y, scenario by scenario over the scenarios both drove; and the number of
+    scenarios on which X's mean return over its runs is above (below) Y's."""
+    out = []
+    by = {c: [r for r in rows if r["controller"] == c] for c in controllers}
+    for x in controllers:
+        if len({r["run"] for r in by[x]}) < 2:
+            continue
+        for y in controllers:
+            if y == x:
+                continue
+            tasks = sorted({r["scenario"] for r in by[x]} & {r["scenario"] for r in by[y]})
+            if not tasks:
+                continue
+            sx = score_matrix([r for r in by[x] if r["scenario"] in tasks])
+            sy = score_matrix([r for r in by[y] if r["scenario"] in tasks])
+            p, lo, hi = improvement_probability(sx, sy, reps=reps, seed=bootstrap_seed)
+            dx, dy = sx.mean(axis=0), sy.mean(axis=0)
+            out.append(
+                {
+                    "controller": x,
+                    "other": y,
+                    "scenarios": len(tasks),
+                    "probability": p,
+                    "probability_low": lo,
+                    "probability_high": hi,
+                    "wins": int(np.sum(dx > dy)),
+                    "losses": int(np.sum(dx < dy)),
+                }
+            )
     return out
 
 

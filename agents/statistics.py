@@ -16,6 +16,23 @@ the interval answers "what IQM would another draw of scenarios (and, for a learn
 of seeds) give", the same question for every controller, so the intervals compare. They are
 percentile intervals (``confidence`` 0.95 by default) over ``reps`` bootstrap samples.
 
+**Over runs only.** rliable's own default, and the interval of Agarwal et al.'s figures, is the
+runs-only stratified bootstrap (``task_bootstrap=False``): the suite is fixed, and only the
+seeds of a learnt controller vary. A deterministic baseline then has an exact IQM (a
+zero-width interval), and a learnt controller's interval says how much its IQM depends on the
+training seed. :func:`iqm_interval` gives it with ``task_bootstrap=False``; the benchmark
+reports it beside the scenarios-and-runs interval.
+
+**Probability of improvement.** Two controllers driven on the same scenarios are compared
+scenario by scenario: P(X > Y) is the probability that a run of X scores higher than a run of
+Y on a scenario, averaged over the scenarios (rliable's ``probability_of_improvement``, the
+Mann-Whitney U statistic per task; ties count half). Its interval is rliable's stratified
+independent bootstrap (the runs of each controller resampled within each scenario), as in
+rliable's own examples. :func:`improvement_probability` computes it with a vectorised form of
+the same statistic (equal to rliable's to rounding: ``tests/agents/test_statistics.py``),
+because rliable's loops over the scenarios with SciPy's test in each bootstrap sample (about
+40 s per pair at 10,000 samples on 78 scenarios).
+
 **Determinism.** rliable's resampling draws from NumPy's global random state (its
 ``StratifiedBootstrap.update_indices`` calls ``np.random.choice``), not from the
 ``random_state`` it may be given (which ``arch`` deprecates): :func:`iqm_interval` seeds the
@@ -53,35 +70,92 @@ def iqm(scores) -> float:
     return float(metrics.aggregate_iqm(np.asarray(scores, dtype=float)))
 
 
+def _matrix(scores, name: str = "scores") -> np.ndarray:
+    m = np.asarray(scores, dtype=float)
+    if m.ndim != 2 or m.size == 0:
+        raise ValueError(f"{name} must be a non-empty (runs x tasks) matrix, got shape {m.shape}")
+    if not np.all(np.isfinite(m)):
+        raise ValueError(f"{name} must be finite")
+    return m
+
+
+def _check_bootstrap(reps, confidence) -> None:
+    if isinstance(reps, bool) or not isinstance(reps, int) or reps < 1:
+        raise ValueError(f"reps must be an integer >= 1, got {reps!r}")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+
+
 def iqm_interval(
     scores,
     *,
     reps: int = DEFAULT_REPS,
     seed: int = DEFAULT_SEED,
     confidence: float = CONFIDENCE,
+    task_bootstrap: bool = True,
 ) -> tuple[float, float, float]:
     """(IQM, lower, upper) of the (runs x tasks) ``scores``: the point estimate and the
-    ``confidence`` stratified-bootstrap interval over tasks and runs (module notes)."""
+    ``confidence`` stratified-bootstrap interval over tasks and runs, or over the runs within
+    each task only with ``task_bootstrap=False`` (module notes)."""
     from rliable import library, metrics
 
-    m = np.asarray(scores, dtype=float)
-    if m.ndim != 2 or m.size == 0:
-        raise ValueError(f"scores must be a non-empty (runs x tasks) matrix, got shape {m.shape}")
-    if not np.all(np.isfinite(m)):
-        raise ValueError("scores must be finite")
-    if isinstance(reps, bool) or not isinstance(reps, int) or reps < 1:
-        raise ValueError(f"reps must be an integer >= 1, got {reps!r}")
-    if not 0.0 < confidence < 1.0:
-        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+    m = _matrix(scores)
+    _check_bootstrap(reps, confidence)
+    if not task_bootstrap and m.shape[0] == 1:  # nothing to resample: the IQM is exact
+        point = iqm(m)
+        return point, point, point
     with _global_seed(seed):
         point, interval = library.get_interval_estimates(
             {"c": m},
             metrics.aggregate_iqm,
-            task_bootstrap=True,
+            task_bootstrap=task_bootstrap,
             reps=reps,
             confidence_interval_size=confidence,
         )
     lo, hi = (float(x) for x in np.asarray(interval["c"]).ravel())
+    return float(point["c"]), lo, hi
+
+
+def improvement(scores_x, scores_y) -> float:
+    """P(X > Y): per task, the share of (run of X, run of Y) pairs in which X scores higher,
+    ties counting half (the Mann-Whitney U statistic over the pairs), averaged over the tasks;
+    rliable's ``metrics.probability_of_improvement``, vectorised."""
+    x, y = np.asarray(scores_x, dtype=float), np.asarray(scores_y, dtype=float)
+    gt = (x[:, None, :] > y[None, :, :]).mean(axis=(0, 1))
+    eq = (x[:, None, :] == y[None, :, :]).mean(axis=(0, 1))
+    return float(np.mean(gt + 0.5 * eq))
+
+
+def improvement_probability(
+    scores_x,
+    scores_y,
+    *,
+    reps: int = DEFAULT_REPS,
+    seed: int = DEFAULT_SEED,
+    confidence: float = CONFIDENCE,
+) -> tuple[float, float, float]:
+    """(P(X > Y), lower, upper) of two (runs x tasks) score matrices over the same tasks (in the
+    same order): the probability of improvement and its ``confidence`` interval from rliable's
+    stratified independent bootstrap (each controller's runs resampled within each task)."""
+    from rliable import library
+
+    x, y = _matrix(scores_x, "scores_x"), _matrix(scores_y, "scores_y")
+    if x.shape[1] != y.shape[1]:
+        raise ValueError(
+            f"scores_x and scores_y must have the same tasks, got {x.shape[1]} and {y.shape[1]}"
+        )
+    _check_bootstrap(reps, confidence)
+    if x.shape[0] == 1 and y.shape[0] == 1:  # nothing to resample
+        p = improvement(x, y)
+        return p, p, p
+    with _global_seed(seed):
+        point, interval = library.get_interval_estimates(
+            {"c": (x, y)},
+            improvement,
+            reps=reps,
+            confidence_interval_size=confidence,
+        )
+    lo, hi = (float(v) for v in np.asarray(interval["c"]).ravel())
     return float(point["c"]), lo, hi
 
 
@@ -121,6 +195,8 @@ __all__ = [
     "DEFAULT_REPS",
     "DEFAULT_SEED",
     "descent_counts",
+    "improvement",
+    "improvement_probability",
     "iqm",
     "iqm_interval",
     "score_matrix",

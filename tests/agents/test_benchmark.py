@@ -210,6 +210,8 @@ NEW = (
     "emergency_stops",
     "stop_overruns",
     "max_stop_overrun_m",
+    "iqm_runs_low",
+    "iqm_runs_high",
 )
 
 
@@ -305,6 +307,24 @@ def test_a_learnt_controller_with_several_seeds(tmp_path):
     assert res["summary"][1]["runs"] == 1
     text = (tmp_path / "out" / "summary.md").read_text()
     assert "## Per seed" in text and (tmp_path / "out" / "seeds.csv").is_file()
+    # the seeds' own interval, and the deterministic baseline's exact IQM over runs
+    assert s["iqm_runs_low"] <= s["iqm_return"] <= s["iqm_runs_high"]
+    b = res["summary"][1]
+    assert b["iqm_runs_low"] == b["iqm_return"] == b["iqm_runs_high"]
+    # P(learnt > cruise_jtg) from the episodes: 2 runs x 2 scenarios against 1 run
+    (imp,) = res["improvement"]
+    assert (imp["controller"], imp["other"], imp["scenarios"]) == (spec, "cruise_jtg", 2)
+    ret = {(r["controller"], r["run"], r["scenario"]): r["return"] for r in res["rows"]}
+    pairs = [
+        (ret[(spec, k, t)] > ret[("cruise_jtg", 0, t)])
+        + 0.5 * (ret[(spec, k, t)] == ret[("cruise_jtg", 0, t)])
+        for k in (0, 1)
+        for t in (3, 4)
+    ]
+    assert imp["probability"] == pytest.approx(sum(pairs) / 4)
+    assert imp["probability_low"] <= imp["probability"] <= imp["probability_high"]
+    assert "## Probability of improvement" in text
+    assert (tmp_path / "out" / "improvement.csv").is_file()
 
 
 def test_the_cli_takes_a_subset(tmp_path):

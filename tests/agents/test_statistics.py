@@ -6,7 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from truckgym.agents.statistics import descent_counts, iqm, iqm_interval, score_matrix
+from truckgym.agents.statistics import (
+    descent_counts,
+    improvement,
+    improvement_probability,
+    iqm,
+    iqm_interval,
+    score_matrix,
+)
 
 #: 2 runs x 4 scenarios of known returns: the 25 % trimmed mean of 1..8 drops 1, 2 and 7, 8
 SCORES = np.array([[8.0, 1.0, 5.0, 3.0], [2.0, 7.0, 4.0, 6.0]])
@@ -39,6 +46,56 @@ def test_a_single_run_gets_an_interval_from_the_scenarios():
     assert point == 4.5 and lo < 4.5 < hi
     # all scenarios alike: nothing to resample, a zero-width interval at the value
     assert iqm_interval(np.full((1, 5), 2.5), reps=50) == (2.5, 2.5, 2.5)
+
+
+def test_the_interval_over_runs_only():
+    """rliable's default bootstrap resamples the runs within each scenario: a single run has an
+    exact IQM; runs that agree on every scenario leave nothing to vary; otherwise the interval
+    holds the IQM and is narrower here than the one that also resamples the scenarios (the
+    scenarios differ far more than the runs)."""
+    one = np.array([[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]])
+    assert iqm_interval(one, reps=400, task_bootstrap=False) == (4.5, 4.5, 4.5)
+    same = np.vstack([one, one, one])
+    assert iqm_interval(same, reps=400, task_bootstrap=False) == (4.5, 4.5, 4.5)
+    rng = np.random.default_rng(1)
+    runs = 10.0 * np.arange(20.0) + rng.normal(size=(3, 20))  # 3 runs x 20 scenarios
+    point, lo, hi = iqm_interval(runs, reps=1000, task_bootstrap=False)
+    _, lo_t, hi_t = iqm_interval(runs, reps=1000)
+    assert lo < point < hi
+    assert hi - lo < 0.2 * (hi_t - lo_t)
+
+
+def test_the_probability_of_improvement_is_rliables():
+    """The vectorised statistic equals rliable's (SciPy's Mann-Whitney U per task) on random
+    scores with ties, and its known values: 1 when X wins every pair, 0.5 against itself."""
+    from rliable import metrics
+
+    rng = np.random.default_rng(2)
+    for nx, ny in ((3, 1), (2, 4), (1, 1)):
+        x = np.round(rng.normal(size=(nx, 30)), 1)  # rounded: some ties
+        y = np.round(rng.normal(size=(ny, 30)), 1)
+        assert improvement(x, y) == pytest.approx(
+            metrics.probability_of_improvement(x, y), abs=1e-12
+        )
+    x = rng.normal(size=(3, 10))
+    assert improvement_probability(x + 100.0, x[:1], reps=200) == (1.0, 1.0, 1.0)
+    assert improvement(x, x) == 0.5
+    # two single runs: nothing to resample, the share of scenarios won
+    a, b = np.array([[1.0, 2.0, 3.0, 4.0]]), np.array([[0.0, 3.0, 2.0, 4.0]])
+    assert improvement_probability(a, b, reps=50) == (0.625, 0.625, 0.625)
+
+
+def test_the_interval_of_the_improvement_holds_it_and_repeats():
+    rng = np.random.default_rng(3)
+    x = rng.normal(0.3, 1.0, size=(3, 40))
+    y = rng.normal(0.0, 1.0, size=(1, 40))
+    p, lo, hi = improvement_probability(x, y, reps=500, seed=4)
+    assert 0.0 <= lo < p < hi <= 1.0
+    assert improvement_probability(x, y, reps=500, seed=4) == (p, lo, hi)
+    with pytest.raises(ValueError, match="the same tasks"):
+        improvement_probability(x, y[:, :5])
+    with pytest.raises(ValueError, match="scores_y must be finite"):
+        improvement_probability(x, np.full((1, 40), np.nan))
 
 
 def test_bad_scores_are_named():
