@@ -10,6 +10,9 @@ every observation set, so they drive the ``-v1`` ids' ``"descent"`` observation 
   controller (:class:`~truckgym.envs.vehicle.driver.SpeedController`: PI with gravity
   feed-forward, retarder before the service brake) tracks the target, so a constant-speed
   cruise *is* a constant action: that is the choice made here;
+* :class:`CruiseLow` (``cruise_low:60``) - the same constant speed in ``descent`` mode with the
+  gear request "down" held: the lowest gear the engine's overspeed limit admits, the most
+  engine braking at that speed (the slope table's ``--gear low``);
 * :class:`PedalCruise` (``cruise_pedal:60``) - the same PI run by the controller itself in
   ``pedal`` mode (throttle, brake and retarder levels), at the control rate;
 * :class:`JTGRule` (``jtg``) - the JTG D20 design speed of the grade (maximum-grade table) and
@@ -68,7 +71,7 @@ from truckgym.agents.policy import (
     vecnormalize_path,
 )
 from truckgym.envs.params import check_positive, unit
-from truckgym.envs.spec import ACTION_MODES, target_action
+from truckgym.envs.spec import ACTION_MODES, descent_action_of, target_action
 
 
 @runtime_checkable
@@ -131,6 +134,29 @@ class Cruise:
         self.params = CruiseParams.from_asset(**kw)
         self._action = target_action(self.params.speed)
         self.name = f"cruise:{self.params.speed:g}"
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, obs, info) -> np.ndarray:
+        _check_obs(obs)
+        return self._action.copy()
+
+
+class CruiseLow:
+    """Constant speed [km/h] in ``descent`` mode in the lowest gear: :class:`Cruise`'s target
+    with the endurance-brake lever's floor off (the cruise controller blends it as in
+    ``target_speed`` mode) and the gear request ``"down"`` held, so the driveline walks down one
+    gear per shift interval to the lowest gear the overspeed limit admits (2500 rpm): the most
+    engine braking a driver who downshifts before the grade gets at that speed."""
+
+    action_mode = "descent"
+
+    def __init__(self, speed: float | None = None):
+        kw = {} if speed is None else {"speed": float(speed)}
+        self.params = CruiseParams.from_asset(**kw)
+        self._action = descent_action_of(self.params.speed, 0.0, "down")
+        self.name = f"cruise_low:{self.params.speed:g}"
 
     def reset(self, seed: int | None = None) -> None:
         pass
@@ -277,6 +303,7 @@ def register_controller(name: str, factory: Callable[..., Controller]) -> None:
 
 for _name, _factory in (
     ("cruise", Cruise),
+    ("cruise_low", CruiseLow),
     ("cruise_pedal", PedalCruise),
     ("jtg", JTGRule),
     ("gsrs", GSRSRule),
@@ -290,9 +317,9 @@ for _name, _factory in (
     register_controller(_name, _factory)
 del _name, _factory
 SPEC_HELP = (
-    "cruise[:km/h], cruise_pedal[:km/h], jtg, cruise_jtg, gsrs, model, ppo (the -v0 reference "
-    "policy), ppo_v1 and sac_v1 (the LongDownhill-v1 references; ':seeds' for all their seeds), "
-    "ppo:<model.zip>, sb3:<model.zip>, or an import path module:attr[:args]"
+    "cruise[:km/h], cruise_low[:km/h], cruise_pedal[:km/h], jtg, cruise_jtg, gsrs, model, ppo "
+    "(the -v0 reference policy), ppo_v1 and sac_v1 (the LongDownhill-v1 references; ':seeds' "
+    "for all their seeds), ppo:<model.zip>, sb3:<model.zip>, or an import path module:attr[:args]"
 )
 
 
@@ -341,6 +368,7 @@ __all__ = [
     "Controller",
     "Cruise",
     "CruiseJTG",
+    "CruiseLow",
     "CruiseParams",
     "GSRSParams",
     "GSRSRule",

@@ -29,7 +29,8 @@ def _lines(rows: list[dict]) -> dict[tuple, list[dict]]:
 def plot_descent(path: Path, rows: list[dict], t) -> Path:
     """``learnt_descent.png``: speed against grade, one colour per vehicle and payload: the
     policy's median settled speed solid, the constant-speed limit dashed (open triangles: the
-    sweep's fastest speed passed, the limit may be higher), GSRS dotted; JTG D20's design speed
+    sweep's fastest speed passed, the limit may be higher; dash-dotted the automatic gear's,
+    where a low-gear sweep gives a faster one), GSRS dotted; JTG D20's design speed
     at its maximum grade as black steps."""
     plt = rp.pyplot()
     fig, ax = plt.subplots(figsize=(6.8, 4.6))
@@ -45,6 +46,9 @@ def plot_descent(path: Path, rows: list[dict], t) -> Path:
             top = [(x, v) for x, v, r in zip(s, lim, rs, strict=True) if r["limit_bound"] == ">="]
             if top:
                 ax.plot(*zip(*top, strict=True), "^", color=c, mfc="none", ms=6)
+        auto = [r.get("limit_auto_kmh", math.nan) for r in rs]
+        if any(r.get("limit_gear") == "low" for r in rs) and any(math.isfinite(v) for v in auto):
+            ax.plot(s, auto, "-.", color=c, lw=0.9, label=f"{name}: limit in the auto gear")
         ax.plot(s, [r["gsrs_kmh"] for r in rs], ":", color=c, lw=1.6, label=f"{name}: GSRS")
     jtg_rows, _ = tables.jtg_limits()
     grades = [j.max_grade_pct for j in jtg_rows]
@@ -75,7 +79,11 @@ def _limit_text(r: dict) -> str:
         return "-"
     v = f"{r['limit_kmh']:g}"
     text = v if b == "=" else f"≥ {v}" if b == ">=" else f"< {v}"
-    return text + (f" ({r['limit_binding'].replace(';', ', ')})" if r["limit_binding"] else "")
+    notes = [r["limit_binding"].replace(";", ", ")] if r["limit_binding"] else []
+    if r.get("limit_gear") == "low":
+        auto = r.get("limit_auto_kmh", math.nan)
+        notes.append("low gear" + (f"; auto gear {auto:g}" if math.isfinite(auto) else ""))
+    return text + (f" ({'; '.join(notes)})" if notes else "")
 
 
 def _table(rs: list[dict], stop: bool) -> str:

@@ -9,7 +9,11 @@ grade.
   passing too (:func:`~truckgym.eval.tables.max_slope` on the speed grid: ``=`` exact, ``>=``
   the grid's fastest passed, ``<`` not even its slowest). The *binding* criteria are those that
   failed at the first refused speed (none for ``>=``). The sweep must be a long downgrade of
-  the same descent (``descent_length_m`` = height difference / slope).
+  the same descent (``descent_length_m`` = height difference / slope). Sweeps of both gear
+  choices (``truckgym slope-table --gear auto|low``; a CSV without a ``gear`` column is
+  ``auto``) give a limit each (``limit_auto_kmh``, ``limit_low_kmh``), and the limit is the
+  faster of the two (``limit_gear`` names it): a constant-speed driver may pick the gear too,
+  and a policy that holds a lower gear than the shift schedule's gets its engine braking.
 * **GSRS** (:func:`gsrs_speed`): the highest whole mph whose T_f + T_e stays within 500 F for
   the vehicle's gross mass on one constant grade of the descent's length, the benchmark's
   ``gsrs`` baseline (:meth:`~truckgym.agents.baselines.GSRSRule.gsrs_speed`, on
@@ -26,6 +30,7 @@ from pathlib import Path
 from truckgym.eval import report as rp
 from truckgym.eval import tables
 from truckgym.eval.criteria import CRITERIA
+from truckgym.eval.sweep import GEARS
 
 #: [m] how far a sweep's descent may differ from the runs' and still be the same descent
 DESCENT_TOLERANCE = 0.5
@@ -72,15 +77,23 @@ def _ok(text) -> bool | None:
     return None if text in ("", None) else str(text) == "True"
 
 
-def sweep_cells(rows: list[dict], vehicle: str, payload: float, slope_pct: float) -> list[dict]:
-    """The sweep's cells of ``vehicle`` (its name) at ``payload`` [-] and ``slope_pct`` [%],
-    slowest first."""
+def cell_gear(row: dict) -> str:
+    """The gear choice of a sweep's cell (``auto`` for a CSV of before the ``gear`` column)."""
+    return row.get("gear") or "auto"
+
+
+def sweep_cells(
+    rows: list[dict], vehicle: str, payload: float, slope_pct: float, gear: str | None = None
+) -> list[dict]:
+    """The sweep's cells of ``vehicle`` (its name) at ``payload`` [-] and ``slope_pct`` [%]
+    (of the gear choice ``gear`` only, unless None), slowest first."""
     cells = [
         r
         for r in rows
         if r["vehicle"] == vehicle
         and math.isclose(float(r["payload"]), payload, abs_tol=1e-9)
         and math.isclose(float(r["slope_pct"]), slope_pct, abs_tol=1e-9)
+        and (gear is None or cell_gear(r) == gear)
     ]
     return sorted(cells, key=lambda r: float(r["speed_kmh"]))
 
@@ -137,20 +150,37 @@ def references(
     mass_kg,
 ) -> dict:
     """The references of one vehicle (name), payload, slope [%], descent ``length_m`` [m] and
-    gross mass ``mass_kg`` [kg]: the sweep's limit (:func:`speed_limit`; NaN without a sweep),
+    gross mass ``mass_kg`` [kg]: the sweep's limit (:func:`speed_limit`, the faster of the gear
+    choices swept, ``limit_gear``; per gear ``limit_<gear>_kmh``; NaN without a sweep),
     ``gsrs_kmh`` and ``jtg_kmh``."""
-    cells = [] if sweep_rows is None else sweep_cells(sweep_rows, vehicle, payload, slope_pct)
-    check_descent(cells, length_m)
+    limits = {}
+    for gear in GEARS:
+        cells = (
+            [] if sweep_rows is None else sweep_cells(sweep_rows, vehicle, payload, slope_pct, gear)
+        )
+        check_descent(cells, length_m)
+        if cells:
+            limits[gear] = speed_limit(cells)
+    best = max(limits, key=lambda g: _rank(limits[g]), default=None)
     return {
-        **speed_limit(cells),
+        **(speed_limit([]) if best is None else limits[best]),
+        "limit_gear": best or "",
+        **{f"limit_{g}_kmh": limits[g]["limit_kmh"] if g in limits else math.nan for g in GEARS},
         "gsrs_kmh": gsrs_speed(slope_pct, length_m, mass_kg),
         "jtg_kmh": jtg_design_speed(slope_pct),
     }
 
 
+def _rank(limit: dict) -> tuple[float, int]:
+    """Order of two limits: the faster, and at the same speed ``>=`` (may be faster) over ``=``
+    over ``<``; the first gear of :data:`GEARS` (``auto``) wins a tie."""
+    return (limit["limit_kmh"], {"<": 0, "=": 1, ">=": 2}[limit["limit_bound"]])
+
+
 __all__ = [
     "DESCENT_TOLERANCE",
     "SWEEP_NEEDS",
+    "cell_gear",
     "check_descent",
     "gsrs_speed",
     "jtg_design_speed",

@@ -3,7 +3,10 @@
 the seeds of a cell aggregated into its row of ``slope_table.csv`` (:func:`aggregate`).
 
 The run drives the env's ``target_speed`` action mode with the constant action for the cell's
-speed (:class:`~truckgym.agents.controllers.Cruise`), the truck starting at that speed; it
+speed (:class:`~truckgym.agents.controllers.Cruise`, the automatic gear choice: the sweep's
+``gear="auto"``), or with ``gear="low"`` the ``descent`` mode's same target with the gear
+request "down" held (:class:`~truckgym.agents.controllers.CruiseLow`: the lowest gear the
+overspeed limit admits), the truck starting at that speed; it
 records the seat values, the safety values, the emergency stop at the bottom (the stop
 criterion) and the reduced heat-balance model's drum temperature over the same descent, and
 judges the row by the criteria (:mod:`truckgym.eval.criteria`).
@@ -18,11 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from truckgym.envs.observation import feature_index
 from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval.criteria import COMPLETED, CRITERIA, default_limits, judge
 from truckgym.eval.runs import SEAT_COLUMNS
 from truckgym.eval.sweep import SweepConfig
 
+OBS_GEAR = feature_index("gear")  # [-] the observation's gear (every observation set has it)
 #: the emergency stop's columns (the stop criterion; NaN without a stop)
 STOP_COLUMNS = (
     "stop_outcome",
@@ -46,6 +51,7 @@ _RIDE_COLUMNS = (
     "brake_limit_distance_m",
     "descent_driven_m",
     "reduced_model_temperature_c",
+    "descent_gear",
 )
 #: the speeds and times of a run and of a cell (after the emergency stop's columns)
 _TIME_COLUMNS = (
@@ -74,6 +80,7 @@ CELL_COLUMNS = (
     "tire_model",
     "vehicle",
     "payload",
+    "gear",
 )
 #: columns of slope_table_runs.csv (one row per run)
 RUN_COLUMNS = (
@@ -110,6 +117,7 @@ class CellRun:
     criteria: tuple[str, ...] = CRITERIA
     anti_lock: bool = True
     comfort_limit: float = 2.0  # [m/s^2] the rule's
+    gear: str = "auto"  # one of sweep.GEARS
 
 
 #: the fields of a :class:`CellRun` that are the sweep's (:class:`SweepConfig`'s) as they are
@@ -123,12 +131,13 @@ SWEEP_FIELDS = (
     "payload",
     "criteria",
     "anti_lock",
+    "gear",
 )
 
 
 def run_cell(task: CellRun) -> dict:
     """Drive one cell at constant speed; the run's row (``RUN_COLUMNS``)."""
-    from truckgym.agents.controllers import Cruise
+    from truckgym.agents.controllers import Cruise, CruiseLow
     from truckgym.envs.downhill import LongDownhillEnv
     from truckgym.envs.roads import paper_road
     from truckgym.envs.rollout import rollout
@@ -136,6 +145,7 @@ def run_cell(task: CellRun) -> dict:
     t0, c0 = time.perf_counter(), time.process_time()
     v = task.speed_kmh
     stop = "stop" in task.criteria
+    low = task.gear == "low"
     env = LongDownhillEnv(
         slope=task.slope_pct / 100.0,
         roughness_class=task.roughness_class,
@@ -144,7 +154,7 @@ def run_cell(task: CellRun) -> dict:
         tire_model=task.tire_model,
         control_hz=task.control_hz,
         physics_hz=task.physics_hz,
-        action_mode="target_speed",
+        action_mode="descent" if low else "target_speed",
         vehicle=task.vehicle,
         payload=task.payload,
         descent_length=task.descent_length,
@@ -162,7 +172,7 @@ def run_cell(task: CellRun) -> dict:
     ).length
     max_time = 2.0 * length / (v / 3.6) + 60.0  # [s]
     limit = default_limits().brake_temperature  # [C]
-    seen: dict = {"hot_station": math.nan}
+    seen: dict = {"hot_station": math.nan, "gears": []}
 
     def on_step(obs, reward, terminated, truncated, info):
         # the values of the drive down, before the emergency stop's own step: the stop is
@@ -174,6 +184,8 @@ def run_cell(task: CellRun) -> dict:
         hottest = float(info["metrics"]["max_brake_temperature"])  # [C] so far
         if "top_temperature" not in seen and d and info["station"] >= d["start"]:
             seen["top_temperature"] = hottest
+        if d and d["start"] <= info["station"] <= d["end"]:
+            seen["gears"].append(float(obs[OBS_GEAR]))
         if math.isnan(seen["hot_station"]) and hottest >= limit:
             seen["hot_station"] = float(info["station"])
         return False
@@ -181,7 +193,7 @@ def run_cell(task: CellRun) -> dict:
     try:
         rec = rollout(
             env,
-            Cruise(v),
+            CruiseLow(v) if low else Cruise(v),
             on_step=on_step,
             seed=task.seed,
             max_steps=math.ceil(max_time * task.control_hz),
@@ -218,6 +230,8 @@ def run_cell(task: CellRun) -> dict:
         "mean_speed_kmh": 3.6 * float(m["mean_speed"]),
         "max_speed_kmh": 3.6 * float(m["max_speed"]),
         "sim_time_s": float(rec.info["metrics"]["time"]),
+        # the gear held down the descent: the median over its control steps (NaN: not reached)
+        "descent_gear": float(np.median(seen["gears"])) if seen["gears"] else math.nan,
         **stop_columns(rec.info.get("emergency_stop")),
     }
     # the reduced model (vehicle_descent_temperatures) over the same descent at the same speed,
@@ -236,6 +250,7 @@ def run_cell(task: CellRun) -> dict:
             driven,
             v / 3.6,
             initial_temperature=seen["top_temperature"],
+            low_gear=low,
         )
         row["reduced_model_temperature_c"] = float(np.max(t_red))
     verdicts = judge(row, task.criteria, task.comfort_limit)
@@ -326,6 +341,7 @@ def aggregate(runs: list[dict], cfg: SweepConfig) -> list[dict]:
                         for k in (
                             "descent_driven_m",
                             "reduced_model_temperature_c",
+                            "descent_gear",
                             *STOP_COLUMNS[1:],
                         )
                     },
@@ -349,6 +365,7 @@ def aggregate(runs: list[dict], cfg: SweepConfig) -> list[dict]:
                     "tire_model": cfg.tire_model,
                     "vehicle": cfg.vehicle_config.name,
                     "payload": cfg.payload,
+                    "gear": cfg.gear,
                 }
             )
     return rows

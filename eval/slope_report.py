@@ -147,6 +147,19 @@ def write_report(
         "sets how often the env checks the episode end: physics (and the driver, at 30 Hz) "
         "run at their own rates.",
         "",
+        (
+            "Gear: **low** (`--gear low`). The cells drive the `descent` action mode instead: "
+            "the same target speed and cruise controller, the endurance-brake lever's floor "
+            "off, and the gear request 'down' held, so the driveline walks down a gear per "
+            "shift interval to the lowest gear that keeps the engine at or below its 2500 rpm "
+            "overspeed limit: the most engine braking at that speed (a driver who downshifts "
+            "before the grade). `descent_gear` is the median gear down the descent."
+            if cfg.gear == "low"
+            else "Gear: **auto** (the shift schedule, whose engine-brake mode settles at or "
+            "below 2100 rpm once braking; `--gear low` drives the lowest gear the 2500 rpm "
+            "overspeed limit admits). `descent_gear` is the median gear down the descent."
+        ),
+        "",
         "Seat values are ISO 2631-1 (Wd x, y; Wk z) over the whole run; a_v is the total value "
         "(k = 1, 1, 1), L_aw = 20 log10(a_v / 1e-6 m/s^2). The paper's 'a_w of the driver's "
         "cab' (a single number, compared with the 0.315 m/s^2 comfort scale) is compared with "

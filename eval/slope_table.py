@@ -53,7 +53,7 @@ from truckgym.eval.slope_report import (  # the rule is the slope table's: re-ex
     plot_max_slope,
     write_report,
 )
-from truckgym.eval.sweep import DEFAULT_SLOPES, DEFAULT_SPEEDS, SweepConfig
+from truckgym.eval.sweep import DEFAULT_SLOPES, DEFAULT_SPEEDS, GEARS, SweepConfig
 
 log = logging.getLogger(__name__)
 
@@ -134,6 +134,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="criteria the cells are judged by, comma-separated (default all: %(default)s)",
     )
     parser.add_argument(
+        "--gear",
+        default="auto",
+        choices=GEARS,
+        help="the cruise's gear: auto (the shift schedule; default) or low (the lowest gear the "
+        "2500 rpm overspeed limit admits, the descent action's 'down' request held: the most "
+        "engine braking)",
+    )
+    parser.add_argument(
         "--no-abs",
         dest="anti_lock",
         action="store_false",
@@ -184,6 +192,7 @@ def run(
     long_downgrade: float | None = None,
     criteria=CRITERIA,
     anti_lock: bool = True,
+    gear: str = "auto",
     comfort_limit=DEFAULT_COMFORT_LIMIT,
     jobs: int | None = None,
     backend: str = "local",
@@ -210,6 +219,7 @@ def run(
         "control_hz": control_hz,
         "criteria": criteria,
         "anti_lock": anti_lock,
+        "gear": gear,
     }
     cfg = make_config(
         quick,

@@ -17,6 +17,10 @@ from truckgym.eval.criteria import CRITERIA, check_criteria
 #: the seed paper's grid (its Tables 2 and 4): the default slopes and speeds of the sweeps
 DEFAULT_SLOPES = tuple(float(s) for s in range(2, 11))  # [%]
 DEFAULT_SPEEDS = tuple(float(v) for v in range(20, 101, 10))  # [km/h]
+#: the cruise's gear choice: "auto" the automatic shift schedule (its engine-brake mode settles
+#: at or below 2100 rpm), "low" the lowest gear at or below the overspeed limit (2500 rpm), the
+#: descent action's "down" request held (agents.controllers.CruiseLow)
+GEARS = ("auto", "low")
 
 
 def values(
@@ -122,6 +126,7 @@ class SweepConfig:
     height_difference: float | None = None  # [m] instead: descent length = H / slope
     criteria: tuple[str, ...] = CRITERIA  # the criteria the cells are judged by
     anti_lock: bool = True  # ABS on the service brakes (UN ECE R13 / GB 7258: N3 trucks have it)
+    gear: str = "auto"  # the cruise's gear choice, one of GEARS
 
     def __post_init__(self) -> None:
         from truckgym.envs.vehicle.truck import DEFAULT_PHYSICS_HZ
@@ -146,6 +151,8 @@ class SweepConfig:
         put("criteria", check_criteria(self.criteria))
         if not isinstance(self.anti_lock, bool):
             raise ValueError(f"anti_lock must be True or False, got {self.anti_lock!r}")
+        if self.gear not in GEARS:
+            raise ValueError(f"gear must be one of {GEARS}, got {self.gear!r}")
         if self.descent_length is not None and self.height_difference is not None:
             raise ValueError(
                 "give descent_length or height_difference, not both, got "
@@ -215,6 +222,7 @@ class SweepConfig:
 __all__ = [
     "DEFAULT_SLOPES",
     "DEFAULT_SPEEDS",
+    "GEARS",
     "MAX_SLOPE_PCT",
     "SPEED_RANGE",
     "SweepConfig",

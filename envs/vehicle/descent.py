@@ -148,6 +148,7 @@ def descent_temperatures(
     rolling_resistance: float | None = None,
     steps: int = 400,
     brake_torques=None,
+    low_gear: bool = False,
 ) -> np.ndarray:
     """Drum temperatures [C] at the bottom of a constant-speed descent, with our model.
 
@@ -155,7 +156,8 @@ def descent_temperatures(
     shared among the wheels in proportion to their full-pedal torque (the pedal's split at
     equal wheel spin). ``retarding_force`` [N] is the engine-brake + retarder force at the
     tires; by default the driveline's long-downgrade gear choice
-    (:meth:`Driveline.max_retarding_force` with retarder fill ``retarder``). The descent
+    (:meth:`Driveline.max_retarding_force` with retarder fill ``retarder``; ``low_gear``: in
+    the lowest gear the overspeed limit admits, the held "down" request). The descent
     time L / v is integrated in ``steps`` exact-convection steps, vectorised over ``speed``
     [m/s] (scalar -> (w,), array (n,) -> (n, w)). ``brake_torques`` [N m] per wheel position
     (``VehicleConfig.brake_torques``) sets the split and the drum count w; by default the rigid
@@ -176,7 +178,13 @@ def descent_temperatures(
     if retarding_force is None:
         if driveline is None:
             driveline = _default_driveline()
-        f_ret = np.array([driveline.max_retarding_force(float(x), retarder)[0] for x in v])
+        f_ret = np.array(
+            [driveline.max_retarding_force(float(x), retarder, low_gear=low_gear)[0] for x in v]
+        )
+    elif low_gear:
+        raise ValueError(
+            "low_gear sets the gear of the default retarding force: not with retarding_force"
+        )
     else:
         f_ret = np.broadcast_to(
             finite_array("retarding_force", retarding_force, nonnegative=True), v.shape
@@ -218,12 +226,14 @@ def vehicle_descent_temperatures(
     retarder: float = 1.0,
     initial_temperature: float | None = None,
     steps: int = 400,
+    low_gear: bool = False,
 ) -> np.ndarray:
     """:func:`descent_temperatures` for a vehicle (a
     :class:`~truckgym.envs.vehicle.config.VehicleConfig`): its gross mass, drums and their
     torque split, driveline and endurance brake (lever ``retarder``; 1 = fully on, what the
     cruise controller does once braking is needed), road loads; drums from
-    ``initial_temperature`` [C] (default the brakes' ambient). Returns [C] per drum."""
+    ``initial_temperature`` [C] (default the brakes' ambient); ``low_gear`` as there. Returns
+    [C] per drum."""
     driveline = vehicle_driveline(config)
     t0 = config.brakes.ambient_temperature if initial_temperature is None else initial_temperature
     return descent_temperatures(
@@ -238,6 +248,7 @@ def vehicle_descent_temperatures(
         road=config.road_loads,
         steps=steps,
         brake_torques=config.brake_torques,
+        low_gear=low_gear,
     )
 
 

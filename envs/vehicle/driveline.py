@@ -228,22 +228,29 @@ class Driveline:
         """i_g i_0 of ``gear`` (1-based) [-]."""
         return self._ratios[self._check_gear(gear) - 1]
 
-    def max_retarding_force(self, vehicle_speed: float, retarder: float = 0.0) -> tuple[float, int]:
+    def max_retarding_force(
+        self, vehicle_speed: float, retarder: float = 0.0, *, low_gear: bool = False
+    ) -> tuple[float, int]:
         """Steady retarding force at the tire contacts [N] (>= 0) and the gear it uses.
 
         The long-downgrade driver's choice: the lowest gear whose engine speed stays at or
-        below ``engine_brake_max_speed`` (the most engine braking; the top gear if every gear
-        would exceed it), clutch closed, throttle 0, plus the endurance brake at lever
-        ``retarder`` (retarder fill, or the exhaust brake on above its threshold).
-        No clutch (and so no engine braking) below ``launch_speed``. The basis of
-        ``descent.safe_descent_speed``.
+        below ``engine_brake_max_speed`` (the gear the engine-brake mode settles in: the most
+        engine braking it seeks; the top gear if every gear would exceed it), clutch closed,
+        throttle 0, plus the endurance brake at lever ``retarder`` (retarder fill, or the
+        exhaust brake on above its threshold). ``low_gear``: the lowest gear at or below
+        ``overspeed_limit`` instead, where the descent action's held "down" request settles
+        (the step's one-gear-down rule). No clutch (and so no engine braking) below
+        ``launch_speed``. The basis of ``descent.safe_descent_speed``.
         """
         v = scalar_in_range("vehicle_speed", vehicle_speed, 0.0, 60.0)
         level = scalar_in_range("retarder", retarder, 0.0, 1.0)
+        if not isinstance(low_gear, bool):
+            raise ValueError(f"low_gear must be True or False, got {low_gear!r}")
+        w_cap = self._w_over if low_gear else self._w_eb_max  # [rad/s]
         w_wheel = v / self.wheel_radius  # [rad/s]
         gear = len(self._ratios)
         for k, r in enumerate(self._ratios):
-            if w_wheel * r <= self._w_eb_max:
+            if w_wheel * r <= w_cap:
                 gear = k + 1
                 break
         r = self._ratios[gear - 1]

@@ -72,6 +72,21 @@ def test_cruise_is_a_constant_target_and_the_pedal_pi_tracks_it(envs):
     assert abs(obs[0] * 3.6 - 50.0) < abs(info["metrics"]["max_speed"] * 3.6 - 50.0) + 6.0
 
 
+def test_cruise_low_holds_the_down_request_at_the_cruise_target():
+    from truckgym.envs.spec import descent_action
+
+    c = make_controller("cruise_low:60")
+    assert c.action_mode == "descent" and c.name == "cruise_low:60"
+    a = c.act(np.zeros(N_FEATURES), {})
+    assert a.dtype == np.float32 and a.shape == (3,)
+    d = descent_action(a)
+    # the same target as cruise:60, the lever's floor off, the gear request "down"
+    assert d.target * 3.6 == pytest.approx(60.0, abs=1e-4)
+    assert d.lever == 0.0 and d.gear == "down"
+    with pytest.raises(ValueError, match="speed"):
+        make_controller("cruise_low:500")
+
+
 def test_jtg_design_speeds_follow_the_tables():
     j = JTGRule()
     assert j.params == JTGParams.from_asset()

@@ -85,6 +85,33 @@ def test_references_jtg_gsrs_and_the_constant_speed_limit(tmp_path):
         lr.read_sweeps([tmp_path / "bad.csv"])
 
 
+def test_the_limit_is_the_faster_of_the_gear_choices_swept(tmp_path):
+    # auto gear: 60 km/h on 8 % (brake fails at 80); low gear: 80 (brake fails at 100)
+    auto = [_cell(8, 40), _cell(8, 60), _cell(8, 80, ("brake",)), _cell(8, 100, ("brake",))]
+    auto += [_cell(10, 40), _cell(10, 60, ("brake",))]
+    low = [{**c, "gear": "low"} for c in (_cell(8, 40), _cell(8, 60), _cell(8, 80))]
+    low += [{**_cell(8, 100, ("brake",)), "gear": "low"}]
+    low += [{**_cell(10, 40, ("brake",)), "gear": "low"}, {**_cell(10, 60), "gear": "low"}]
+    assert "gear" not in auto[0]  # a CSV of before the gear column reads as the auto gear
+    rows = lr.read_sweeps([_sweep_csv(tmp_path / "a.csv", auto)])
+    rows += lr.read_sweeps([_sweep_csv(tmp_path / "l.csv", low)])
+    assert {lr.cell_gear(r) for r in rows} == {"auto", "low"}
+    ref = lr.references(rows, VEHICLE, 1.0, 8.0, length_m=625.0, mass_kg=25000.0)
+    assert (ref["limit_kmh"], ref["limit_bound"], ref["limit_gear"]) == (80.0, "=", "low")
+    assert (ref["limit_auto_kmh"], ref["limit_low_kmh"]) == (60.0, 80.0)
+    assert ref["limit_binding"] == "brake"  # at the low gear's first refused speed
+    assert ref["limit_brake_margin"] == pytest.approx(20.0)  # the low gear's cell at 80 km/h
+    # 10 %: the low gear refuses its slowest speed, the auto gear passes it: auto's 40 wins
+    ref = lr.references(rows, VEHICLE, 1.0, 10.0, length_m=500.0, mass_kg=25000.0)
+    assert (ref["limit_kmh"], ref["limit_bound"], ref["limit_gear"]) == (40.0, "=", "auto")
+    # an auto sweep alone: its limit, no low-gear one
+    only = lr.references(rows[: len(auto)], VEHICLE, 1.0, 8.0, length_m=625.0, mass_kg=25000.0)
+    assert only["limit_gear"] == "auto" and math.isnan(only["limit_low_kmh"])
+    assert (
+        lr.references(None, VEHICLE, 1.0, 8.0, length_m=625.0, mass_kg=25000.0)["limit_gear"] == ""
+    )
+
+
 class Descent:  # stands in for an SB3 model of LongDownhill-v1: 50 km/h, lever half, hold gear
     action_space = gymnasium.spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
     observation_space = gymnasium.spaces.Box(

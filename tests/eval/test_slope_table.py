@@ -53,6 +53,8 @@ def test_one_cell_end_to_end(one_cell):
     assert r["tire_model"] == "lugre" and r["roughness_class"] == "B"
     # the seed paper's kind of truck by default, at rated payload
     assert r["vehicle"] == "rigid_6x4_exhaust" and float(r["payload"]) == 1.0
+    # the automatic gear choice by default; the gear it holds down the descent
+    assert r["gear"] == "auto" and 1.0 <= float(r["descent_gear"]) <= 12.0
     # the cruise holds the cell's speed on the descent
     assert float(r["mean_downhill_speed_kmh"]) == pytest.approx(100.0, abs=3.0)
 
@@ -145,6 +147,7 @@ def test_report_and_figures_from_synthetic_cells(tmp_path):
         ({"height_difference": 2000.0, "slopes": [2.0]}, "height_difference"),
         ({"descent_length": 3000.0, "height_difference": 300.0}, "descent_length or height"),
         ({"long_downgrade": 300.0}, "long_downgrade"),
+        ({"gear": "top"}, "gear"),
     ],
 )
 def test_bad_input_names_the_argument(tmp_path, kwargs, name):

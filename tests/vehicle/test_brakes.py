@@ -360,3 +360,31 @@ def test_compiled_thermal_update_equals_thermal_step():
     np.testing.assert_allclose(b.temperature, ref_t, rtol=1e-13, atol=1e-12)
     np.testing.assert_allclose(b.heat_convected, ref_conv, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(b.heat_radiated, ref_rad, rtol=1e-12, atol=1e-9)
+
+
+def test_low_gear_descent_temperatures_use_the_low_gear_retarding_force():
+    from truckgym.envs.vehicle.config import VehicleConfig
+
+    cfg = VehicleConfig.coerce("rigid_6x4_exhaust", 1.0)
+    line = ds.vehicle_driveline(cfg)
+    v = 60 / 3.6
+    t_low = ds.vehicle_descent_temperatures(cfg, 0.07, 4000.0, v, low_gear=True, steps=50)
+    # the same as handing descent_temperatures the low gear's force at lever 1
+    f_low = line.max_retarding_force(v, 1.0, low_gear=True)[0]
+    t_given = ds.descent_temperatures(
+        0.07,
+        4000.0,
+        v,
+        cfg.gross_mass,
+        retarding_force=f_low,
+        initial_temperature=cfg.brakes.ambient_temperature,
+        brakes=cfg.brakes,
+        road=cfg.road_loads,
+        steps=50,
+        brake_torques=cfg.brake_torques,
+    )
+    np.testing.assert_allclose(t_low, t_given, rtol=1e-12)
+    # more engine braking, cooler drums
+    assert t_low.max() < ds.vehicle_descent_temperatures(cfg, 0.07, 4000.0, v, steps=50).max()
+    with pytest.raises(ValueError, match="low_gear"):
+        ds.descent_temperatures(0.07, 4000.0, v, 25000.0, retarding_force=1.0, low_gear=True)

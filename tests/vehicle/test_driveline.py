@@ -486,3 +486,34 @@ def test_max_retarding_force_counts_the_exhaust_brake_above_its_threshold():
     w_e = v / R * ratio
     eta = P.gear_efficiencies[g - 1] * P.final_drive_efficiency
     assert f_on - f0 == pytest.approx(EXH.engine_torque(w_e) * ratio / eta / R, rel=1e-9)
+
+
+def test_low_gear_retarding_force_is_the_lowest_gear_under_the_overspeed_limit():
+    d = Driveline(endurance=EXH, wheel_radius=R)
+    for kmh in (30.0, 45.0, 60.0, 75.0, 90.0):
+        v = kmh / 3.6
+        f_auto, g_auto = d.max_retarding_force(v, 1.0)
+        f_low, g_low = d.max_retarding_force(v, 1.0, low_gear=True)
+        rpm = [v / R * r * P.final_drive_ratio / RPM for r in P.gear_ratios]
+        # closed form: the lowest gear at or below 2500 rpm, the next lower one above it
+        assert rpm[g_low - 1] <= P.overspeed_limit
+        assert g_low == 1 or rpm[g_low - 2] > P.overspeed_limit
+        # never a higher gear nor less retarding than the engine-brake mode's 2100 rpm gear
+        assert g_low <= g_auto and f_low >= f_auto
+    # at 60 km/h the two differ by a gear (2100 rpm caps gear 11, 2500 rpm admits 10)
+    assert d.max_retarding_force(60 / 3.6, 1.0, low_gear=True)[1] == (
+        d.max_retarding_force(60 / 3.6, 1.0)[1] - 1
+    )
+    with pytest.raises(ValueError, match="low_gear"):
+        d.max_retarding_force(20.0, 1.0, low_gear="yes")
+
+
+def test_the_held_down_request_settles_in_the_low_gear_of_the_steady_helper():
+    # the stepped driveline and max_retarding_force(low_gear=True) agree on the gear, from the
+    # top gear at 60 and 75 km/h (one gear per 2 s shift interval)
+    for kmh in (60.0, 75.0):
+        v = kmh / 3.6
+        d = Driveline(wheel_radius=R)
+        d.reset(v, gear=12)
+        gears, _ = _request_log(d, v, 30.0, downshift=True)
+        assert gears[-1] == d.max_retarding_force(v, 0.0, low_gear=True)[1]
