@@ -143,7 +143,7 @@ class Cruise:
         return self._action.copy()
 
 
-class CruiseLow:
+class CruiseLow(Cruise):
     """Constant speed [km/h] in ``descent`` mode in the lowest gear: :class:`Cruise`'s target
     with the endurance-brake lever's floor off (the cruise controller blends it as in
     ``target_speed`` mode) and the gear request ``"down"`` held, so the driveline walks down one
@@ -153,17 +153,9 @@ class CruiseLow:
     action_mode = "descent"
 
     def __init__(self, speed: float | None = None):
-        kw = {} if speed is None else {"speed": float(speed)}
-        self.params = CruiseParams.from_asset(**kw)
+        super().__init__(speed)
         self._action = descent_action_of(self.params.speed, 0.0, "down")
         self.name = f"cruise_low:{self.params.speed:g}"
-
-    def reset(self, seed: int | None = None) -> None:
-        pass
-
-    def act(self, obs, info) -> np.ndarray:
-        _check_obs(obs)
-        return self._action.copy()
 
 
 class PedalCruise:
