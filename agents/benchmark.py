@@ -23,7 +23,7 @@ parallel over ``--jobs`` processes, with a progress bar. Written to ``DIR``:
 * ``oracle.csv`` - with ``oracle``: every cruise episode of its search (scenario, speed, return);
 * ``episodes.jsonl`` - each episode as it ends (its key: controller, model files, env
   arguments, seed, version); ``--resume`` takes the logged episodes from it and drives the rest,
-  so a benchmark of hours can be stopped and continued;
+  so a benchmark of hours can be stopped and continued (:mod:`truckgym.agents.episode_log`);
 * ``benchmark.png`` - return, speed and brake temperature against the slope, a_v by class.
 
 ``--vehicle`` (a preset or a vehicle TOML) and ``--payload`` (fraction of the rated payload)
@@ -48,8 +48,6 @@ from __future__ import annotations
 import argparse
 import functools
 import glob
-import hashlib
-import json
 import logging
 import math
 import multiprocessing as mp
@@ -73,15 +71,15 @@ from truckgym.agents.benchmark_report import (
     vehicles,
     write_csv,
 )
-from truckgym.agents.policy import REFERENCES, reference_model_path, reference_seed_paths
+from truckgym.agents.episode_log import EPISODE_LOG, EpisodeLog, episode_key  # re-exported
+from truckgym.agents.episode_log import LEARNT as _LEARNT  # heads whose path may name seeds
+from truckgym.agents.policy import REFERENCES, reference_seed_paths
 from truckgym.agents.statistics import DEFAULT_REPS, DEFAULT_SEED
 from truckgym.agents.suites import SUITES_ASSET, Scenario, load_suite, select, with_vehicle
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
 
 log = logging.getLogger(__name__)
 DEFAULT_CONTROLLERS = "cruise:60,jtg,gsrs,ppo"
-#: controller heads whose model path may name several seeds (a glob or a "+" list)
-_LEARNT = ("ppo", "sb3")
 
 
 @functools.cache
@@ -256,52 +254,6 @@ def _scenarios(suite, quick, max_steps, vehicle, payload, subset) -> list[Scenar
 
 
 # ------------------------------------------------------------------------------ the runs
-#: the log of finished episodes in ``--out``, one JSON line each: what ``--resume`` reuses
-EPISODE_LOG = "episodes.jsonl"
-
-
-def _model_files(spec: str) -> list[Path]:
-    """The files that a learnt controller's episodes depend on (model and VecNormalize)."""
-    head, _, rest = spec.partition(":")
-    if head in REFERENCES:
-        try:
-            path = reference_model_path(head)
-        except ValueError:
-            return []
-    elif head in _LEARNT and rest:
-        path = Path(rest.partition(":")[0])
-        path = path / "model.zip" if path.is_dir() else path
-    else:
-        return []
-    return [p for p in (path, path.with_name("vecnormalize.pkl")) if p.is_file()]
-
-
-@functools.cache
-def _file_digest(path: str, size: int, mtime_ns: int) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
-
-
-def episode_key(spec: str, sc: Scenario) -> str:
-    """What an episode's row depends on, as a string: the controller spec and the content of its
-    model files, the env id, its arguments and the reset seed (not the scenario's index, so a
-    changed suite cannot reuse a row), and the package version."""
-    from truckgym import __version__
-
-    files = []
-    for p in _model_files(spec):
-        st = p.stat()
-        files.append(_file_digest(str(p), st.st_size, st.st_mtime_ns))
-    key = {
-        "controller": spec,
-        "models": files,
-        "env": sc.env,
-        "kwargs": sorted((k, repr(v)) for k, v in sc.kwargs.items()),
-        "seed": sc.seed,
-        "truckgym": __version__,
-    }
-    return json.dumps(key, sort_keys=True)
-
-
 class _Runner:
     """Drives (spec, scenario) episodes in rounds, in process or over a worker pool, each
     (spec, scenario index) once. With ``log``, each finished episode is appended to that JSON
@@ -312,19 +264,7 @@ class _Runner:
 
     def __init__(self, jobs: int, progress: bool, log: Path | None = None, resume: bool = False):
         self.jobs, self.done, self.reused = jobs, {}, 0
-        self.logged: dict[str, dict] = {}
-        self.log = None
-        if log is not None:
-            if resume and log.is_file():
-                self.logged = _read_log(log)
-            log.parent.mkdir(parents=True, exist_ok=True)
-            self.log = log.open("a" if resume else "w", encoding="utf-8")
-            if resume and self.log.tell() > 0:
-                with log.open("rb") as f:
-                    f.seek(-1, 2)
-                    cut = f.read(1) != b"\n"
-                if cut:  # end the line the stop cut off, so that the next one stands alone
-                    self.log.write("\n")
+        self.log = None if log is None else EpisodeLog(log, resume)
         self.bar = tqdm(total=0, desc="episodes", disable=None if progress else True)
         self.pool = None
         if jobs > 1:
@@ -334,18 +274,17 @@ class _Runner:
     def _finish(self, c: str, s: Scenario, key: str, row: dict) -> None:
         self.done[(c, s.index)] = row
         if self.log is not None:
-            self.log.write(json.dumps({"key": key, "row": row}) + "\n")
-            self.log.flush()
+            self.log.append(key, row)
         self.bar.update()
 
     def drive(self, work: list[tuple[str, Scenario]]) -> None:
         work = list(
             {(c, s.index): (c, s) for c, s in work if (c, s.index) not in self.done}.values()
         )
-        keys = {(c, s.index): episode_key(c, s) for c, s in work} if self.log else {}
+        keys = {(c, s.index): episode_key(c, s) for c, s in work} if self.log is not None else {}
         todo = []
         for c, s in work:
-            row = self.logged.get(keys.get((c, s.index)))
+            row = None if self.log is None else self.log.rows.get(keys[(c, s.index)])
             if row is None:
                 todo.append((c, s))
             else:  # logged by the run that is resumed, under the same key
@@ -370,19 +309,6 @@ class _Runner:
             _close_envs()
         else:
             self.pool.shutdown()
-
-
-def _read_log(path: Path) -> dict[str, dict]:
-    """The rows of an episode log by key; a last line cut off by a stop is ignored."""
-    rows = {}
-    with path.open(encoding="utf-8") as f:
-        for line in f:
-            try:
-                item = json.loads(line)
-            except json.JSONDecodeError:  # the line being written when the run was stopped
-                continue
-            rows[item["key"]] = item["row"]
-    return rows
 
 
 def _drive_all(specs, runs, searches, scenarios, runner) -> tuple[list[dict], list[dict]]:
@@ -591,10 +517,12 @@ def run(
 __all__ = [
     "COLUMNS",
     "DEFAULT_CONTROLLERS",
+    "EPISODE_LOG",
     "SEED_COLUMNS",
     "SUITES_ASSET",
     "Scenario",
     "add_arguments",
+    "episode_key",
     "expand_runs",
     "format_row",
     "load_suite",
