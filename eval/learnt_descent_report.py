@@ -46,7 +46,10 @@ def plot_descent(path: Path, rows: list[dict], t) -> Path:
             top = [(x, v) for x, v, r in zip(s, lim, rs, strict=True) if r["limit_bound"] == ">="]
             if top:
                 ax.plot(*zip(*top, strict=True), "^", color=c, mfc="none", ms=6)
-        auto = [r.get("limit_auto_kmh", math.nan) for r in rs]
+        on_grid = ("=", ">=")
+        auto = [
+            r["limit_auto_kmh"] if r.get("limit_auto_bound") in on_grid else math.nan for r in rs
+        ]
         if any(r.get("limit_gear") == "low" for r in rs) and any(math.isfinite(v) for v in auto):
             ax.plot(s, auto, "-.", color=c, lw=0.9, label=f"{name}: limit in the auto gear")
         ax.plot(s, [r["gsrs_kmh"] for r in rs], ":", color=c, lw=1.6, label=f"{name}: GSRS")
@@ -73,16 +76,22 @@ def _margin_text(r: dict, c: str) -> str:
     return f"{m:.{digits}f} ({rel:+.0%})"
 
 
+def _bounded(value: float, bound: str) -> str:
+    """A limit with its bound (``60``, ``≥ 90``, ``< 20``); empty without one."""
+    if not bound:
+        return ""
+    v = f"{value:g}"
+    return v if bound == "=" else f"≥ {v}" if bound == ">=" else f"< {v}"
+
+
 def _limit_text(r: dict) -> str:
-    b = r["limit_bound"]
-    if not b:
+    text = _bounded(r["limit_kmh"], r["limit_bound"])
+    if not text:
         return "-"
-    v = f"{r['limit_kmh']:g}"
-    text = v if b == "=" else f"≥ {v}" if b == ">=" else f"< {v}"
     notes = [r["limit_binding"].replace(";", ", ")] if r["limit_binding"] else []
     if r.get("limit_gear") == "low":
-        auto = r.get("limit_auto_kmh", math.nan)
-        notes.append("low gear" + (f"; auto gear {auto:g}" if math.isfinite(auto) else ""))
+        auto = _bounded(r.get("limit_auto_kmh", math.nan), r.get("limit_auto_bound", ""))
+        notes.append("low gear" + (f"; auto gear {auto}" if auto else ""))
     return text + (f" ({'; '.join(notes)})" if notes else "")
 
 

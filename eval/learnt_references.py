@@ -11,9 +11,10 @@ grade.
   failed at the first refused speed (none for ``>=``). The sweep must be a long downgrade of
   the same descent (``descent_length_m`` = height difference / slope). Sweeps of both gear
   choices (``truckgym slope-table --gear auto|low``; a CSV without a ``gear`` column is
-  ``auto``) give a limit each (``limit_auto_kmh``, ``limit_low_kmh``), and the limit is the
-  faster of the two (``limit_gear`` names it): a constant-speed driver may pick the gear too,
-  and a policy that holds a lower gear than the shift schedule's gets its engine braking.
+  ``auto``) give a limit each (``limit_auto_kmh``, ``limit_low_kmh`` and their bounds), and
+  the limit is the faster of the two on the grid (``limit_gear`` names it): a constant-speed
+  driver may pick the gear too, and a policy that holds a lower gear than the shift
+  schedule's gets its engine braking.
 * **GSRS** (:func:`gsrs_speed`): the highest whole mph whose T_f + T_e stays within 500 F for
   the vehicle's gross mass on one constant grade of the descent's length, the benchmark's
   ``gsrs`` baseline (:meth:`~truckgym.agents.baselines.GSRSRule.gsrs_speed`, on
@@ -68,6 +69,11 @@ def read_sweeps(paths) -> list[dict]:
                 f"sweep {str(path)!r} is not a slope_table.csv of this version "
                 f"(missing {sorted(missing)})"
             )
+        for r in got:
+            if cell_gear(r) not in GEARS:
+                raise ValueError(
+                    f"sweep {str(path)!r}: gear must be one of {GEARS}, got {r['gear']!r}"
+                )
         rows += [{**r, "_path": str(path)} for r in got]
     return rows
 
@@ -151,7 +157,8 @@ def references(
 ) -> dict:
     """The references of one vehicle (name), payload, slope [%], descent ``length_m`` [m] and
     gross mass ``mass_kg`` [kg]: the sweep's limit (:func:`speed_limit`, the faster of the gear
-    choices swept, ``limit_gear``; per gear ``limit_<gear>_kmh``; NaN without a sweep),
+    choices swept, ``limit_gear``; per gear ``limit_<gear>_kmh`` and ``limit_<gear>_bound``;
+    NaN without a sweep),
     ``gsrs_kmh`` and ``jtg_kmh``."""
     limits = {}
     for gear in GEARS:
@@ -165,16 +172,22 @@ def references(
     return {
         **(speed_limit([]) if best is None else limits[best]),
         "limit_gear": best or "",
-        **{f"limit_{g}_kmh": limits[g]["limit_kmh"] if g in limits else math.nan for g in GEARS},
+        **{
+            f"limit_{g}_{k}": limits[g][f"limit_{k}"] if g in limits else empty
+            for g in GEARS
+            for k, empty in (("kmh", math.nan), ("bound", ""))
+        },
         "gsrs_kmh": gsrs_speed(slope_pct, length_m, mass_kg),
         "jtg_kmh": jtg_design_speed(slope_pct),
     }
 
 
-def _rank(limit: dict) -> tuple[float, int]:
-    """Order of two limits: the faster, and at the same speed ``>=`` (may be faster) over ``=``
-    over ``<``; the first gear of :data:`GEARS` (``auto``) wins a tie."""
-    return (limit["limit_kmh"], {"<": 0, "=": 1, ">=": 2}[limit["limit_bound"]])
+def _rank(limit: dict) -> tuple[bool, float, int]:
+    """Order of two limits: a limit on the grid over none (``<``: even the slowest speed
+    refused, whatever the grid's slowest is), then the faster, and at the same speed ``>=`` (may
+    be faster) over ``=``; the first gear of :data:`GEARS` (``auto``) wins a tie."""
+    bound = limit["limit_bound"]
+    return (bound != "<", limit["limit_kmh"], {"<": 0, "=": 1, ">=": 2}[bound])
 
 
 __all__ = [

@@ -25,7 +25,7 @@ from truckgym.envs.observation import feature_index
 from truckgym.envs.vehicle.config import PAPER_VEHICLE
 from truckgym.eval.criteria import COMPLETED, CRITERIA, default_limits, judge
 from truckgym.eval.runs import SEAT_COLUMNS
-from truckgym.eval.sweep import SweepConfig
+from truckgym.eval.sweep import GEARS, SweepConfig
 
 OBS_GEAR = feature_index("gear")  # [-] the observation's gear (every observation set has it)
 #: the emergency stop's columns (the stop criterion; NaN without a stop)
@@ -118,6 +118,10 @@ class CellRun:
     anti_lock: bool = True
     comfort_limit: float = 2.0  # [m/s^2] the rule's
     gear: str = "auto"  # one of sweep.GEARS
+
+    def __post_init__(self) -> None:
+        if self.gear not in GEARS:
+            raise ValueError(f"gear must be one of {GEARS}, got {self.gear!r}")
 
 
 #: the fields of a :class:`CellRun` that are the sweep's (:class:`SweepConfig`'s) as they are

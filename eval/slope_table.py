@@ -5,7 +5,9 @@ Every cell is one run (per seed) of ``LongDownhillEnv`` - the seed paper's road:
 at the cell's constant speed: the env's ``target_speed`` action mode with the constant action
 for that speed, tracked by the env's built-in cruise controller (``SpeedController``: a PI loop
 on the speed error with gravity feed-forward, the hydraulic retarder first and the service
-brake only once the retarder is saturated), the truck starting at the cell speed. A run
+brake only once the retarder is saturated), the truck starting at the cell speed; with
+``--gear low`` the ``descent`` mode's same target with the gear request "down" held instead
+(the lowest gear at or below the 2500 rpm overspeed limit: the most engine braking). A run
 completes at the road's end or fails with the env's reason (brake failure, rollover, lane
 departure, runaway, numerical; ``timeout`` if it has not arrived after twice the time the road
 takes at the cell speed plus 60 s).

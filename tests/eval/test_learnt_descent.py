@@ -92,24 +92,49 @@ def test_the_limit_is_the_faster_of_the_gear_choices_swept(tmp_path):
     low = [{**c, "gear": "low"} for c in (_cell(8, 40), _cell(8, 60), _cell(8, 80))]
     low += [{**_cell(8, 100, ("brake",)), "gear": "low"}]
     low += [{**_cell(10, 40, ("brake",)), "gear": "low"}, {**_cell(10, 60), "gear": "low"}]
-    assert "gear" not in auto[0]  # a CSV of before the gear column reads as the auto gear
-    rows = lr.read_sweeps([_sweep_csv(tmp_path / "a.csv", auto)])
+    # a CSV of before the gear column (none at all) reads as the auto gear
+    old = tuple(c for c in CELL_COLUMNS if c != "gear")
+    rows = lr.read_sweeps([rp.write_csv(tmp_path / "a.csv", auto, old)])
+    assert "gear" not in rows[0] and lr.cell_gear(rows[0]) == "auto"
     rows += lr.read_sweeps([_sweep_csv(tmp_path / "l.csv", low)])
     assert {lr.cell_gear(r) for r in rows} == {"auto", "low"}
     ref = lr.references(rows, VEHICLE, 1.0, 8.0, length_m=625.0, mass_kg=25000.0)
     assert (ref["limit_kmh"], ref["limit_bound"], ref["limit_gear"]) == (80.0, "=", "low")
     assert (ref["limit_auto_kmh"], ref["limit_low_kmh"]) == (60.0, 80.0)
+    assert (ref["limit_auto_bound"], ref["limit_low_bound"]) == ("=", "=")
     assert ref["limit_binding"] == "brake"  # at the low gear's first refused speed
     assert ref["limit_brake_margin"] == pytest.approx(20.0)  # the low gear's cell at 80 km/h
     # 10 %: the low gear refuses its slowest speed, the auto gear passes it: auto's 40 wins
     ref = lr.references(rows, VEHICLE, 1.0, 10.0, length_m=500.0, mass_kg=25000.0)
     assert (ref["limit_kmh"], ref["limit_bound"], ref["limit_gear"]) == (40.0, "=", "auto")
+    assert (ref["limit_low_kmh"], ref["limit_low_bound"]) == (40.0, "<")
     # an auto sweep alone: its limit, no low-gear one
     only = lr.references(rows[: len(auto)], VEHICLE, 1.0, 8.0, length_m=625.0, mass_kg=25000.0)
     assert only["limit_gear"] == "auto" and math.isnan(only["limit_low_kmh"])
-    assert (
-        lr.references(None, VEHICLE, 1.0, 8.0, length_m=625.0, mass_kg=25000.0)["limit_gear"] == ""
-    )
+    none = lr.references(None, VEHICLE, 1.0, 8.0, length_m=625.0, mass_kg=25000.0)
+    assert none["limit_gear"] == "" and none["limit_low_bound"] == ""
+
+
+def test_a_limit_on_the_grid_beats_none_whatever_the_grids(tmp_path):
+    # auto swept 40, 60 and refused both ("< 40"); low swept 20, 30, 40 and holds 30: the low
+    # gear's 30 is a limit, the auto gear's "< 40" is none, though 40 > 30
+    auto = [_cell(6, 40, ("brake",)), _cell(6, 60, ("brake",))]
+    low = [{**_cell(6, v), "gear": "low"} for v in (20, 30)]
+    low += [{**_cell(6, 40, ("brake",)), "gear": "low"}]
+    rows = lr.read_sweeps([_sweep_csv(tmp_path / "s.csv", auto + low)])
+    ref = lr.references(rows, VEHICLE, 1.0, 6.0, length_m=100.0 * 50.0 / 6, mass_kg=25000.0)
+    assert (ref["limit_kmh"], ref["limit_bound"], ref["limit_gear"]) == (30.0, "=", "low")
+    # at the same speed a ">=" (may be faster) wins over an "="
+    auto = [_cell(6, 20), _cell(6, 30)]  # ">= 30": the grid's fastest passed
+    low = [{**_cell(6, v), "gear": "low"} for v in (20, 30)]
+    low += [{**_cell(6, 40, ("stop",)), "gear": "low"}]  # "= 30"
+    rows = lr.read_sweeps([_sweep_csv(tmp_path / "t.csv", auto + low)])
+    ref = lr.references(rows, VEHICLE, 1.0, 6.0, length_m=100.0 * 50.0 / 6, mass_kg=25000.0)
+    assert (ref["limit_kmh"], ref["limit_bound"], ref["limit_gear"]) == (30.0, ">=", "auto")
+    # a gear the slope table does not know is refused, naming the field
+    bad = _sweep_csv(tmp_path / "bad.csv", [{**_cell(6, 20), "gear": "top"}])
+    with pytest.raises(ValueError, match="gear must be one of"):
+        lr.read_sweeps([bad])
 
 
 class Descent:  # stands in for an SB3 model of LongDownhill-v1: 50 km/h, lever half, hold gear

@@ -186,6 +186,24 @@ def test_the_cli_wires_the_commands():
     assert cfg.roughness_class is None and cfg.adhesion == 0.8
 
 
+def test_the_gear_choice_reaches_every_cell(tmp_path, monkeypatch):
+    args = cli.build_parser().parse_args(["slope-table", "--gear", "low"])
+    assert args.gear == "low"
+    assert cli.build_parser().parse_args(["slope-table"]).gear == "auto"
+    seen = []
+
+    def stop_at_the_tasks(fn, tasks, **kw):
+        seen.extend(tasks)
+        raise RuntimeError("the tasks are built")
+
+    monkeypatch.setattr(st, "run_tasks", stop_at_the_tasks)
+    with pytest.raises(RuntimeError, match="the tasks are built"):
+        st.run(out=str(tmp_path), slopes=[6.0, 8.0], speeds=[60.0], gear="low", jobs=1)
+    assert len(seen) == 2 and {t.gear for t in seen} == {"low"}
+    with pytest.raises(ValueError, match="gear must be one of"):
+        st.CellRun(**{**seen[0].__dict__, "gear": "top"})
+
+
 def test_the_cell_names_the_criterion_that_fails(one_cell):
     r = one_cell["rows"][0]
     for c in CRITERIA:
