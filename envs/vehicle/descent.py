@@ -312,11 +312,13 @@ def safe_descent_speed(
     road: RoadLoadParams | None = None,
     rolling_resistance: float | None = None,
     brake_torques=None,
+    low_gear: bool = False,
 ) -> float:
     """Maximum constant descent speed [m/s] keeping the hottest drum at or below the limit.
 
     GSRS's definition applied to our model (:func:`descent_temperatures` with the
-    driveline's hold-gear engine braking and retarder fill ``retarder``). Defaults follow
+    driveline's hold-gear engine braking, or with ``low_gear`` the lowest gear the overspeed
+    limit admits, and retarder fill ``retarder``). Defaults follow
     GSRS: limit 260 C (metrics/safety.toml), drums at Ti = 150 F (65.6 C) at the top, ambient
     T0 = 90 F (32.2 C). The speeds in ``speed_range`` [m/s] are scanned every ``resolution``
     and refined by bisection to 1 mm/s. The bottom temperature is not monotonic in speed
@@ -354,6 +356,7 @@ def safe_descent_speed(
             road=road,
             rolling_resistance=rolling_resistance,
             brake_torques=brake_torques,
+            low_gear=low_gear,
         )
         return t.max(axis=1)
 

@@ -388,3 +388,34 @@ def test_low_gear_descent_temperatures_use_the_low_gear_retarding_force():
     assert t_low.max() < ds.vehicle_descent_temperatures(cfg, 0.07, 4000.0, v, steps=50).max()
     with pytest.raises(ValueError, match="low_gear"):
         ds.descent_temperatures(0.07, 4000.0, v, 25000.0, retarding_force=1.0, low_gear=True)
+
+
+def test_low_gear_safe_descent_speed_is_the_limit_of_the_low_gear_temperatures():
+    from truckgym.envs.vehicle.config import VehicleConfig
+
+    cfg = VehicleConfig.coerce("rigid_6x4_exhaust", 1.0)
+    kw = {
+        "driveline": ds.vehicle_driveline(cfg),
+        "brakes": cfg.brakes,
+        "road": cfg.road_loads,
+        "brake_torques": cfg.brake_torques,
+        "retarder": 1.0,
+    }
+    length = 300.0 / 0.07  # [m] 300 m of drop at 7 %
+    v_auto = ds.safe_descent_speed(0.07, length, cfg.gross_mass, **kw)
+    v_low = ds.safe_descent_speed(0.07, length, cfg.gross_mass, low_gear=True, **kw)
+    assert v_low > v_auto + 5.0 / 3.6  # a gear lower buys more than 5 km/h here
+
+    def hottest(v):
+        return ds.descent_temperatures(
+            0.07,
+            length,
+            v,
+            cfg.gross_mass,
+            initial_temperature=(150 - 32) * F_TO_C,  # GSRS's Ti, safe_descent_speed's default
+            ambient_temperature=(90 - 32) * F_TO_C,
+            low_gear=True,
+            **kw,
+        ).max()
+
+    assert hottest(v_low) <= 260.0 < hottest(v_low + 0.01)
