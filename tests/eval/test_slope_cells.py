@@ -53,7 +53,9 @@ def test_the_low_gear_drives_cooler_and_both_agree_with_the_reduced_model(rows):
         # target speed with the full-pedal torque split; the full run's speed ripple, dynamic
         # load split and tire losses: measured 8.8 and 9.5 % of the rise here (10.3 and 7.9 C),
         # 3-4 % on 4.3 km of 7 %
-        assert abs(r["max_brake_temperature_c"] - r["reduced_model_temperature_c"]) <= 0.12 * rise
+        # and always on one side: the run is cooler (docs/eval.md: on every cell that brakes)
+        bias = r["reduced_model_temperature_c"] - r["max_brake_temperature_c"]  # [K]
+        assert 0.0 < bias <= 0.12 * rise
     # that bias is common to both gears: the cooling the low gear buys (32.1 C; reduced model
     # 34.5 C) agrees closer, 7 %
     full = rows["auto"]["max_brake_temperature_c"] - rows["low"]["max_brake_temperature_c"]
