@@ -72,8 +72,7 @@ from truckgym.agents.benchmark_report import (
     write_csv,
 )
 from truckgym.agents.episode_log import EPISODE_LOG, EpisodeLog, episode_key  # re-exported
-from truckgym.agents.episode_log import LEARNT as _LEARNT  # heads whose path may name seeds
-from truckgym.agents.policy import REFERENCES, reference_seed_paths
+from truckgym.agents.policy import LEARNT, REFERENCES, reference_seed_paths
 from truckgym.agents.statistics import DEFAULT_REPS, DEFAULT_SEED
 from truckgym.agents.suites import SUITES_ASSET, Scenario, load_suite, select, with_vehicle
 from truckgym.envs.vehicle.config import DEFAULT_VEHICLE, VehicleConfig
@@ -198,7 +197,7 @@ def expand_runs(spec: str) -> list[str]:
     head, sep, rest = spec.partition(":")
     if head in REFERENCES and head != "ppo" and rest == "seeds":  # a shipped reference's seeds
         return [f"sb3:{p}" for p in reference_seed_paths(head)]
-    if head not in _LEARNT or not sep:
+    if head not in LEARNT or not sep:
         return [spec]
     path, sep, args = rest.partition(":")
     if not any(c in path for c in "*?[+"):

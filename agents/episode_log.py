@@ -17,13 +17,11 @@ import hashlib
 import json
 from pathlib import Path
 
-from truckgym.agents.policy import REFERENCES, reference_model_path
+from truckgym.agents.policy import LEARNT, REFERENCES, reference_model_path
 from truckgym.agents.suites import Scenario
 
 #: the log of finished episodes in ``--out``, one JSON line each: what ``--resume`` reuses
 EPISODE_LOG = "episodes.jsonl"
-#: the spec heads whose argument is a model path (``ppo:<model.zip>``, ``sb3:<model.zip>``)
-LEARNT = ("ppo", "sb3")
 
 
 def model_files(spec: str) -> list[Path]:

@@ -24,6 +24,9 @@ REFERENCES = {
     "ppo_v1": "agents/reference/ppo_LongDownhill-v1",
     "sac_v1": "agents/reference/sac_LongDownhill-v1",
 }
+#: the controller spec heads whose argument is a model path (``ppo:<model.zip>``,
+#: ``sb3:<model.zip>``): the benchmark expands their seeds, the episode log hashes their files
+LEARNT = ("ppo", "sb3")
 
 
 def _zero(_progress: float) -> float:
