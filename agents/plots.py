@@ -33,6 +33,16 @@ def read_monitor(monitor_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return np.cumsum(length), r
 
 
+def evaluation_files(run_dir: str | Path) -> list[Path]:
+    """The seeded evaluations of a training run, in training order: each ``--resume`` part's
+    ``eval/evaluations_until_<n>.npz`` by n, then the last part's ``eval/evaluations.npz``."""
+    run_dir = Path(run_dir)
+    files = sorted(
+        run_dir.glob("eval/evaluations_until_*.npz"), key=lambda p: int(p.stem.rsplit("_", 1)[1])
+    )
+    return files + [p for p in [run_dir / "eval" / "evaluations.npz"] if p.is_file()]
+
+
 def plot_learning_curve(
     run_dir: str | Path,
     out: str | Path | None = None,
@@ -51,10 +61,7 @@ def plot_learning_curve(
 
     run_dir = Path(run_dir)
     steps, returns = read_monitor(run_dir / "monitor")
-    evals = sorted(
-        run_dir.glob("eval/evaluations_until_*.npz"), key=lambda p: int(p.stem.rsplit("_", 1)[1])
-    )
-    evals += [p for p in [run_dir / "eval" / "evaluations.npz"] if p.is_file()]
+    evals = evaluation_files(run_dir)
     if steps.size == 0 and not evals:
         raise ValueError(f"no finished episode in {str(run_dir)!r}")
     fig, ax = plt.subplots(figsize=(7.0, 4.0), dpi=110)
@@ -83,4 +90,4 @@ def plot_learning_curve(
     return path
 
 
-__all__ = ["plot_learning_curve", "read_monitor"]
+__all__ = ["evaluation_files", "plot_learning_curve", "read_monitor"]

@@ -14,8 +14,9 @@ beside its ``config.yaml``), :func:`run`
    second, episodes, and the agent steps trained after the last checkpoint of a part that was
    stopped (thrown away by the resume, but paid for);
 2. runs every seed's final model on the validation suite through :func:`truckgym.agents.
-   benchmark.run` (one controller with one run per seed) and takes the seed with the highest
-   IQM return there (ties: the lower seed);
+   benchmark.run` (one controller with one run per seed; episodes already logged in
+   ``OUT/validation/episodes.jsonl`` for the same models are reused) and takes the seed with
+   the highest IQM return there (ties: the lower seed);
 3. writes ``OUT``: the chosen seed's ``model.zip``, ``vecnormalize.pkl`` and ``config.yaml``
    (its header lists every command that produced the directory), ``seeds/seed_<k>/`` with each
    seed's model, config and logs (progress CSVs, monitor CSVs, evaluations), ``seeds.csv`` /
@@ -104,7 +105,7 @@ def training_parts(run_dir: Path) -> list[Part]:
 def seed_cost(run_dir: Path) -> dict:
     """A finished seed's training cost and training evaluations (see the module docstring)."""
     from truckgym.agents.config import TrainConfig
-    from truckgym.agents.plots import read_monitor
+    from truckgym.agents.plots import evaluation_files, read_monitor
     from truckgym.agents.train_seeds import best_eval_return
 
     cfg = TrainConfig.load(run_dir / "config.yaml")
@@ -114,9 +115,8 @@ def seed_cost(run_dir: Path) -> dict:
     final = parts[-1].end
     repeat = int(cfg.action_repeat)
     steps, _ = read_monitor(run_dir / "monitor")
-    last = float("nan")
-    ev = run_dir / "eval" / "evaluations.npz"
-    if ev.is_file():
+    last = float("nan")  # the last evaluation of any part: the last part may have had none
+    for ev in evaluation_files(run_dir):
         with np.load(ev) as d:
             if d["results"].size:
                 last = float(np.mean(d["results"][-1]))
@@ -134,12 +134,45 @@ def seed_cost(run_dir: Path) -> dict:
     }
 
 
+#: the ``truckgym train`` options a command repeats when the run's value is not the
+#: hyperparameter file's: (TrainConfig field, option)
+_OPTIONS = (
+    ("timesteps", "--timesteps"),
+    ("n_envs", "--n-envs"),
+    ("eval_freq", "--eval-freq"),
+    ("eval_episodes", "--eval-episodes"),
+    ("checkpoint_freq", "--checkpoint-freq"),
+    ("vec_env", "--vec-env"),
+    ("action_repeat", "--action-repeat"),
+)
+
+
 def train_commands(run_dir: Path, cfg) -> list[str]:
-    """The ``truckgym train`` commands that produced ``run_dir``, one per part."""
+    """The ``truckgym train`` commands that produced ``run_dir``, one per part, with every
+    option of :data:`_OPTIONS` whose value differs from the packaged hyperparameter file's
+    (a run from another file names it with ``--config``)."""
+    from truckgym.agents.config import resolve_config
+
     base = (
         f"truckgym train --algo {cfg.algo} --env {cfg.env} --seed {cfg.seed} "
         f"--out runs/{cfg.algo}_{cfg.env.split('/')[-1]}/seed_{cfg.seed}"
     )
+    packaged = str(cfg.source).startswith("truckgym.assets/")
+    if not packaged:
+        base += f" --config {cfg.source}"
+    try:
+        default = resolve_config(cfg.algo, cfg.env, config=None if packaged else cfg.source)
+    except (OSError, ValueError):  # the file is gone: every option, as the run had it
+        default = None
+    for name, flag in _OPTIONS:
+        value = getattr(cfg, name)
+        if default is None or value != getattr(default, name):
+            base += f" {flag} {value}"
+    for name, flag in (("hyperparams", "--hyperparams"), ("env_kwargs", "--env-kwargs")):
+        given, filed = dict(getattr(cfg, name)), {} if default is None else getattr(default, name)
+        changed = {k: v for k, v in given.items() if k not in filed or filed[k] != v}
+        if changed:  # one YAML flow mapping, quoted for the shell
+            base += f" {flag} '{yaml.safe_dump(changed, default_flow_style=True).strip()}'"
     parts = training_parts(run_dir)
     return [base] + [f"{base} --resume" for _ in parts[1:]]
 
@@ -192,7 +225,7 @@ def plot_seed_curves(run_dirs: list[Path], out: Path, window: int = 20) -> Path:
     import matplotlib.pyplot as plt
 
     from truckgym.agents.config import TrainConfig
-    from truckgym.agents.plots import read_monitor
+    from truckgym.agents.plots import evaluation_files, read_monitor
 
     fig, ax = plt.subplots(figsize=(7.5, 4.2), dpi=110)
     for k, d in enumerate(run_dirs):
@@ -203,7 +236,7 @@ def plot_seed_curves(run_dirs: list[Path], out: Path, window: int = 20) -> Path:
             w = min(window, steps.size)
             mean = np.convolve(returns, np.ones(w) / w, mode="valid")
             ax.plot(steps[w - 1 :], mean, color=colour, alpha=0.5, lw=1.0)
-        evals = sorted(d.glob("eval/evaluations*.npz"))
+        evals = evaluation_files(d)
         ts, res = [], []
         for p in evals:
             with np.load(p) as e:
@@ -257,6 +290,9 @@ def run(
         out=str(out_dir / "validation"),
         progress=progress,
         scenarios=scenarios,
+        # the episodes already in validation/episodes.jsonl under the same key (same models,
+        # suite seeds, versions) are reused: a stopped or repeated publish drives only the rest
+        resume=True,
     )
     per_run = {r["run"]: r for r in res["seeds"]}
     if len(dirs) == 1:  # the benchmark's seed table needs two runs; one run is its summary

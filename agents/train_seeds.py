@@ -68,8 +68,10 @@ def check_seeds(seeds) -> list[int]:
 def best_eval_return(out: Path) -> float:
     """The best mean return of the seeded evaluations in ``out/eval`` (NaN if none), every part
     of a resumed run included."""
+    from truckgym.agents.plots import evaluation_files
+
     best = float("nan")
-    for path in sorted((out / "eval").glob("evaluations*.npz")):
+    for path in evaluation_files(out):
         with np.load(path) as data:
             results = data["results"]
         if results.size:

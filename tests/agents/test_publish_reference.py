@@ -73,6 +73,67 @@ def test_a_part_stopped_after_its_checkpoint_is_counted_as_discarded(seeds, tmp_
     assert cost["discarded_agent_steps"] == 200 - 128 and cost["agent_steps"] == 256
 
 
+def test_the_last_and_best_evaluations_span_every_part(seeds, tmp_path):
+    """A last part too short for an evaluation keeps the earlier part's last one (not NaN), and
+    the best is over all parts, in training order."""
+    _, (s0, _) = seeds
+    run = tmp_path / "run"
+    shutil.copytree(s0, run)
+    ev = run / "eval"
+    for p in ev.glob("evaluations*.npz"):
+        p.unlink()
+    np.savez(ev / "evaluations_until_64.npz", timesteps=[32, 64], results=[[5.0, 7.0], [1.0, 1.0]])
+    np.savez(ev / "evaluations_until_200.npz", timesteps=[160], results=[[-3.0, -1.0]])
+    np.savez(ev / "evaluations.npz", timesteps=np.zeros(0), results=np.zeros((0, 2)))
+    cost = reference.seed_cost(run)
+    assert cost["last_eval_return"] == -2.0  # the 200-part's, after the 64-part's by number
+    assert cost["best_eval_return"] == 6.0
+
+
+def test_the_commands_repeat_what_differs_from_the_packaged_file(seeds):
+    """A command given the recorded options trains what the run trained: every option and
+    override that is not the packaged file's is in it, and parsing it back gives the run's
+    configuration."""
+    import shlex
+
+    from truckgym.agents.config import TrainConfig, resolve_config
+    from truckgym.cli import build_parser
+
+    _, (_, s1) = seeds
+    cfg = TrainConfig.load(s1 / "config.yaml")
+    (command,) = reference.train_commands(s1, cfg)
+    for flag in ("--timesteps 256", "--checkpoint-freq 64", "--vec-env dummy", "--eval-freq 128"):
+        assert flag in command
+    assert "--n-envs" not in command  # the packaged PPO file's 2
+    args = build_parser().parse_args(shlex.split(command)[1:])
+    again = resolve_config(
+        args.algo,
+        args.env,
+        seed=args.seed,
+        timesteps=args.timesteps,
+        n_envs=args.n_envs,
+        hyperparams=args.hyperparams,
+        env_kwargs=args.env_kwargs,
+        eval_freq=args.eval_freq,
+        eval_episodes=args.eval_episodes,
+        checkpoint_freq=args.checkpoint_freq,
+        vec_env=args.vec_env,
+        action_repeat=args.action_repeat,
+    )
+    for name in (
+        "timesteps",
+        "n_envs",
+        "hyperparams",
+        "env_kwargs",
+        "eval_freq",
+        "eval_episodes",
+        "checkpoint_freq",
+        "vec_env",
+        "action_repeat",
+    ):
+        assert getattr(again, name) == getattr(cfg, name), name
+
+
 def test_publish_ships_the_best_on_validation_seed_with_every_seeds_logs(seeds, tmp_path):
     _, dirs = seeds
     suite = tmp_path / "validation.yaml"
@@ -114,6 +175,13 @@ def test_publish_ships_the_best_on_validation_seed_with_every_seeds_logs(seeds, 
     assert [int(r["seed"]) for r in table] == [0, 1]
     readme = (out / "README.md").read_text()
     assert "| seed |" in readme and "truckgym publish-reference" in readme
+    # publishing again into the same directory reuses the logged validation episodes
+    again = reference.run(
+        runs=[str(d) for d in dirs], out=str(out), suite=str(suite), jobs=1, progress=False
+    )
+    assert [r["validation_iqm"] for r in again["rows"]] == iqm
+    summary = (out / "validation" / "summary.md").read_text()
+    assert "4 taken from the resumed log" in summary  # 2 seeds x 2 scenarios
 
 
 def test_bad_runs_are_named(seeds, tmp_path):
