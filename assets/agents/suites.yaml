@@ -131,3 +131,22 @@ long_downgrade_validation:
         max_episode_steps: 9000
       grid:
         vehicle: [rigid_6x4_exhaust, rigid_6x4_retarder, tractor_semitrailer_6axle]
+
+# The learnt-limits descents as benchmark episodes (docs/agents.md, "The reward is not what holds
+# it back"): the exhaust-brake rigid at rated payload, 300 m of drop at 4, 7 and 10 %, class B,
+# dry, the emergency stop at the bottom; for comparing a policy's return with constant speeds
+# (`cruise_low:<km/h>`) on the grades where the slope table's limits differ.
+descent_300m:
+  seed: 45000
+  groups:
+    - env: truckgym/LongDownhill-v1
+      kwargs:
+        vehicle: rigid_6x4_exhaust
+        payload: 1.0
+        height_difference: 300
+        adhesion: dry_asphalt
+        roughness_class: B
+        emergency_stop_at: bottom
+        max_episode_steps: 15000
+      grid:
+        slope: [0.04, 0.07, 0.10]

@@ -85,3 +85,21 @@ def test_the_benchmark_command_takes_the_suites():
     for name in SUITES:
         assert parser.parse_args(["--suite", name]).suite == name
         assert load_suite(name)[0].env == "truckgym/LongDownhill-v1"
+
+
+def test_the_descent_probe_is_the_learnt_limits_descents_with_seeds_of_its_own():
+    """``descent_300m``: the exhaust rigid at rated payload on learnt-limits' 300 m descents
+    with the stop at the bottom, time for the longest at 22 km/h, no seed of another suite."""
+    probe = load_suite("descent_300m")
+    assert [s.kwargs["slope"] for s in probe] == [0.04, 0.07, 0.10]
+    for s in probe:
+        k = s.kwargs
+        assert (k["vehicle"], k["payload"], k["height_difference"]) == (
+            "rigid_6x4_exhaust",
+            1.0,
+            300,
+        )
+        assert k["emergency_stop_at"] == "bottom"
+        assert 1.6 * (1720.0 + k["height_difference"] / k["slope"]) <= k["max_episode_steps"]
+    others = {s.seed for n in SUITES for s in load_suite(n)}
+    assert not {s.seed for s in probe} & others
