@@ -157,7 +157,7 @@ def train_commands(run_dir: Path, cfg) -> list[str]:
         f"truckgym train --algo {cfg.algo} --env {cfg.env} --seed {cfg.seed} "
         f"--out runs/{cfg.algo}_{cfg.env.split('/')[-1]}/seed_{cfg.seed}"
     )
-    packaged = str(cfg.source).startswith("truckgym.assets/")
+    packaged = not cfg.source or str(cfg.source).startswith("truckgym.assets/")
     if not packaged:
         base += f" --config {cfg.source}"
     try:
