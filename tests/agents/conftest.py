@@ -27,3 +27,23 @@ def tiny_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("tiny_ppo")
     summary = train.run(out=str(out), **TINY)
     return summary, out
+
+
+def assert_loads_and_acts_deterministically(name: str, env, action_mode: str) -> None:
+    """Two loads of the shipped reference ``name`` act alike, inside ``env``'s action space, for
+    20 control steps from ``reset(seed=0)``; the env is closed afterwards."""
+    import numpy as np
+
+    from truckgym.agents.controllers import make_controller
+
+    try:
+        a, b = make_controller(name), make_controller(name)
+        assert a.action_mode == action_mode and a.vecnormalize is not None
+        a.check_spaces(env.observation_space, env.action_space)
+        obs, info = env.reset(seed=0)
+        for _ in range(20):
+            x, y = a.act(obs, info), b.act(obs, info)
+            assert np.array_equal(x, y) and env.action_space.contains(x)
+            obs, *_, info = env.step(x)
+    finally:
+        env.close()

@@ -6,13 +6,14 @@ import tomllib
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 import pytest
 import yaml
 
 import truckgym  # noqa: F401
-from truckgym.agents.controllers import REFERENCE_DIR, make_controller, reference_model_path
+from truckgym.agents.controllers import REFERENCE_DIR, reference_model_path
 from truckgym.assets import asset
+
+from .conftest import assert_loads_and_acts_deterministically
 
 ROOT = Path(__file__).resolve().parents[2]
 FILES = ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.png")
@@ -46,17 +47,7 @@ def test_the_reference_loads_and_acts_deterministically():
     env = gym.make(
         "truckgym/LongDownhill-v0", action_mode="target_speed", slope=0.08, roughness_class="C"
     )
-    try:
-        a, b = make_controller("ppo"), make_controller("ppo")
-        assert a.action_mode == "target_speed" and a.vecnormalize is not None
-        a.check_spaces(env.observation_space, env.action_space)
-        obs, info = env.reset(seed=0)
-        for _ in range(20):
-            x, y = a.act(obs, info), b.act(obs, info)
-            assert np.array_equal(x, y) and env.action_space.contains(x)
-            obs, *_, info = env.step(x)
-    finally:
-        env.close()
+    assert_loads_and_acts_deterministically("ppo", env, "target_speed")
 
 
 @pytest.mark.slow

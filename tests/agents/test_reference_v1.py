@@ -8,14 +8,14 @@ import tomllib
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 import pytest
 import yaml
 
 import truckgym  # noqa: F401
 from truckgym.agents.benchmark import expand_runs
-from truckgym.agents.controllers import make_controller
 from truckgym.agents.policy import REFERENCES, reference_model_path, reference_seed_paths
+
+from .conftest import assert_loads_and_acts_deterministically
 
 ROOT = Path(__file__).resolve().parents[2]
 #: the shipped -v1 references (SAC joins when its three seeds have finished)
@@ -77,17 +77,7 @@ def test_the_commands_and_the_training_distribution_are_recorded(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_the_reference_loads_and_acts_deterministically(name):
     env = gym.make("truckgym/LongDownhill-v1", vehicle="tractor_semitrailer_6axle", slope=0.08)
-    try:
-        a, b = make_controller(name), make_controller(name)
-        assert a.action_mode == "descent" and a.vecnormalize is not None
-        a.check_spaces(env.observation_space, env.action_space)
-        obs, info = env.reset(seed=0)
-        for _ in range(20):
-            x, y = a.act(obs, info), b.act(obs, info)
-            assert np.array_equal(x, y) and env.action_space.contains(x)
-            obs, *_, info = env.step(x)
-    finally:
-        env.close()
+    assert_loads_and_acts_deterministically(name, env, "descent")
 
 
 def test_the_seeds_of_a_reference_are_runs_of_the_benchmark():
