@@ -33,14 +33,24 @@ def read_monitor(monitor_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return np.cumsum(length), r
 
 
-def evaluation_files(run_dir: str | Path) -> list[Path]:
-    """The seeded evaluations of a training run, in training order: each ``--resume`` part's
-    ``eval/evaluations_until_<n>.npz`` by n, then the last part's ``eval/evaluations.npz``."""
+def read_evaluations(run_dir: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """The seeded evaluations of a training run in training order, every ``--resume`` part
+    included (``eval/evaluations_until_<n>.npz`` by n, then ``eval/evaluations.npz``): their agent
+    steps (n,) and episode returns (n, episodes); empty arrays without any."""
     run_dir = Path(run_dir)
     files = sorted(
         run_dir.glob("eval/evaluations_until_*.npz"), key=lambda p: int(p.stem.rsplit("_", 1)[1])
     )
-    return files + [p for p in [run_dir / "eval" / "evaluations.npz"] if p.is_file()]
+    files += [p for p in [run_dir / "eval" / "evaluations.npz"] if p.is_file()]
+    ts, res = [], []
+    for path in files:
+        with np.load(path) as d:
+            if d["results"].size:
+                ts.append(np.asarray(d["timesteps"]))
+                res.append(np.asarray(d["results"], dtype=float))
+    if not ts:
+        return np.zeros(0, dtype=int), np.zeros((0, 0))
+    return np.concatenate(ts), np.concatenate(res)
 
 
 def plot_learning_curve(
@@ -61,8 +71,8 @@ def plot_learning_curve(
 
     run_dir = Path(run_dir)
     steps, returns = read_monitor(run_dir / "monitor")
-    evals = evaluation_files(run_dir)
-    if steps.size == 0 and not evals:
+    ts, res = read_evaluations(run_dir)
+    if steps.size == 0 and not ts.size:
         raise ValueError(f"no finished episode in {str(run_dir)!r}")
     fig, ax = plt.subplots(figsize=(7.0, 4.0), dpi=110)
     if steps.size:
@@ -70,10 +80,7 @@ def plot_learning_curve(
         w = min(window, steps.size)
         run = np.convolve(returns, np.ones(w) / w, mode="valid")
         ax.plot(steps[w - 1 :], run, color="C0", label=f"training, mean of {w}")
-    if evals:
-        loaded = [np.load(p) for p in evals]
-        ts = np.concatenate([np.asarray(d["timesteps"]) for d in loaded])
-        res = np.concatenate([np.asarray(d["results"], dtype=float) for d in loaded])
+    if ts.size:
         mean, std = res.mean(axis=1), res.std(axis=1)
         label = f"evaluation ({res.shape[1]} seeded episodes, deterministic)"
         ax.errorbar(ts * repeat, mean, yerr=std, fmt="o-", color="C3", capsize=3, label=label)
@@ -90,4 +97,4 @@ def plot_learning_curve(
     return path
 
 
-__all__ = ["evaluation_files", "plot_learning_curve", "read_monitor"]
+__all__ = ["plot_learning_curve", "read_evaluations", "read_monitor"]

@@ -105,7 +105,7 @@ def training_parts(run_dir: Path) -> list[Part]:
 def seed_cost(run_dir: Path) -> dict:
     """A finished seed's training cost and training evaluations (see the module docstring)."""
     from truckgym.agents.config import TrainConfig
-    from truckgym.agents.plots import evaluation_files, read_monitor
+    from truckgym.agents.plots import read_evaluations, read_monitor
     from truckgym.agents.train_seeds import best_eval_return
 
     cfg = TrainConfig.load(run_dir / "config.yaml")
@@ -115,11 +115,8 @@ def seed_cost(run_dir: Path) -> dict:
     final = parts[-1].end
     repeat = int(cfg.action_repeat)
     steps, _ = read_monitor(run_dir / "monitor")
-    last = float("nan")  # the last evaluation of any part: the last part may have had none
-    for ev in evaluation_files(run_dir):
-        with np.load(ev) as d:
-            if d["results"].size:
-                last = float(np.mean(d["results"][-1]))
+    _, res = read_evaluations(run_dir)  # every part: the last part may have had none
+    last = float(np.mean(res[-1])) if res.size else float("nan")
     return {
         "seed": int(cfg.seed),
         "agent_steps": final,
@@ -225,7 +222,7 @@ def plot_seed_curves(run_dirs: list[Path], out: Path, window: int = 20) -> Path:
     import matplotlib.pyplot as plt
 
     from truckgym.agents.config import TrainConfig
-    from truckgym.agents.plots import evaluation_files, read_monitor
+    from truckgym.agents.plots import read_evaluations, read_monitor
 
     fig, ax = plt.subplots(figsize=(7.5, 4.2), dpi=110)
     for k, d in enumerate(run_dirs):
@@ -236,17 +233,11 @@ def plot_seed_curves(run_dirs: list[Path], out: Path, window: int = 20) -> Path:
             w = min(window, steps.size)
             mean = np.convolve(returns, np.ones(w) / w, mode="valid")
             ax.plot(steps[w - 1 :], mean, color=colour, alpha=0.5, lw=1.0)
-        evals = evaluation_files(d)
-        ts, res = [], []
-        for p in evals:
-            with np.load(p) as e:
-                ts += list(np.asarray(e["timesteps"]) * int(cfg.action_repeat))
-                res += list(np.asarray(e["results"], dtype=float).mean(axis=1))
-        if ts:
-            order = np.argsort(ts, kind="stable")
+        ts, res = read_evaluations(d)  # in training order: no sorting needed
+        if ts.size:
             ax.plot(
-                np.asarray(ts)[order],
-                np.asarray(res)[order],
+                ts * int(cfg.action_repeat),
+                res.mean(axis=1),
                 "o-",
                 color=colour,
                 ms=4,

@@ -68,16 +68,10 @@ def check_seeds(seeds) -> list[int]:
 def best_eval_return(out: Path) -> float:
     """The best mean return of the seeded evaluations in ``out/eval`` (NaN if none), every part
     of a resumed run included."""
-    from truckgym.agents.plots import evaluation_files
+    from truckgym.agents.plots import read_evaluations
 
-    best = float("nan")
-    for path in evaluation_files(out):
-        with np.load(path) as data:
-            results = data["results"]
-        if results.size:
-            value = float(np.max(np.mean(results, axis=1)))
-            best = value if not best >= value else best
-    return best
+    _, res = read_evaluations(out)
+    return float(np.max(res.mean(axis=1))) if res.size else float("nan")
 
 
 def train_seed(task: SeedRun) -> dict:
