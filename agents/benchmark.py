@@ -316,7 +316,7 @@ def _drive_all(specs, runs, searches, scenarios, runner) -> tuple[list[dict], li
     first = []
     for s in scenarios:
         first += [(r, s) for spec in specs if spec not in searches for r in runs[spec]]
-        first += [(orc.cruise_spec(v), s) for q in searches.values() for v in q.grid()]
+        first += [(q.spec(v), s) for q in searches.values() for v in q.grid()]
     runner.drive(first)
     rows, tried = [], []
     for spec in specs:
@@ -384,7 +384,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--controllers",
         default=DEFAULT_CONTROLLERS,
         help="comma-separated controller specs (cruise:60, cruise_pedal:60, jtg, cruise_jtg, "
-        "gsrs, model, oracle[:step=20:refine=1], ppo, sb3:<zip>, sb3:<glob or a+b+c> for "
+        "gsrs, model, oracle[:step=20:refine=1:gear=low], ppo, sb3:<zip>, sb3:<glob or a+b+c> for "
         "several seeds, module:Class[:args])",
     )
     parser.add_argument(

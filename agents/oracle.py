@@ -7,10 +7,17 @@ far (step halved each time: the best +- step/2, then +- step/4, ...), and report
 the best return (ties: the lower speed) as the oracle's, with its speed. The search is greedy:
 a return that is not unimodal in the speed can hide a better speed between grid points.
 
-Spec: ``oracle`` or ``oracle:lo=20:hi=100:step=20:refine=1`` (the defaults). Cost: the grid's
-``(hi - lo) / step + 1`` episodes and at most 2 per refinement, per scenario: 5 + 2 = 7 cruise
-episodes by default (10 km/h resolution), 9 with ``refine=2`` (5 km/h). The episodes of one
-round run in parallel over the benchmark's worker processes, the rounds one after the other.
+``gear=low`` searches the constant speeds of ``cruise_low:<v>`` instead (the ``descent`` action's
+gear request "down" held: the lowest gear the overspeed limit admits, the most engine braking a
+driver gets at that speed); ``gear=auto`` (the default) those of ``cruise:<v>``, whose AMT picks
+the gear. On a long downgrade the lower gear's engine braking keeps the drums cooler at the
+same speed, so a policy that may request gears is compared with both (docs/agents.md).
+
+Spec: ``oracle`` or ``oracle:lo=20:hi=100:step=20:refine=1:gear=auto`` (the defaults). Cost:
+the grid's ``(hi - lo) / step + 1`` episodes and at most 2 per refinement, per scenario:
+5 + 2 = 7 cruise episodes by default (10 km/h resolution), 9 with ``refine=2`` (5 km/h). The
+episodes of one round run in parallel over the benchmark's worker processes, the rounds one
+after the other.
 """
 
 from __future__ import annotations
@@ -21,6 +28,8 @@ from dataclasses import dataclass
 from truckgym.envs.spec import TARGET_SPEED_RANGE
 
 NAME = "oracle"
+#: gear -> the constant-speed controller of its search (``cruise_spec``)
+GEARS = {"auto": "cruise", "low": "cruise_low"}
 
 
 @dataclass(frozen=True)
@@ -31,6 +40,7 @@ class OracleSearch:
     hi: float = 100.0  # [km/h] fastest
     step: float = 20.0  # [km/h] of the grid
     refine: int = 1  # refinements around the best (step halved each)
+    gear: str = "auto"  # "auto" (cruise) or "low" (cruise_low) constant speeds
 
     def __post_init__(self) -> None:
         t0, t1 = TARGET_SPEED_RANGE
@@ -43,6 +53,12 @@ class OracleSearch:
             raise ValueError(f"oracle: step must be > 0 km/h, got {self.step!r}")
         if isinstance(self.refine, bool) or not isinstance(self.refine, int) or self.refine < 0:
             raise ValueError(f"oracle: refine must be an integer >= 0, got {self.refine!r}")
+        if self.gear not in GEARS:
+            raise ValueError(f"oracle: gear must be one of {tuple(GEARS)}, got {self.gear!r}")
+
+    def spec(self, speed: float) -> str:
+        """The constant-speed controller spec of this search for ``speed`` [km/h]."""
+        return cruise_spec(speed, self.gear)
 
     def grid(self) -> list[float]:
         """[km/h] the first round's speeds."""
@@ -67,9 +83,9 @@ def best(returns: dict[float, float]) -> tuple[float, float]:
     return max(sorted(returns.items()), key=lambda kv: kv[1])
 
 
-def cruise_spec(speed: float) -> str:
-    """The constant-speed controller spec for ``speed`` [km/h]."""
-    return f"cruise:{speed:g}"
+def cruise_spec(speed: float, gear: str = "auto") -> str:
+    """The constant-speed controller spec for ``speed`` [km/h] in ``gear`` (:data:`GEARS`)."""
+    return f"{GEARS[gear]}:{speed:g}"
 
 
 def parse(spec: str) -> OracleSearch | None:
@@ -84,8 +100,8 @@ def parse(spec: str) -> OracleSearch | None:
         key, sep, value = part.partition("=")
         if not sep or key not in OracleSearch.__dataclass_fields__:
             raise ValueError(
-                f"controller {spec!r}: oracle takes lo=, hi=, step=, refine= (km/h, km/h, "
-                f"km/h, count), got {part!r}"
+                f"controller {spec!r}: oracle takes lo=, hi=, step=, refine=, gear= (km/h, "
+                f"km/h, km/h, count, {' or '.join(GEARS)}), got {part!r}"
             )
         kw[key] = parse_value(value)
     try:
@@ -104,13 +120,13 @@ def oracle_rows(spec, search, scenarios, runner) -> tuple[list[dict], list[dict]
         more = []
         for s in scenarios:
             returns = _returns(runner, search, s)
-            more += [(cruise_spec(v), s) for v in search.around(returns, level)]
+            more += [(search.spec(v), s) for v in search.around(returns, level)]
         runner.drive(more)
     rows, tried = [], []
     for s in scenarios:
         returns = _returns(runner, search, s)
         v, _ = best(returns)
-        row = dict(runner.done[(cruise_spec(v), s.index)])
+        row = dict(runner.done[(search.spec(v), s.index)])
         rows.append({**row, "controller": spec, "run_spec": spec, "oracle_speed_kmh": v})
         tried += [
             {"oracle": spec, "scenario": s.index, "speed_kmh": u, "return": r, "best": int(u == v)}
@@ -122,7 +138,7 @@ def oracle_rows(spec, search, scenarios, runner) -> tuple[list[dict], list[dict]
 def _returns(runner, search, s) -> dict[float, float]:
     return {
         float(c.split(":")[1]): runner.done[(c, s.index)]["return"]
-        for c in {cruise_spec(v) for v in _speeds(search)}
+        for c in {search.spec(v) for v in _speeds(search)}
         if (c, s.index) in runner.done
     }
 
@@ -134,4 +150,4 @@ def _speeds(search) -> list[float]:
     return [round(search.lo + k * d, 6) for k in range(n + 1)]
 
 
-__all__ = ["NAME", "OracleSearch", "best", "cruise_spec", "oracle_rows", "parse"]
+__all__ = ["GEARS", "NAME", "OracleSearch", "best", "cruise_spec", "oracle_rows", "parse"]

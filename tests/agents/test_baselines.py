@@ -152,6 +152,12 @@ def test_the_oracle_search():
         oracle.parse("oracle:speed=3")
     with pytest.raises(ValueError, match="lo and hi"):
         oracle.parse("oracle:lo=50:hi=40")
+    # the gear of the search: its constant speeds are cruise (auto) or cruise_low (low)
+    assert s.gear == "auto" and s.spec(60.0) == "cruise:60" == oracle.cruise_spec(60.0)
+    low = oracle.parse("oracle:gear=low:refine=0")
+    assert low.gear == "low" and low.spec(45.0) == "cruise_low:45" and low.episodes() == 5
+    with pytest.raises(ValueError, match=r"gear must be one of \('auto', 'low'\), got 'high'"):
+        oracle.parse("oracle:gear=high")
 
 
 def test_suite_subsets_keep_their_seeds():

@@ -235,6 +235,26 @@ def test_the_new_columns_are_appended(quick_run):
     ]
 
 
+def test_the_low_gear_oracle_searches_the_low_gear_cruises(tmp_path):
+    # one held-out scenario, 15 control steps; a one-speed search is that cruise's episode
+    res = benchmark.run(
+        controllers="cruise_low:40,cruise:40,oracle:lo=40:hi=40:refine=0:gear=low",
+        suite="long_downgrade",
+        scenario_ids="0",
+        max_steps=15,
+        jobs=1,
+        reps=50,
+        out=str(tmp_path),
+        progress=False,
+    )
+    rows = {r["controller"]: r for r in res["rows"]}
+    low, auto = rows["cruise_low:40"], rows["cruise:40"]
+    mine = rows["oracle:lo=40:hi=40:refine=0:gear=low"]
+    assert mine["oracle_speed_kmh"] == 40.0 and mine["return"] == low["return"]
+    assert low["return"] != auto["return"]  # the two gears' cruises are different episodes
+    assert [(t["speed_kmh"], t["return"]) for t in res["oracle"]] == [(40.0, low["return"])]
+
+
 def test_the_descent_baselines_and_the_oracle_on_held_out_scenarios(tmp_path):
     # two held-out scenarios (one with the emergency stop), 15 control steps each
     res = benchmark.run(
