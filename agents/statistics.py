@@ -176,9 +176,11 @@ def descent_counts(rows: list[dict]) -> dict:
     """The long-descent safety counts over episode ``rows``: brake-limit violations (hottest
     drum above the limit), brake failures, emergency stops run and overrun, the largest
     overrun [m] (0 without a stop) and the rate [%] of episodes that finished (the road's end or
-    the emergency stop, no failure, no time limit)."""
+    the emergency stop, no failure, no time limit). A stop that a failure ended (a rollover or
+    lane departure while braking: its episode's ``end``) is that failure, counted with the
+    failures, not an overrun: its stopping distance is undefined (``inf`` in the row)."""
     stops = [r for r in rows if r["emergency_stop"]]
-    overruns = [float(r["stop_overrun_m"]) for r in stops]
+    overruns = [float(r["stop_overrun_m"]) for r in stops if r["end"] == "emergency_stop"]
     finished = sum(r["end"] in ("end", "emergency_stop") for r in rows)
     return {
         "finished_rate": 100.0 * finished / len(rows) if rows else math.nan,

@@ -3,6 +3,8 @@ matrix of runs x scenarios and the long-descent counts."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -135,13 +137,15 @@ def test_the_descent_counts():
         _row(0, 2, 1.0, end="emergency_stop", emergency_stop=1, stop_overrun_m=0.0),
         _row(0, 3, 1.0, end="emergency_stop", emergency_stop=1, stop_overrun_m=12.5),
         _row(0, 4, 1.0, end="time_limit", brake_limit_exceeded=1),
+        # a rollover while braking: the failure, not an infinite overrun
+        _row(0, 5, 1.0, end="rollover", emergency_stop=1, stop_overrun_m=math.inf),
     ]
     c = descent_counts(rows)
     assert c == {
-        "finished_rate": 60.0,
+        "finished_rate": 50.0,
         "brake_limit_violations": 2,
         "brake_failures": 1,
-        "emergency_stops": 2,
+        "emergency_stops": 3,
         "stop_overruns": 1,
         "max_stop_overrun_m": 12.5,
     }
