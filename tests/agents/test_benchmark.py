@@ -235,30 +235,14 @@ def test_the_new_columns_are_appended(quick_run):
     ]
 
 
-def test_the_low_gear_oracle_searches_the_low_gear_cruises(tmp_path):
-    # one held-out scenario, 15 control steps; a one-speed search is that cruise's episode
-    res = benchmark.run(
-        controllers="cruise_low:40,cruise:40,oracle:lo=40:hi=40:refine=0:gear=low",
-        suite="long_downgrade",
-        scenario_ids="0",
-        max_steps=15,
-        jobs=1,
-        reps=50,
-        out=str(tmp_path),
-        progress=False,
-    )
-    rows = {r["controller"]: r for r in res["rows"]}
-    low, auto = rows["cruise_low:40"], rows["cruise:40"]
-    mine = rows["oracle:lo=40:hi=40:refine=0:gear=low"]
-    assert mine["oracle_speed_kmh"] == 40.0 and mine["return"] == low["return"]
-    assert low["return"] != auto["return"]  # the two gears' cruises are different episodes
-    assert [(t["speed_kmh"], t["return"]) for t in res["oracle"]] == [(40.0, low["return"])]
+AUTO = "oracle:lo=40:hi=60:step=20:refine=1"
+LOW = f"{AUTO}:gear=low"
 
 
 def test_the_descent_baselines_and_the_oracle_on_held_out_scenarios(tmp_path):
     # two held-out scenarios (one with the emergency stop), 15 control steps each
     res = benchmark.run(
-        controllers="cruise_jtg,gsrs,model,oracle:lo=40:hi=60:step=20:refine=1",
+        controllers=f"cruise_jtg,gsrs,model,{AUTO},{LOW}",
         suite="long_downgrade",
         scenario_ids="0,54",
         max_steps=15,
@@ -268,19 +252,24 @@ def test_the_descent_baselines_and_the_oracle_on_held_out_scenarios(tmp_path):
         progress=False,
     )
     summary = {s["controller"]: s for s in res["summary"]}
-    assert list(summary) == ["cruise_jtg", "gsrs", "model", "oracle:lo=40:hi=60:step=20:refine=1"]
+    assert list(summary) == ["cruise_jtg", "gsrs", "model", AUTO, LOW]
     for s in summary.values():
         assert s["episodes"] == 2 and s["runs"] == 1
         assert s["iqm_return_low"] <= s["iqm_return"] <= s["iqm_return_high"]
         assert s["iqm_return"] == pytest.approx(s["mean_return"])  # 2 values: nothing trimmed
         assert s["finished_rate"] == 0.0 and s["emergency_stops"] == 0  # cut before the stop
-    # the oracle: 40 and 60 km/h, then 50; its episode is the best cruise's
+    # each oracle: 40 and 60 km/h, then 50; its episode is the best of its own cruises
     tried = res["oracle"]
-    assert sorted({t["speed_kmh"] for t in tried}) == [40.0, 50.0, 60.0]
+    for spec in (AUTO, LOW):
+        assert sorted({t["speed_kmh"] for t in tried if t["oracle"] == spec}) == [40.0, 50.0, 60.0]
     for r in (r for r in res["rows"] if r["controller"].startswith("oracle")):
-        mine = [t for t in tried if t["scenario"] == r["scenario"]]
+        key = (r["controller"], r["scenario"])
+        mine = [t for t in tried if (t["oracle"], t["scenario"]) == key]
         best = max(mine, key=lambda t: t["return"])
         assert r["oracle_speed_kmh"] == best["speed_kmh"] and r["return"] == best["return"]
+    # the low gear's search drives cruise_low (the held "down" request), not the AMT's cruise
+    returns = {(t["oracle"], t["scenario"], t["speed_kmh"]): t["return"] for t in tried}
+    assert all(returns[(LOW, k, v)] != returns[(AUTO, k, v)] for (_, k, v) in returns)
     assert (tmp_path / "oracle.csv").is_file()
     # deterministic statistics: the same table again from the same episodes
     again = benchmark.summarise(res["rows"], list(summary), reps=200)
